@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.25)
+project(fibershear VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FIBERSHEAR_TESTS "Build the test suite" ON)
+option(FIBERSHEAR_BENCH "Build the benchmarks" ON)
+option(FIBERSHEAR_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(FIBERSHEAR_NATIVE "Optimise for the build machine (-march=native)" OFF)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_library(FFTW3_OMP_LIB fftw3_omp REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json REQUIRED)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+
+add_library(fibershear_warnings INTERFACE)
+target_compile_options(fibershear_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wconversion
+                       -Wno-sign-conversion -Wnull-dereference -Wdouble-promotion
+                       -Wformat=2 -Wimplicit-fallthrough)
+if(FIBERSHEAR_SANITIZE)
+  target_compile_options(fibershear_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-omit-frame-pointer)
+  target_link_options(fibershear_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(FIBERSHEAR_NATIVE)
+  target_compile_options(fibershear_warnings INTERFACE -march=native)
+endif()
+
+# One static library per module (DESIGN.md section 5); a module links only the ones below it.
+function(fibershear_module name)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(fibershear_${name} STATIC ${sources}
+              ${PROJECT_SOURCE_DIR}/cmake/empty.cpp)
+  target_include_directories(fibershear_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(fibershear_${name} PUBLIC ${ARGN} OpenMP::OpenMP_CXX
+                        PRIVATE fibershear_warnings)
+endfunction()
+
+fibershear_module(core)
+fibershear_module(grid fibershear_core)
+fibershear_module(fluid fibershear_grid PkgConfig::FFTW3 ${FFTW3_OMP_LIB})
+fibershear_module(fibers fibershear_core)
+fibershear_module(coupling fibershear_grid fibershear_fibers)
+fibershear_module(interactions fibershear_fibers)
+fibershear_module(rheology fibershear_interactions fibershear_coupling PkgConfig::GSL)
+fibershear_module(io fibershear_core tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+                  HDF5::HDF5)
+fibershear_module(simulation fibershear_fluid fibershear_coupling fibershear_interactions
+                  fibershear_rheology fibershear_io)
+
+# libfibershear: the whole library.
+add_library(fibershear_lib INTERFACE)
+target_link_libraries(fibershear_lib INTERFACE fibershear_simulation)
+add_library(fibershear::lib ALIAS fibershear_lib)
+
+file(GLOB_RECURSE app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.cpp)
+add_executable(fibershear ${app_sources})
+target_link_libraries(fibershear PRIVATE fibershear_lib CLI11::CLI11 fibershear_warnings)
+
+if(FIBERSHEAR_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FIBERSHEAR_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,120 @@
+#pragma once
+/// \file Parameters.hpp
+/// The validated input of a run, one struct per input-file section (DESIGN.md sections 2 and 6).
+/// Every value is dimensionless: length L (fiber length), time 1/gamma_dot, velocity
+/// gamma_dot L. The io module fills these from TOML and validates them; physics modules take
+/// the section they need and never parse anything.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fibershear {
+
+/// [flow]
+struct FlowParams {
+    double reynolds = 0.1;           ///< Re = rho gamma_dot L^2 / eta, > 0
+    std::string initial = "couette"; ///< "couette" (linear profile) or "rest" (walls start at 0+)
+};
+
+/// [domain]
+struct DomainParams {
+    std::array<double, 3> size{2.0, 2.0, 2.0}; ///< Lx, Ly, Lz in L
+    std::array<int, 3> cells{32, 32, 32};      ///< nx, ny, nz; dx = Lx/nx = Ly/ny = Lz/nz
+
+    double spacing() const { return size[0] / cells[0]; }
+    double volume() const { return size[0] * size[1] * size[2]; }
+};
+
+/// [time]
+struct TimeParams {
+    double dt = 1e-4;                         ///< time step in 1/gamma_dot
+    double strain = 1.0;                      ///< total strain gamma_dot t
+    std::optional<double> average_from;       ///< start of the averaging window; default strain/2
+
+    double averaging_start() const { return average_from.value_or(0.5 * strain); }
+};
+
+/// One explicitly placed fiber ([[fibers.list]]).
+struct FiberSpec {
+    std::array<double, 3> center{};     ///< centre of mass in L
+    std::array<double, 3> direction{};  ///< end-to-end direction (normalised on input)
+    std::string shape = "straight";     ///< "straight" or "arc" (bent, for relaxation studies)
+    double curvature = 0.0;             ///< arc curvature in 1/L when shape = "arc"
+};
+
+/// [fibers]
+struct FiberParams {
+    double volume_fraction = 0.0;    ///< phi = n (pi/4) r_p^2 / V, in [0, 0.6)
+    double aspect_ratio = 16.0;      ///< AR = L/d, r_p = 1/AR
+    int points = 17;                 ///< N_p Lagrangian points per fiber, >= 3
+    double bending_rigidity = 0.07;  ///< B~ = EI / (eta gamma_dot L^4)
+    std::uint64_t seed = 1;          ///< random placement seed
+    std::vector<FiberSpec> list;     ///< explicit fibers; replaces random placement
+
+    double slenderness() const { return 1.0 / aspect_ratio; } ///< r_p = d/L
+    double diameter() const { return 1.0 / aspect_ratio; }    ///< d in L
+    double segment_length() const { return 1.0 / (points - 1); } ///< ds in L
+    /// Cross-section factor (pi/4) r_p^2 that multiplies forces in spreading and stress.
+    double section() const { return 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio); }
+};
+
+/// [contact]
+struct ContactParams {
+    double shear_rate = 10.0;          ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
+    double roughness = 0.05;           ///< eps_r = h_r / d, in (0, 0.25)
+    std::string friction = "load-dependent"; ///< "load-dependent" (Brizmer), "constant", "none"
+    double friction_coefficient = 0.5; ///< mu when friction = "constant"
+    bool paper_stiffness = false;      ///< contact.stiffness = "paper": F_n = F0 (|delta|/L)^1.5
+    double stiffness = 100.0;          ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
+    double tangential_stiffness = 2.0 / 7.0; ///< k_t / k_n
+};
+
+/// [lubrication]
+struct LubricationParams {
+    bool enabled = true;
+    std::string prefactors = "paper"; ///< "paper" (seed's formulas) or "theory" (DESIGN 4.9)
+};
+
+/// [walls]: repulsive part of a Morse potential on fiber points near a wall.
+struct WallParams {
+    double strength = 1.0;     ///< D_e in eta gamma_dot L^2 (force scale times length)
+    double range = 0.02;       ///< 1/beta in L
+    double cutoff = 0.15;      ///< r_e in L: the force vanishes beyond this distance
+};
+
+/// [output]
+struct OutputParams {
+    double every = 0.1;                  ///< time-series interval in strain
+    bool trajectories = false;           ///< write trajectories.csv
+    double snapshot_every = 0.0;         ///< fiber VTK snapshots, strain; 0 = off
+    double flow_snapshot_every = 0.0;    ///< flow HDF5/XDMF snapshots, strain; 0 = off
+    double checkpoint_every = 0.0;       ///< checkpoints, strain; 0 = off
+    double checkpoint_wall = 30.0;       ///< checkpoints, wall-clock minutes; 0 = off
+};
+
+/// [limits]: thresholds that stop an unstable run (exit status 3).
+struct LimitParams {
+    double cfl = 0.5;          ///< max (|u|/dx + |v|/dy + |w|/dz) dt
+    double max_stretch = 0.01; ///< max relative segment-length error
+    double max_overlap = 0.5;  ///< max surface overlap -delta in d
+};
+
+/// The whole input of a run.
+struct Parameters {
+    FlowParams flow;
+    DomainParams domain;
+    TimeParams time;
+    FiberParams fibers;
+    ContactParams contact;
+    LubricationParams lubrication;
+    WallParams walls;
+    OutputParams output;
+    LimitParams limits;
+};
+
+} // namespace fibershear
