@@ -29,7 +29,13 @@ foreach(source IN LISTS test_sources)
         FIBERSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${target} fibershear)
   else()
-    target_link_libraries(${target} PRIVATE fibershear_${module} GTest::gtest_main
+    # Validation and regression tests drive their module in a real flow, so they also link
+    # the flow solver.
+    set(extra "")
+    if(NOT label STREQUAL "unit")
+      set(extra fibershear_fluid)
+    endif()
+    target_link_libraries(${target} PRIVATE fibershear_${module} ${extra} GTest::gtest_main
                           fibershear_warnings)
   endif()
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
