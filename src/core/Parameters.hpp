@@ -19,6 +19,8 @@ namespace fibershear {
 struct FlowParams {
     double reynolds = 0.1;           ///< Re = rho gamma_dot L^2 / eta, > 0
     std::string initial = "couette"; ///< "couette" (linear profile) or "rest" (walls start at 0+)
+
+    bool operator==(const FlowParams&) const = default;
 };
 
 /// [domain]
@@ -28,6 +30,8 @@ struct DomainParams {
 
     double spacing() const { return size[0] / cells[0]; }
     double volume() const { return size[0] * size[1] * size[2]; }
+
+    bool operator==(const DomainParams&) const = default;
 };
 
 /// [time]
@@ -37,6 +41,8 @@ struct TimeParams {
     std::optional<double> average_from;       ///< start of the averaging window; default strain/2
 
     double averaging_start() const { return average_from.value_or(0.5 * strain); }
+
+    bool operator==(const TimeParams&) const = default;
 };
 
 /// One explicitly placed fiber ([[fibers.list]]).
@@ -45,6 +51,8 @@ struct FiberSpec {
     std::array<double, 3> direction{};  ///< end-to-end direction (normalised on input)
     std::string shape = "straight";     ///< "straight" or "arc" (bent, for relaxation studies)
     double curvature = 0.0;             ///< arc curvature in 1/L when shape = "arc"
+
+    bool operator==(const FiberSpec&) const = default;
 };
 
 /// [fibers]
@@ -61,6 +69,8 @@ struct FiberParams {
     double segment_length() const { return 1.0 / (points - 1); } ///< ds in L
     /// Cross-section factor (pi/4) r_p^2 that multiplies forces in spreading and stress.
     double section() const { return 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio); }
+
+    bool operator==(const FiberParams&) const = default;
 };
 
 /// [contact]
@@ -72,12 +82,16 @@ struct ContactParams {
     bool paper_stiffness = false;      ///< contact.stiffness = "paper": F_n = F0 (|delta|/L)^1.5
     double stiffness = 100.0;          ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
     double tangential_stiffness = 2.0 / 7.0; ///< k_t / k_n
+
+    bool operator==(const ContactParams&) const = default;
 };
 
 /// [lubrication]
 struct LubricationParams {
     bool enabled = true;
     std::string prefactors = "paper"; ///< "paper" (seed's formulas) or "theory" (DESIGN 4.9)
+
+    bool operator==(const LubricationParams&) const = default;
 };
 
 /// [walls]: repulsive part of a Morse potential on fiber points near a wall.
@@ -85,6 +99,8 @@ struct WallParams {
     double strength = 1.0;     ///< D_e in eta gamma_dot L^2 (force scale times length)
     double range = 0.02;       ///< 1/beta in L
     double cutoff = 0.15;      ///< r_e in L: the force vanishes beyond this distance
+
+    bool operator==(const WallParams&) const = default;
 };
 
 /// [output]
@@ -95,6 +111,8 @@ struct OutputParams {
     double flow_snapshot_every = 0.0;    ///< flow HDF5/XDMF snapshots, strain; 0 = off
     double checkpoint_every = 0.0;       ///< checkpoints, strain; 0 = off
     double checkpoint_wall = 30.0;       ///< checkpoints, wall-clock minutes; 0 = off
+
+    bool operator==(const OutputParams&) const = default;
 };
 
 /// [limits]: thresholds that stop an unstable run (exit status 3).
@@ -102,6 +120,8 @@ struct LimitParams {
     double cfl = 0.5;          ///< max (|u|/dx + |v|/dy + |w|/dz) dt
     double max_stretch = 0.01; ///< max relative segment-length error
     double max_overlap = 0.5;  ///< max surface overlap -delta in d
+
+    bool operator==(const LimitParams&) const = default;
 };
 
 /// The whole input of a run.
@@ -115,6 +135,8 @@ struct Parameters {
     WallParams walls;
     OutputParams output;
     LimitParams limits;
+
+    bool operator==(const Parameters&) const = default;
 };
 
 } // namespace fibershear
