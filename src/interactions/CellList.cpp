@@ -1,0 +1,153 @@
+#include "interactions/CellList.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <omp.h>
+
+namespace fibershear {
+
+CellList::CellList(std::array<double, 3> box, double cutoff, int min_separation)
+    : m_box(box), m_cutoff(cutoff), m_min_separation(std::max(min_separation, 2)) {
+    if (box[0] <= 0.0 || box[1] <= 0.0 || box[2] <= 0.0 || cutoff <= 0.0) {
+        throw std::invalid_argument("CellList: box lengths and cutoff must be positive");
+    }
+}
+
+Vec3 CellList::image_shift(const Vec3& a, const Vec3& b) const {
+    return {-m_box[0] * std::round((b.x - a.x) / m_box[0]), 0.0,
+            -m_box[2] * std::round((b.z - a.z) / m_box[2])};
+}
+
+void CellList::build(const FiberSet& fibers) {
+    const int np = fibers.points_per_fiber();
+    const int per_fiber = np - 1;
+    const int n = fibers.count() * per_fiber;
+    m_mid_x.resize(n);
+    m_mid_y.resize(n);
+    m_mid_z.resize(n);
+    m_cell_of.resize(n);
+    m_pairs.clear();
+    if (n == 0) {
+        return;
+    }
+    const auto& X = fibers.position;
+    double longest2 = 0.0;
+    double ymin = 0.0;
+    double ymax = m_box[1];
+#pragma omp parallel for reduction(max : longest2, ymax) reduction(min : ymin)
+    for (int k = 0; k < n; ++k) {
+        const int f = k / per_fiber;
+        const std::size_t p = static_cast<std::size_t>(f) * np + (k - f * per_fiber);
+        const double dx = X.x[p + 1] - X.x[p];
+        const double dy = X.y[p + 1] - X.y[p];
+        const double dz = X.z[p + 1] - X.z[p];
+        longest2 = std::max(longest2, dx * dx + dy * dy + dz * dz);
+        m_mid_x[k] = X.x[p] + 0.5 * dx;
+        m_mid_y[k] = X.y[p] + 0.5 * dy;
+        m_mid_z[k] = X.z[p] + 0.5 * dz;
+        ymin = std::min(ymin, m_mid_y[k]);
+        ymax = std::max(ymax, m_mid_y[k]);
+    }
+    // Two segments are within `cutoff` only if their midpoints are within cutoff + longest.
+    const double reach = m_cutoff + std::sqrt(longest2);
+    m_origin = {0.0, ymin, 0.0};
+    const std::array<double, 3> extent{m_box[0], ymax - ymin, m_box[2]};
+    for (int d = 0; d < 3; ++d) {
+        int c = static_cast<int>(std::floor(extent[d] / reach));
+        // Fewer than three cells in a periodic direction would visit a cell twice: use one.
+        if (c < 3) {
+            c = 1;
+        }
+        m_cells[d] = c;
+        m_cell_size[d] = extent[d] / c;
+    }
+    const int ncell = m_cells[0] * m_cells[1] * m_cells[2];
+    m_cell_start.assign(ncell + 1, 0);
+    for (int k = 0; k < n; ++k) {
+        const double xw = m_mid_x[k] - m_box[0] * std::floor(m_mid_x[k] / m_box[0]);
+        const double zw = m_mid_z[k] - m_box[2] * std::floor(m_mid_z[k] / m_box[2]);
+        const int ix = std::min(static_cast<int>(xw / m_cell_size[0]), m_cells[0] - 1);
+        const int iy = std::clamp(static_cast<int>((m_mid_y[k] - m_origin[1]) / m_cell_size[1]),
+                                  0, m_cells[1] - 1);
+        const int iz = std::min(static_cast<int>(zw / m_cell_size[2]), m_cells[2] - 1);
+        const int c = (iz * m_cells[1] + iy) * m_cells[0] + ix;
+        m_cell_of[k] = c;
+        ++m_cell_start[c + 1];
+    }
+    for (int c = 0; c < ncell; ++c) {
+        m_cell_start[c + 1] += m_cell_start[c];
+    }
+    // Counting sort, stable: ids ascend within a cell.
+    m_cell_entries.resize(n);
+    m_cell_next.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+    for (int k = 0; k < n; ++k) {
+        m_cell_entries[m_cell_next[m_cell_of[k]]++] = k;
+    }
+
+    const double reach2 = reach * reach;
+    const int nthreads = omp_get_max_threads();
+    if (static_cast<int>(m_thread_pairs.size()) < nthreads) {
+        m_thread_pairs.resize(nthreads);
+    }
+#pragma omp parallel
+    {
+        auto& local = m_thread_pairs[omp_get_thread_num()];
+        local.clear();
+        // Static schedule: each thread takes one contiguous, ordered range of segments, so
+        // concatenating the thread buffers in thread order keeps the pairs sorted.
+#pragma omp for schedule(static)
+        for (int k = 0; k < n; ++k) {
+            const int c = m_cell_of[k];
+            const int cx = c % m_cells[0];
+            const int cy = (c / m_cells[0]) % m_cells[1];
+            const int cz = c / (m_cells[0] * m_cells[1]);
+            const int fk = k / per_fiber;
+            const int ik = k - fk * per_fiber;
+            const std::size_t begin = local.size();
+            const int sx = m_cells[0] > 1 ? 1 : 0;
+            const int sz = m_cells[2] > 1 ? 1 : 0;
+            for (int dz = -sz; dz <= sz; ++dz) {
+                const int nz = (cz + dz + m_cells[2]) % m_cells[2];
+                for (int dy = -1; dy <= 1; ++dy) {
+                    const int ny = cy + dy;
+                    if (ny < 0 || ny >= m_cells[1]) {
+                        continue;
+                    }
+                    for (int dx = -sx; dx <= sx; ++dx) {
+                        const int nx = (cx + dx + m_cells[0]) % m_cells[0];
+                        const int nc = (nz * m_cells[1] + ny) * m_cells[0] + nx;
+                        for (int e = m_cell_start[nc]; e < m_cell_start[nc + 1]; ++e) {
+                            const int j = m_cell_entries[e];
+                            if (j <= k) {
+                                continue;
+                            }
+                            const int fj = j / per_fiber;
+                            if (fj == fk && j - fk * per_fiber - ik < m_min_separation) {
+                                continue;
+                            }
+                            double rx = m_mid_x[j] - m_mid_x[k];
+                            double rz = m_mid_z[j] - m_mid_z[k];
+                            rx -= m_box[0] * std::round(rx / m_box[0]);
+                            rz -= m_box[2] * std::round(rz / m_box[2]);
+                            const double ry = m_mid_y[j] - m_mid_y[k];
+                            if (rx * rx + ry * ry + rz * rz < reach2) {
+                                local.push_back({k, j});
+                            }
+                        }
+                    }
+                }
+            }
+            std::sort(local.begin() + static_cast<std::ptrdiff_t>(begin), local.end(),
+                      [](const SegmentPair& p, const SegmentPair& q) {
+                          return p.second < q.second;
+                      });
+        }
+    }
+    for (int t = 0; t < nthreads; ++t) {
+        m_pairs.insert(m_pairs.end(), m_thread_pairs[t].begin(), m_thread_pairs[t].end());
+    }
+}
+
+} // namespace fibershear

@@ -1,0 +1,60 @@
+#pragma once
+/// \file CellList.hpp
+/// Neighbour search over fiber segments: a cell list on the segment midpoints, periodic
+/// (minimum image) in x and z, bounded in y (walls). Cost linear in the number of segments.
+/// Segment k of fiber f joins points f*N_p + k and f*N_p + k + 1; its global id is
+/// f*(N_p - 1) + k.
+
+#include "fibers/FiberSet.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace fibershear {
+
+/// A candidate pair of segments (global ids, first < second).
+struct SegmentPair {
+    int first;
+    int second;
+};
+
+/// Cell list over segments. `build` finds every pair of segments whose midpoints lie within
+/// `cutoff + longest segment` of each other (so every pair whose closest distance is below
+/// `cutoff`), in sorted order (first, then second) whatever the thread count.
+class CellList {
+  public:
+    /// box: Lx, Ly, Lz in L (periodic in x and z); cutoff: interaction distance between segment
+    /// axes in L; min_separation: pairs of segments of one fiber with |i - j| < min_separation
+    /// are skipped (>= 2: neighbours share a node).
+    CellList(std::array<double, 3> box, double cutoff, int min_separation);
+
+    /// Bin the segments of `fibers` and collect the candidate pairs (reuses its buffers).
+    void build(const FiberSet& fibers);
+    const std::vector<SegmentPair>& pairs() const { return m_pairs; }
+
+    /// Minimum-image shift to add to b so that it is nearest to a (x and z only).
+    Vec3 image_shift(const Vec3& a, const Vec3& b) const;
+
+    /// Cells per direction of the last build.
+    std::array<int, 3> cells() const { return m_cells; }
+    double cutoff() const { return m_cutoff; }
+    int min_separation() const { return m_min_separation; }
+
+  private:
+    std::array<double, 3> m_box;
+    double m_cutoff;
+    int m_min_separation;
+    std::array<int, 3> m_cells{1, 1, 1};
+    std::array<double, 3> m_origin{};   ///< lower corner of the binned region (y can extend)
+    std::array<double, 3> m_cell_size{};
+    std::vector<double> m_mid_x, m_mid_y, m_mid_z;
+    std::vector<int> m_cell_of;      ///< cell of each segment
+    std::vector<int> m_cell_start;   ///< CSR offsets, cells + 1
+    std::vector<int> m_cell_entries; ///< segment ids sorted by cell (and by id within a cell)
+    std::vector<int> m_cell_next;    ///< fill cursor of the counting sort
+    std::vector<std::vector<SegmentPair>> m_thread_pairs;
+    std::vector<SegmentPair> m_pairs;
+};
+
+} // namespace fibershear

@@ -1,0 +1,246 @@
+#pragma once
+/// \file ForceLaws.hpp
+/// The force laws of the interactions, each a small evaluator (HOOMD EvaluatorPair style,
+/// LAMMPS granular sub-models) that the one pair loop in Interactions.cpp calls.
+///
+/// Units: a TOTAL force is in the fiber force unit times length, rho (pi d^2/4) gamma_dot^2 L^2
+/// (the fiber equation's force per unit length times a length share); a force in
+/// eta gamma_dot L^2 becomes one in these units on division by Re (pi/4) r_p^2 (r_p = d/L).
+/// Lengths in L, velocities in gamma_dot L. See docs/interactions.md.
+
+#include "core/Parameters.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace fibershear {
+
+/// Conversion of a total force in eta gamma_dot L^2 to the fiber unit: 1 / (Re (pi/4) r_p^2).
+inline double viscous_to_fiber_force(double reynolds, double slenderness) {
+    return 1.0 / (reynolds * 0.25 * std::numbers::pi * slenderness * slenderness);
+}
+
+/// Hydrodynamic force scale 6 pi eta d^2 gamma_dot in the fiber unit: 24 / Re (DESIGN.md
+/// section 2; independent of r_p because both scale with d^2).
+inline double hydrodynamic_force_scale(double reynolds, double slenderness) {
+    return 6.0 * std::numbers::pi * slenderness * slenderness *
+           viscous_to_fiber_force(reynolds, slenderness);
+}
+
+/// Friction load scale F0 = 6 pi eta d^2 gamma_dot / Gamma in the fiber unit: 24 / (Gamma Re).
+inline double friction_load_scale(double reynolds, double slenderness, double shear_rate) {
+    return hydrodynamic_force_scale(reynolds, slenderness) / shear_rate;
+}
+
+/// Hertz normal law |F_n| = F_ref (|delta| / ell)^(3/2) for delta = h - h_r <= 0.
+/// Default (DESIGN.md 4.5): F_ref = K 6 pi eta d^2 gamma_dot, ell = h_r (rate independent).
+/// Option "paper" (seed eq. hertz): F_ref = F0, ell = L = 1.
+struct HertzNormalLaw {
+    double reference_force = 0.0; ///< F_ref, fiber unit times L
+    double length_scale = 1.0;    ///< ell, L
+
+    static HertzNormalLaw from(const ContactParams& contact, const FiberParams& fibers,
+                               double reynolds) {
+        const double rp = fibers.slenderness();
+        if (contact.paper_stiffness) {
+            return {friction_load_scale(reynolds, rp, contact.shear_rate), 1.0};
+        }
+        return {contact.stiffness * hydrodynamic_force_scale(reynolds, rp),
+                contact.roughness * fibers.diameter()};
+    }
+    /// |F_n| at surface overlap delta (L); 0 for delta >= 0.
+    double force(double delta) const {
+        if (delta >= 0.0) {
+            return 0.0;
+        }
+        const double x = -delta / length_scale;
+        return reference_force * x * std::sqrt(x);
+    }
+    /// Tangent stiffness d|F_n|/d|delta| = 1.5 |F_n| / |delta| (fiber unit times L per L).
+    double stiffness(double delta) const {
+        if (delta >= 0.0) {
+            return 0.0;
+        }
+        return 1.5 * reference_force * std::sqrt(-delta / length_scale) / length_scale;
+    }
+    /// Potential U(delta) = (2/5) F_ref ell (|delta|/ell)^(5/2), so that |F_n| = -dU/dh.
+    double energy(double delta) const {
+        if (delta >= 0.0) {
+            return 0.0;
+        }
+        const double x = -delta / length_scale;
+        return 0.4 * reference_force * length_scale * x * x * std::sqrt(x);
+    }
+};
+
+/// Coulomb friction limit |F_t| <= mu |F_n| with mu from contact.friction.
+struct FrictionLaw {
+    enum class Kind { load_dependent, constant, none };
+    Kind kind = Kind::load_dependent;
+    double coefficient = 0.5; ///< mu for Kind::constant
+    double load_scale = 1.0;  ///< F0, fiber unit times L (Kind::load_dependent)
+
+    static FrictionLaw from(const ContactParams& contact, const FiberParams& fibers,
+                            double reynolds) {
+        FrictionLaw law;
+        if (contact.friction == "load-dependent") {
+            law.kind = Kind::load_dependent;
+        } else if (contact.friction == "constant") {
+            law.kind = Kind::constant;
+        } else if (contact.friction == "none") {
+            law.kind = Kind::none;
+        } else {
+            throw std::invalid_argument("contact.friction: unknown law '" + contact.friction +
+                                        "'");
+        }
+        law.coefficient = contact.friction_coefficient;
+        law.load_scale = friction_load_scale(reynolds, fibers.slenderness(), contact.shear_rate);
+        return law;
+    }
+
+    /// y / tanh(y), finite and smooth at y = 0 (series 1 + y^2/3 - y^4/45 below 1e-3).
+    static double y_coth_y(double y) {
+        if (y < 1e-3) {
+            const double y2 = y * y;
+            return 1.0 + y2 / 3.0 - y2 * y2 / 45.0;
+        }
+        return y / std::tanh(y);
+    }
+    /// Brizmer et al. (2007), seed eq. frictionlaw: mu = 0.27 coth(0.27 x^0.35), x = |F_n|/F0.
+    /// Infinite at x = 0 (no load); use traction_limit() for forces.
+    double mu(double normal_force) const {
+        switch (kind) {
+        case Kind::load_dependent: {
+            const double y = 0.27 * std::pow(normal_force / load_scale, 0.35);
+            return 0.27 / std::tanh(y);
+        }
+        case Kind::constant:
+            return coefficient;
+        case Kind::none:
+            return 0.0;
+        }
+        return 0.0;
+    }
+    /// mu |F_n| (fiber unit times L). For Brizmer: F0 x^0.65 (y coth y), y = 0.27 x^0.35,
+    /// i.e. 0.27 x coth(y) F0 without dividing by a vanishing tanh: tends to F0 x^0.65.
+    double traction_limit(double normal_force) const {
+        switch (kind) {
+        case Kind::load_dependent: {
+            if (normal_force <= 0.0) {
+                return 0.0;
+            }
+            const double x = normal_force / load_scale;
+            const double y = 0.27 * std::pow(x, 0.35);
+            return load_scale * std::pow(x, 0.65) * y_coth_y(y);
+        }
+        case Kind::constant:
+            return coefficient * normal_force;
+        case Kind::none:
+            return 0.0;
+        }
+        return 0.0;
+    }
+};
+
+/// Lubrication correction of Lindstrom and Uesaka (2008), seed eqs. lub1, lub2 and the min
+/// rule. All coefficients C give a TOTAL force F = -C hdot on the pair (fiber unit times L per
+/// gamma_dot L), hdot the relative normal velocity of the closest points.
+struct LubricationLaw {
+    bool enabled = true;
+    bool theory = false;       ///< "theory": exact lubrication limits; "paper": seed formulas
+    double reynolds = 0.1;
+    double slenderness = 1.0 / 16.0; ///< r_p = d/L
+    double diameter = 1.0 / 16.0;    ///< d, L
+    double roughness = 0.05 / 16.0;  ///< h_r, L: the gap floor
+    double range = 0.25 / 16.0;      ///< d/4, L: the correction acts for h < d/4
+
+    static LubricationLaw from(const LubricationParams& lub, const ContactParams& contact,
+                               const FiberParams& fibers, double reynolds) {
+        LubricationLaw law;
+        law.enabled = lub.enabled;
+        if (lub.prefactors == "paper") {
+            law.theory = false;
+        } else if (lub.prefactors == "theory") {
+            law.theory = true;
+        } else {
+            throw std::invalid_argument("lubrication.prefactors: unknown value '" +
+                                        lub.prefactors + "'");
+        }
+        law.reynolds = reynolds;
+        law.slenderness = fibers.slenderness();
+        law.diameter = fibers.diameter();
+        law.roughness = contact.roughness * fibers.diameter();
+        law.range = 0.25 * fibers.diameter();
+        return law;
+    }
+
+    /// Non-parallel (crossed) cylinders, total force per hdot: seed eq. lub1 (Yamane 1994),
+    /// 12 / (Re sin(alpha) h); "theory": 6 pi eta a^2 / (h sin alpha), i.e. 6 / (Re sin alpha h).
+    double crossed(double gap, double sin_angle) const {
+        const double prefactor = theory ? 6.0 : 12.0;
+        return prefactor / (reynolds * std::max(sin_angle, 1e-300) * gap);
+    }
+    /// Parallel cylinders, force per unit length per hdot: seed eq. lub2 (Kromkamp 2005),
+    /// 4 / (pi Re r_p^2) (A1 + A2 h/a) (h/a)^(-3/2), a = d/2; "theory": (3 pi/2) eta (a/h)^(3/2)
+    /// per length, i.e. 6 / (Re r_p^2) (a/h)^(3/2).
+    double parallel_per_length(double gap) const {
+        const double a = 0.5 * diameter;
+        const double x = gap / a;
+        const double rp2 = slenderness * slenderness;
+        if (theory) {
+            return 6.0 / (reynolds * rp2 * x * std::sqrt(x));
+        }
+        constexpr double a1 = 3.0 * std::numbers::pi * std::numbers::sqrt2 / 8.0;
+        constexpr double a2 = 207.0 * std::numbers::pi * std::numbers::sqrt2 / 160.0;
+        return 4.0 / (std::numbers::pi * reynolds * rp2) * (a1 + a2 * x) / (x * std::sqrt(x));
+    }
+    /// The min rule F^l = min(F1/ds, F2) per length, as a total over the pair's length share
+    /// `length` (ds for crossing segments): min(F1, F2 length).
+    double full(double gap, double sin_angle, double length) const {
+        return std::min(crossed(gap, sin_angle), parallel_per_length(gap) * length);
+    }
+    /// Correction coefficient F^lc = F^l(max(h, h_r)) - F^l(d/4) for h < d/4, else 0.
+    double correction(double gap, double sin_angle, double length) const {
+        if (!enabled || gap >= range) {
+            return 0.0;
+        }
+        const double h = std::max(gap, roughness);
+        return std::max(full(h, sin_angle, length) - full(range, sin_angle, length), 0.0);
+    }
+};
+
+/// Repulsive part of the Morse potential between a fiber point and a wall (seed, walls):
+/// U(r) = D_e (1 - exp(-beta (r - r_e)))^2 for r < r_e, 0 beyond (the Morse potential shifted
+/// by D_e and cut at its minimum), so F = -dU/dr = 2 beta D_e (exp(-2 beta (r - r_e)) -
+/// exp(-beta (r - r_e))) >= 0 pushes the point away from the wall. r: distance to the wall, L.
+struct WallLaw {
+    double strength = 0.0; ///< D_e in fiber force unit times L^2 (converted from WallParams)
+    double beta = 50.0;    ///< 1 / range, 1/L
+    double cutoff = 0.15;  ///< r_e, L
+
+    static WallLaw from(const WallParams& walls, const FiberParams& fibers, double reynolds) {
+        return {walls.strength * viscous_to_fiber_force(reynolds, fibers.slenderness()),
+                1.0 / walls.range, walls.cutoff};
+    }
+    /// Total repulsive force on one point at distance r from the wall (fiber unit times L).
+    double force(double r) const {
+        if (r >= cutoff) {
+            return 0.0;
+        }
+        const double e = std::exp(-beta * (r - cutoff));
+        return 2.0 * beta * strength * (e * e - e);
+    }
+    /// U(r), fiber unit times L^2.
+    double energy(double r) const {
+        if (r >= cutoff) {
+            return 0.0;
+        }
+        const double u = 1.0 - std::exp(-beta * (r - cutoff));
+        return strength * u * u;
+    }
+};
+
+} // namespace fibershear

@@ -1,0 +1,387 @@
+#include "interactions/Interactions.hpp"
+
+#include "interactions/SegmentGeometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace fibershear {
+
+namespace {
+
+/// Same-fiber segment pairs closer than this many segments are skipped: their axes are within
+/// the interaction range along a straight fiber (|i - j| - 1 segments of length ds between
+/// them must exceed d + d/4), and neighbours share a node.
+int same_fiber_separation(const FiberParams& fibers) {
+    const double range = 1.25 * fibers.diameter();
+    const int gap_segments = static_cast<int>(std::ceil(range / fibers.segment_length()));
+    return std::max(2, gap_segments + 1);
+}
+
+/// Length share of point p of a fiber of np points (ds, ds/2 at the ends): its mass, since
+/// the mass per unit length is 1 in the fiber unit.
+double length_share(int p, int np, double ds) { return (p == 0 || p == np - 1) ? 0.5 * ds : ds; }
+
+/// A unit vector normal to u (for coincident axes, where the separation has no direction).
+Vec3 any_normal(const Vec3& u) {
+    const Vec3 trial = std::abs(u.x) < 0.9 * norm(u) ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
+    const Vec3 n = cross(u, trial);
+    return n / norm(n);
+}
+
+} // namespace
+
+Interactions::Interactions(const Parameters& params, std::array<double, 3> box)
+    : m_box(box), m_diameter(params.fibers.diameter()),
+      m_roughness(params.contact.roughness * params.fibers.diameter()),
+      m_range(1.25 * params.fibers.diameter()),
+      m_tangential_ratio(params.contact.tangential_stiffness),
+      m_normal(HertzNormalLaw::from(params.contact, params.fibers, params.flow.reynolds)),
+      m_friction(FrictionLaw::from(params.contact, params.fibers, params.flow.reynolds)),
+      m_lubrication(LubricationLaw::from(params.lubrication, params.contact, params.fibers,
+                                         params.flow.reynolds)),
+      m_wall(WallLaw::from(params.walls, params.fibers, params.flow.reynolds)),
+      m_cells(box, 1.25 * params.fibers.diameter(), same_fiber_separation(params.fibers)) {}
+
+void Interactions::set_contact_history(std::vector<ContactRecord> history) {
+    std::sort(history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
+        return p.fiber_a != q.fiber_a ? p.fiber_a < q.fiber_a : p.fiber_b < q.fiber_b;
+    });
+    m_history = std::move(history);
+}
+
+void Interactions::compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity) {
+    m_fiber_count = fibers.count();
+    m_cells.build(fibers);
+    evaluate_candidates(fibers);
+    select_contacts();
+    match_history(fibers.segment_length());
+    evaluate_contacts(fibers, predicted_velocity ? *predicted_velocity : fibers.velocity, dt);
+    add_to_points(fibers);
+    add_wall_forces(fibers);
+}
+
+void Interactions::evaluate_candidates(const FiberSet& fibers) {
+    const auto& list = m_cells.pairs();
+    const int np = fibers.points_per_fiber();
+    const int per_fiber = np - 1;
+    const int last = per_fiber - 1;
+    const int count = static_cast<int>(list.size());
+    m_candidates.resize(list.size());
+    const auto& X = fibers.position;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < count; ++k) {
+        Candidate& c = m_candidates[k];
+        c.fiber_a = list[k].first / per_fiber;
+        c.segment_a = list[k].first - c.fiber_a * per_fiber;
+        c.fiber_b = list[k].second / per_fiber;
+        c.segment_b = list[k].second - c.fiber_b * per_fiber;
+        const std::size_t ia = fibers.index(c.fiber_a, c.segment_a);
+        const std::size_t ib = fibers.index(c.fiber_b, c.segment_b);
+        const Vec3 a0 = X.get(ia);
+        const Vec3 a1 = X.get(ia + 1);
+        c.shift = m_cells.image_shift(0.5 * (a0 + a1), 0.5 * (X.get(ib) + X.get(ib + 1)));
+        const Vec3 b0 = X.get(ib) + c.shift;
+        const Vec3 b1 = X.get(ib + 1) + c.shift;
+        const SegmentClosestPoints g = closest_points(a0, a1, b0, b1);
+        c.s = g.s;
+        c.t = g.t;
+        c.distance = g.distance;
+        c.sin_angle = g.sin_angle;
+        c.overlap = g.overlap;
+        c.parallel = g.parallel;
+        c.separation = g.separation;
+        bool keep = g.distance < m_range;
+        // One contact per local minimum of the fiber-fiber distance. A closest point at a
+        // segment's far node belongs to the next segment (which sees it at its start).
+        if (keep && ((g.s == 1.0 && c.segment_a < last) || (g.t == 1.0 && c.segment_b < last))) {
+            keep = false;
+        }
+        // A closest point at a start node is a local minimum only if the distance does not
+        // fall into the previous segment: d|r|^2 = 2 r . dP_a = -2 r . dP_b (KKT of the convex
+        // distance on the neighbouring segment pair). The tolerance admits minima rounded onto
+        // the node; the duplicate they may create is merged in select_contacts().
+        const double tol = 1e-9;
+        if (keep && g.s == 0.0 && c.segment_a > 0) {
+            const Vec3 step = X.get(ia - 1) - a0;
+            keep = dot(g.separation, step) >= -tol * g.distance * norm(step);
+        }
+        if (keep && g.t == 0.0 && c.segment_b > 0) {
+            const Vec3 step = X.get(ib - 1) + c.shift - b0;
+            keep = dot(g.separation, step) <= tol * g.distance * norm(step);
+        }
+        // Parallel segments touching only end to end: the flat minimum there is covered by the
+        // overlapping segment pairs, unless both points are free fiber ends.
+        if (keep && g.parallel && g.overlap <= 0.0) {
+            const bool end_a = (g.s == 0.0 && c.segment_a == 0) || (g.s == 1.0 && c.segment_a == last);
+            const bool end_b = (g.t == 0.0 && c.segment_b == 0) || (g.t == 1.0 && c.segment_b == last);
+            keep = end_a && end_b;
+        }
+        c.keep = keep;
+    }
+}
+
+void Interactions::select_contacts() {
+    m_selected.clear();
+    const int count = static_cast<int>(m_candidates.size());
+    for (int k = 0; k < count; ++k) {
+        if (m_candidates[k].keep) {
+            m_selected.push_back(k);
+        }
+    }
+    // Group by fiber pair; the key is unique, so the order does not depend on the threads.
+    std::sort(m_selected.begin(), m_selected.end(), [this](int p, int q) {
+        const Candidate& a = m_candidates[p];
+        const Candidate& b = m_candidates[q];
+        if (a.fiber_a != b.fiber_a) return a.fiber_a < b.fiber_a;
+        if (a.fiber_b != b.fiber_b) return a.fiber_b < b.fiber_b;
+        if (a.segment_a != b.segment_a) return a.segment_a < b.segment_a;
+        return a.segment_b < b.segment_b;
+    });
+    // Merge minima found twice (a minimum at a node seen from both of its segments within the
+    // rounding tolerance above): same fiber pair, same place on both fibers.
+    constexpr double same_place = 1e-6; // in segments
+    std::size_t out = 0;
+    std::size_t group = 0;
+    for (std::size_t k = 0; k < m_selected.size(); ++k) {
+        const Candidate& c = m_candidates[m_selected[k]];
+        if (out > 0) {
+            const Candidate& g = m_candidates[m_selected[group]];
+            if (g.fiber_a != c.fiber_a || g.fiber_b != c.fiber_b) {
+                group = out;
+            }
+        }
+        bool duplicate = false;
+        for (std::size_t q = group; q < out && !duplicate; ++q) {
+            const Candidate& o = m_candidates[m_selected[q]];
+            duplicate = std::abs(o.segment_a + o.s - c.segment_a - c.s) < same_place &&
+                        std::abs(o.segment_b + o.t - c.segment_b - c.t) < same_place;
+        }
+        if (!duplicate) {
+            m_selected[out++] = m_selected[k];
+        }
+    }
+    m_selected.resize(out);
+}
+
+void Interactions::match_history(double ds) {
+    // A contact keeps its spring while it lasts, also when its closest point moves to a
+    // neighbouring segment pair: match it to the nearest record of the same fiber pair
+    // within one segment on both fibers (a contact moves far less than ds per step).
+    m_matched.assign(m_selected.size(), -1);
+    m_history_used.assign(m_history.size(), 0);
+    for (std::size_t k = 0; k < m_selected.size(); ++k) {
+        const Candidate& c = m_candidates[m_selected[k]];
+        const double delta = c.distance - m_diameter - m_roughness;
+        if (delta >= 0.0) {
+            continue;
+        }
+        const double la = (c.segment_a + c.s) * ds;
+        const double lb = (c.segment_b + c.t) * ds;
+        const auto lower = std::lower_bound(
+            m_history.begin(), m_history.end(), c,
+            [](const ContactRecord& r, const Candidate& key) {
+                return r.fiber_a != key.fiber_a ? r.fiber_a < key.fiber_a : r.fiber_b < key.fiber_b;
+            });
+        double best = std::numeric_limits<double>::infinity();
+        int best_index = -1;
+        for (auto it = lower; it != m_history.end() && it->fiber_a == c.fiber_a &&
+                              it->fiber_b == c.fiber_b;
+             ++it) {
+            const auto index = static_cast<std::size_t>(it - m_history.begin());
+            const double da = std::abs(it->location_a - la);
+            const double db = std::abs(it->location_b - lb);
+            if (!m_history_used[index] && da <= ds && db <= ds && da + db < best) {
+                best = da + db;
+                best_index = static_cast<int>(index);
+            }
+        }
+        if (best_index >= 0) {
+            m_history_used[static_cast<std::size_t>(best_index)] = 1;
+            m_matched[k] = best_index;
+        }
+    }
+}
+
+void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& lub_velocity,
+                                     double dt) {
+    const int np = fibers.points_per_fiber();
+    const double ds = fibers.segment_length();
+    const int nfib = fibers.count();
+    m_centers.resize(static_cast<std::size_t>(nfib));
+#pragma omp parallel for schedule(static)
+    for (int f = 0; f < nfib; ++f) {
+        m_centers[f] = fibers.center(f);
+    }
+    const std::size_t n = m_selected.size();
+    m_pairs.resize(n);
+    m_splits.resize(n);
+    m_new_records.resize(n);
+    m_record_valid.assign(n, 0);
+    const auto& V = fibers.velocity;
+    const auto& X = fibers.position;
+    const int count = static_cast<int>(n);
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < count; ++k) {
+        const Candidate& c = m_candidates[m_selected[k]];
+        Split& split = m_splits[k];
+        split.a0 = fibers.index(c.fiber_a, c.segment_a);
+        split.a1 = split.a0 + 1;
+        split.b0 = fibers.index(c.fiber_b, c.segment_b);
+        split.b1 = split.b0 + 1;
+        split.s = c.s;
+        split.t = c.t;
+        const double s = c.s;
+        const double t = c.t;
+
+        Vec3 normal;
+        if (c.distance > 1e-12 * m_diameter) {
+            normal = c.separation / c.distance;
+        } else {
+            const Vec3 u = X.get(split.a1) - X.get(split.a0);
+            const Vec3 v = X.get(split.b1) - X.get(split.b0);
+            const Vec3 w = cross(u, v);
+            normal = norm(w) > 1e-12 * norm(u) * norm(v) ? w / norm(w) : any_normal(u);
+        }
+        const double gap = c.distance - m_diameter;
+        const double delta = gap - m_roughness;
+
+        // Lubrication, implicit per pair: with the pair's inverse effective mass
+        // m^-1 = sum_points w_p^2 / m_p (w_p the split weight, m_p the point's length share)
+        // the new relative normal velocity is hdot = hdot_pred / (1 + C dt m^-1), so the force
+        // -C hdot never reverses the approach however stiff C dt is.
+        const double length = c.parallel ? c.overlap : ds;
+        const double coefficient = m_lubrication.correction(gap, c.sin_angle, length);
+        Vec3 lubrication;
+        if (coefficient > 0.0) {
+            const double inv_mass =
+                (1.0 - s) * (1.0 - s) / length_share(c.segment_a, np, ds) +
+                s * s / length_share(c.segment_a + 1, np, ds) +
+                (1.0 - t) * (1.0 - t) / length_share(c.segment_b, np, ds) +
+                t * t / length_share(c.segment_b + 1, np, ds);
+            const Vec3 va = (1.0 - s) * lub_velocity.get(split.a0) + s * lub_velocity.get(split.a1);
+            const Vec3 vb = (1.0 - t) * lub_velocity.get(split.b0) + t * lub_velocity.get(split.b1);
+            const double hdot = dot(va - vb, normal);
+            lubrication = (-coefficient * hdot / (1.0 + coefficient * dt * inv_mass)) * normal;
+        }
+
+        // Contact: Hertz normal force and a Cundall-Strack tangential spring capped by Coulomb.
+        Vec3 contact;
+        double fn = 0.0;
+        double ft = 0.0;
+        double mu = 0.0;
+        const bool in_contact = delta < 0.0;
+        if (in_contact) {
+            fn = m_normal.force(delta);
+            Vec3 spring;
+            if (m_matched[k] >= 0) {
+                // Rotate the old spring into the current tangent plane, keeping its length.
+                const Vec3 old = m_history[static_cast<std::size_t>(m_matched[k])].spring;
+                spring = old - dot(old, normal) * normal;
+                const double len = norm(spring);
+                if (len > 0.0) {
+                    spring *= norm(old) / len;
+                }
+            }
+            const Vec3 va = (1.0 - s) * V.get(split.a0) + s * V.get(split.a1);
+            const Vec3 vb = (1.0 - t) * V.get(split.b0) + t * V.get(split.b1);
+            const Vec3 vrel = va - vb;
+            spring += (vrel - dot(vrel, normal) * normal) * dt;
+            const double kt = m_tangential_ratio * m_normal.stiffness(delta);
+            Vec3 tangential = -kt * spring;
+            const double limit = m_friction.traction_limit(fn);
+            const double magnitude = norm(tangential);
+            if (magnitude > limit) {
+                // Slip: the force sits on the Coulomb limit and the spring shrinks to match.
+                tangential *= magnitude > 0.0 ? limit / magnitude : 0.0;
+                spring = kt > 0.0 ? tangential * (-1.0 / kt) : Vec3{};
+            }
+            ft = norm(tangential);
+            mu = m_friction.kind == FrictionLaw::Kind::none ? 0.0 : m_friction.mu(fn);
+            contact = fn * normal + tangential;
+            m_new_records[k] = {c.fiber_a, c.fiber_b, (c.segment_a + s) * ds,
+                                (c.segment_b + t) * ds, spring};
+            m_record_valid[k] = 1;
+        }
+        split.force = contact + lubrication;
+
+        Vec3 branch = m_centers[c.fiber_a] - m_centers[c.fiber_b];
+        branch.x -= m_box[0] * std::round(branch.x / m_box[0]);
+        branch.z -= m_box[2] * std::round(branch.z / m_box[2]);
+        m_pairs[k] = PairForce{c.fiber_a, c.fiber_b, contact, lubrication, branch, fn, ft, mu,
+                               in_contact ? -delta / m_diameter : 0.0, in_contact};
+    }
+    // Keep the springs of the contacts that are still active; the others are forgotten.
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (m_record_valid[k]) {
+            m_new_records[out++] = m_new_records[k];
+        }
+    }
+    m_new_records.resize(out);
+    std::swap(m_history, m_new_records);
+}
+
+void Interactions::add_to_points(FiberSet& fibers) const {
+    const int np = fibers.points_per_fiber();
+    const double ds = fibers.segment_length();
+    auto& F = fibers.interaction_force;
+    // Serial, in the contacts' fixed order: sums independent of the thread count.
+    for (const Split& sp : m_splits) {
+        const auto share = [&](std::size_t index) {
+            return length_share(static_cast<int>(index % static_cast<std::size_t>(np)), np, ds);
+        };
+        F.add(sp.a0, ((1.0 - sp.s) / share(sp.a0)) * sp.force);
+        F.add(sp.a1, (sp.s / share(sp.a1)) * sp.force);
+        F.add(sp.b0, (-(1.0 - sp.t) / share(sp.b0)) * sp.force);
+        F.add(sp.b1, (-sp.t / share(sp.b1)) * sp.force);
+    }
+}
+
+void Interactions::add_wall_forces(FiberSet& fibers) {
+    const int np = fibers.points_per_fiber();
+    const double ds = fibers.segment_length();
+    const double ly = m_box[1];
+    const auto& Y = fibers.position.y;
+    auto& Fy = fibers.interaction_force.y;
+    const int total = static_cast<int>(fibers.total_points());
+    double closest = std::numeric_limits<double>::infinity();
+#pragma omp parallel for schedule(static) reduction(min : closest)
+    for (int p = 0; p < total; ++p) {
+        const double bottom = Y[p];
+        const double top = ly - Y[p];
+        closest = std::min(closest, std::min(bottom, top));
+        // The Morse force is a total force on the point: divide by its length share.
+        const double force = m_wall.force(bottom) - m_wall.force(top);
+        if (force != 0.0) {
+            Fy[p] += force / length_share(p % np, np, ds);
+        }
+    }
+    m_min_wall_distance = closest;
+}
+
+InteractionDiagnostics Interactions::diagnostics() const {
+    InteractionDiagnostics d;
+    double mu_sum = 0.0;
+    double fn_sum = 0.0;
+    double ft_sum = 0.0;
+    for (const PairForce& p : m_pairs) {
+        if (p.in_contact) {
+            ++d.contacts;
+            mu_sum += p.mu;
+            fn_sum += p.normal_force;
+            ft_sum += p.tangential_force;
+            d.max_overlap = std::max(d.max_overlap, p.overlap);
+        }
+    }
+    d.pairs = static_cast<int>(m_pairs.size());
+    d.mu_avg = d.contacts > 0 ? mu_sum / d.contacts : 0.0;
+    d.friction_ratio = fn_sum > 0.0 ? ft_sum / fn_sum : 0.0;
+    d.contacts_per_fiber = m_fiber_count > 0 ? 2.0 * d.contacts / m_fiber_count : 0.0;
+    d.min_wall_distance = m_min_wall_distance;
+    return d;
+}
+
+} // namespace fibershear

@@ -1,0 +1,124 @@
+#pragma once
+/// \file Interactions.hpp
+/// Fiber-fiber interactions (lubrication correction, Hertz contact, Coulomb friction with a
+/// Cundall-Strack spring) and fiber-wall repulsion (Morse), DESIGN.md section 3 and section 4
+/// points 5, 6, 9; the laws are in ForceLaws.hpp, the units and choices in docs/interactions.md.
+///
+/// One step: cell list over segments -> closest points of every candidate segment pair ->
+/// keep one contact per local minimum of the distance between two fibers -> forces per contact
+/// (in parallel, into per-contact slots) -> added to the points in a fixed order (so the result
+/// does not depend on the thread count) -> wall forces per point.
+
+#include "core/Parameters.hpp"
+#include "fibers/FiberSet.hpp"
+#include "interactions/CellList.hpp"
+#include "interactions/ForceLaws.hpp"
+#include "interactions/PairForce.hpp"
+
+#include <array>
+#include <vector>
+
+namespace fibershear {
+
+/// Per-step diagnostics of the interactions (DESIGN.md section 4 point 6, section 6).
+struct InteractionDiagnostics {
+    double mu_avg = 0.0;             ///< mean mu over the active contacts (0 if none)
+    double friction_ratio = 0.0;     ///< sum |F_t| / sum |F_n| over the contacts (0 if none)
+    double contacts_per_fiber = 0.0; ///< 2 x contacts / fibers
+    double max_overlap = 0.0;        ///< largest -delta / d over the contacts (0 if none)
+    int contacts = 0;                ///< pairs with delta < 0
+    int pairs = 0;                   ///< interacting pairs (contact or lubrication)
+    double min_wall_distance = 0.0;  ///< smallest distance of a fiber point to a wall, L
+};
+
+/// The friction spring of one contact, kept from step to step while the contact lasts: a
+/// plain record so that checkpoints can write and read it. Key: (fiber_a, fiber_b, location).
+struct ContactRecord {
+    int fiber_a = 0;         ///< fiber_a <= fiber_b
+    int fiber_b = 0;
+    double location_a = 0.0; ///< arclength of the contact point on fiber a, in [0, 1] L
+    double location_b = 0.0; ///< arclength of the contact point on fiber b, in [0, 1] L
+    Vec3 spring;             ///< tangential displacement xi (L); F_t on a = -k_t xi
+};
+
+/// The interactions of one run. Allocates in the constructor and while the number of pairs
+/// grows; no allocation in steady state.
+class Interactions {
+  public:
+    /// params: the run's input (flow.reynolds, fibers, contact, lubrication, walls);
+    /// box: Lx, Ly, Lz in L (walls at y = 0 and y = Ly, periodic in x and z).
+    Interactions(const Parameters& params, std::array<double, 3> box);
+
+    /// ADD the interaction forces per unit length (fiber unit rho (pi d^2/4) gamma_dot^2 L) to
+    /// fibers.interaction_force (the caller zeroes it). Friction springs advance by dt.
+    /// `predicted_velocity` (optional, [3 x total_points], gamma_dot L): the velocity the points
+    /// would have at the new time level without lubrication; the lubrication is implicit in
+    /// it (docs/interactions.md). Without it fibers.velocity is used.
+    void compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity = nullptr);
+
+    /// The interacting pairs of the last compute(), sorted by (fiber_a, fiber_b, location).
+    const std::vector<PairForce>& pairs() const { return m_pairs; }
+    InteractionDiagnostics diagnostics() const;
+
+    /// Friction springs of the active contacts (for checkpoints), sorted by fiber pair.
+    const std::vector<ContactRecord>& contact_history() const { return m_history; }
+    void set_contact_history(std::vector<ContactRecord> history);
+
+    const HertzNormalLaw& normal_law() const { return m_normal; }
+    const FrictionLaw& friction_law() const { return m_friction; }
+    const LubricationLaw& lubrication_law() const { return m_lubrication; }
+    const WallLaw& wall_law() const { return m_wall; }
+    /// Axis distance d + d/4 below which a pair of segments interacts, L.
+    double interaction_range() const { return m_range; }
+    const CellList& cell_list() const { return m_cells; }
+
+  private:
+    /// A segment pair after the closest-point kernel.
+    struct Candidate {
+        int fiber_a, fiber_b, segment_a, segment_b;
+        double s, t, distance, sin_angle, overlap;
+        bool parallel;
+        Vec3 separation; ///< P_a - P_b with b's minimum image
+        Vec3 shift;      ///< minimum-image shift added to fiber b's points
+        bool keep;
+    };
+    /// Where a contact's force goes: the two points of each segment and their weights.
+    struct Split {
+        std::size_t a0, a1, b0, b1;
+        double s, t;
+        Vec3 force; ///< total force on a (b gets -force)
+    };
+
+    void evaluate_candidates(const FiberSet& fibers);
+    void select_contacts();
+    void match_history(double ds);
+    void evaluate_contacts(const FiberSet& fibers, const PointArrays& lub_velocity, double dt);
+    void add_to_points(FiberSet& fibers) const;
+    void add_wall_forces(FiberSet& fibers);
+
+    std::array<double, 3> m_box;
+    double m_diameter;
+    double m_roughness;
+    double m_range;
+    double m_tangential_ratio;
+    HertzNormalLaw m_normal;
+    FrictionLaw m_friction;
+    LubricationLaw m_lubrication;
+    WallLaw m_wall;
+    CellList m_cells;
+
+    std::vector<Candidate> m_candidates;
+    std::vector<int> m_selected;       ///< indices into m_candidates, one per contact
+    std::vector<int> m_matched;        ///< per contact: index into m_history or -1
+    std::vector<Vec3> m_centers;
+    std::vector<PairForce> m_pairs;
+    std::vector<Split> m_splits;
+    std::vector<ContactRecord> m_new_records;
+    std::vector<char> m_record_valid;
+    std::vector<char> m_history_used;
+    std::vector<ContactRecord> m_history;
+    int m_fiber_count = 0;
+    double m_min_wall_distance = 0.0;
+};
+
+} // namespace fibershear
