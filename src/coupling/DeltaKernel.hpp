@@ -1,0 +1,57 @@
+#pragma once
+/// \file DeltaKernel.hpp
+/// The three-point regularised delta function of Roma, Peskin and Berger (1999,
+/// J. Comput. Phys. 153, eq. (22)), DESIGN.md section 3:
+///   phi(r) = (1 + sqrt(1 - 3 r^2)) / 3                     for |r| <= 1/2,
+///            (5 - 3 |r| - sqrt(1 - 3 (1 - |r|)^2)) / 6     for 1/2 <= |r| <= 3/2,
+///            0                                             beyond,
+/// r in grid spacings; delta_h(x) = phi(x/h) phi(y/h) phi(z/h) / h^3. For any offset it sums
+/// to one over the grid points and has zero first moment, so interpolation reproduces linear
+/// fields and spreading carries the total force and its first moment exactly.
+
+#include <cmath>
+
+namespace fibershear {
+
+/// phi(r) of Roma et al. (1999), r in grid spacings.
+inline double roma_kernel(double r) {
+    const double a = std::abs(r);
+    if (a <= 0.5) {
+        return (1.0 + std::sqrt(1.0 - 3.0 * a * a)) / 3.0;
+    }
+    if (a <= 1.5) {
+        const double b = 1.0 - a;
+        return (5.0 - 3.0 * a - std::sqrt(1.0 - 3.0 * b * b)) / 6.0;
+    }
+    return 0.0;
+}
+
+/// The three non-zero weights of the kernel in one direction: grid points first, first + 1,
+/// first + 2 get weight[0..2] for a point at r grid spacings from index 0's location.
+struct KernelStencil {
+    int first;
+    double weight[3];
+};
+
+/// Stencil of a point at r = x/h - offset (offset: the location's StaggeredGrid::offset).
+/// The nearest index c = floor(r + 1/2) and a = r - c in [-1/2, 1/2): phi(a), phi(a + 1),
+/// phi(1 - a) written out so that the three weights sum to one to round-off.
+inline KernelStencil roma_stencil(double r) {
+    const double c = std::floor(r + 0.5);
+    const double a = r - c;
+    const double root = std::sqrt(1.0 - 3.0 * a * a);
+    KernelStencil s;
+    s.first = static_cast<int>(c) - 1;
+    s.weight[1] = (1.0 + root) / 3.0;
+    s.weight[0] = (2.0 - 3.0 * a - root) / 6.0;
+    s.weight[2] = (2.0 + 3.0 * a - root) / 6.0;
+    return s;
+}
+
+/// Wraps a periodic index into [0, n).
+inline int wrap_index(int i, int n) {
+    const int r = i % n;
+    return r < 0 ? r + n : r;
+}
+
+} // namespace fibershear

@@ -1,0 +1,56 @@
+#pragma once
+/// \file ImmersedBoundary.hpp
+/// Interpolation of the staggered velocity at Lagrangian points and spreading of point forces
+/// onto the staggered body-force field with the Roma et al. (1999) kernel (DeltaKernel.hpp),
+/// periodic in x and z. Each component uses its own location's offsets (StaggeredGrid::offset):
+/// u on FaceX, v on FaceY, w on FaceZ. Neither reads nor writes ghost cells, and both are exact
+/// adjoints: with the grid inner product h^3 sum_faces and the point one sum_p weight_p,
+/// <S F, u> = <F, J u>.
+///
+/// The kernels never reach through the walls: callers check first that every point is at least
+/// 1.5 h from both walls (check_wall_clearance).
+
+#include "fibers/FiberSet.hpp"
+#include "grid/Field.hpp"
+#include "grid/StaggeredGrid.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace fibershear {
+
+/// Throws InstabilityError naming the first fiber and point (ids from 0) closer than 1.5 h to a
+/// wall (y < 1.5 h or y > Ly - 1.5 h), where the kernel would reach through the wall.
+void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers);
+
+/// U_ib = J u: out[p] = sum_faces u delta_h(x - X_p) h^3 for each point of `positions`
+/// ([3 x n], in L, any x and z: wrapped periodically). out is resized to n if needed.
+void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
+                 PointArrays& out);
+
+/// Adds sum_p weight[p] force[p] delta_h(x - X_p) to a body-force field (per unit volume).
+/// Threaded without races by two-colouring slabs of x-cells (each slab at least 3 cells wide,
+/// so slabs of one colour never touch the same faces): every face receives its contributions
+/// in an order fixed by the point indices alone, so the result is bitwise independent of the
+/// thread count.
+class Spreader {
+  public:
+    explicit Spreader(const StaggeredGrid& grid);
+
+    /// body_force += S(weight * force) at `positions` ([3 x n]); weight[n] (e.g. the
+    /// (pi/4) r_p^2 w_p ds of the coupling). Additive: clear the field first if needed.
+    void spread(const PointArrays& positions, const PointArrays& force,
+                const std::vector<double>& weight, VectorField& body_force);
+
+    int slab_count() const { return static_cast<int>(m_slab_first.size()) - 1; }
+
+  private:
+    StaggeredGrid m_grid;
+    std::vector<int> m_slab_first;   ///< first x-cell of each slab, plus nx at the end
+    std::vector<int> m_cell_slab;    ///< slab of each x-cell
+    std::vector<std::size_t> m_start; ///< first entry of each slab in m_order
+    std::vector<std::size_t> m_fill;
+    std::vector<std::size_t> m_order; ///< point indices sorted by slab (stable)
+};
+
+} // namespace fibershear

@@ -1,0 +1,71 @@
+#pragma once
+/// \file ImmersedFibers.hpp
+/// The coupled fiber sub-step of one time step (DESIGN.md section 3, "Immersed boundary" and
+/// "Fiber"): the only place that sees both the fluid's fields and the fibers.
+///
+/// Per step n, with the fluid velocity u^n and fibers at X^n, U^n = (X^n - X^(n-1))/dt:
+///  1. check that no point is within 1.5 dx of a wall (InstabilityError otherwise);
+///  2. U_ib^n = J u^n at X^n (previous_fluid_velocity keeps U_ib^(n-1));
+///  3. F = (U^n - U_ib^n) / dt, the force of the fiber on the fluid (DESIGN.md section 4.2);
+///  4. body_force = S((pi/4) r_p^2 w_p ds F) at X^n (cleared first): the same F the fiber feels
+///     as -F, so the momentum given to the fluid is exactly the one taken from the fibers;
+///  5. the fiber solve (FiberSolver): X^(n+1), U^(n+1).
+/// The caller then advances the fluid with that body force: u^(n+1).
+
+#include "core/Parameters.hpp"
+#include "coupling/ImmersedBoundary.hpp"
+#include "fibers/FiberSet.hpp"
+#include "fibers/FiberSolver.hpp"
+#include "grid/Field.hpp"
+#include "grid/StaggeredGrid.hpp"
+
+#include <vector>
+
+namespace fibershear {
+
+/// Seconds accumulated in the parts of advance().
+struct CouplingTimers {
+    double interpolation = 0.0;
+    double spreading = 0.0;
+    double fiber_solve = 0.0;
+};
+
+/// Couples a FiberSet (not owned: it must outlive this object) to a staggered velocity field.
+class ImmersedFibers {
+  public:
+    /// params: aspect_ratio (r_p = 1/AR), points (must match fibers), bending_rigidity B~;
+    /// reynolds Re and dt as the flow solver's. B = B~ / ((pi/4) r_p^2 Re).
+    ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
+                   double reynolds, double dt);
+
+    /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
+    /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).
+    void initialize(const VectorField& u);
+
+    /// Steps 1-5 above: reads u = u^n, overwrites body_force with the fibers' force density.
+    void advance(const VectorField& u, VectorField& body_force);
+
+    /// Max relative segment-length error after the last step.
+    double inextensibility_error() const { return m_solver.inextensibility_error(); }
+    /// Net force spread to the grid at the last advance, sum_p (pi/4) r_p^2 w_p ds F_p, in the
+    /// fluid's force unit rho gamma_dot^2 L^4 (equal to h^3 times the body force summed).
+    Vec3 net_coupling_force() const { return m_net_force; }
+    /// (pi/4) r_p^2 w_p ds of every point: converts a per-length fiber force to a fluid force.
+    const std::vector<double>& point_weights() const { return m_weight; }
+    const FiberSolver& solver() const { return m_solver; }
+    const CouplingTimers& timers() const { return m_timers; }
+    FiberSet& fibers() { return m_fibers; }
+    const FiberSet& fibers() const { return m_fibers; }
+
+  private:
+    StaggeredGrid m_grid;
+    FiberSet& m_fibers;
+    double m_dt;
+    FiberSolver m_solver;
+    Spreader m_spreader;
+    std::vector<double> m_weight;
+    Vec3 m_net_force;
+    CouplingTimers m_timers;
+};
+
+} // namespace fibershear

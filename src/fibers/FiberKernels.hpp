@@ -1,0 +1,166 @@
+#pragma once
+/// \file FiberKernels.hpp
+/// Small pure kernels of the fiber solver (Huang, Shin and Sung 2007, J. Comput. Phys. 226,
+/// neutrally buoyant form of the seed paper's eq. (pinal)); the loop over fibers is in
+/// FiberSolver.cpp.
+///
+/// Discretisation. Points X_i, i = 0..N-1, spacing ds = 1/(N-1); tension T_k on the half-points
+/// k + 1/2, k = 0..N-2. Each point carries the trapezoidal length w_i ds (w = 1/2 at the ends,
+/// 1 inside), the same weight the spreading uses, so that every internal force below sums to
+/// zero over a fiber (momentum is conserved exactly) and T = 0 at the free ends holds in the
+/// sense of a linear extrapolation from the first half-point.
+/// - Tension, per unit length: f^T_i = (T_{i+1/2} D_i - T_{i-1/2} D_{i-1}) / (w_i ds),
+///   D_k = (X_{k+1} - X_k) / ds, with T_{-1/2} = T_{N-1/2} = 0.
+/// - Bending, from the discrete energy E = (B / 2) sum_{i=1}^{N-2} |kappa_i|^2 ds,
+///   kappa_i = (X_{i+1} - 2 X_i + X_{i-1}) / ds^2: f^b_i = -dE/dX_i / (w_i ds)
+///   = -(B / ds^4) (A^T A X)_i / w_i. Inside it is -B X_ssss; at the ends it imposes
+///   X_ss = X_sss = 0 (eq. BC). The operator is translation and rotation invariant, so it
+///   carries no net force or torque.
+
+#include <cmath>
+#include <numbers>
+
+namespace fibershear {
+
+/// Bending coefficient B of the fiber equation (seed paper, B~ = (pi/4) r_p^2 Re B): the
+/// rigidity B~ = EI / (eta gamma_dot L^4) rescaled to the fiber's force unit
+/// rho (pi d^2 / 4) gamma_dot^2 L (DESIGN.md section 2). slenderness r_p = d/L.
+inline double bending_coefficient(double bending_rigidity, double slenderness, double reynolds) {
+    return bending_rigidity / (0.25 * std::numbers::pi * slenderness * slenderness * reynolds);
+}
+
+/// Trapezoidal weight of point p of n, in units of ds: 1/2 at the ends, 1 inside.
+inline double point_weight(int p, int n) { return (p == 0 || p == n - 1) ? 0.5 : 1.0; }
+
+/// Adds `coefficient` times the free-free bending stiffness A^T A (A: the (n-2) x n second
+/// difference) to a symmetric pentadiagonal matrix of size n stored as its diagonal d[n],
+/// first superdiagonal e[n-1] and second superdiagonal f[n-2].
+inline void add_bending_matrix(int n, double coefficient, double* d, double* e, double* f) {
+    constexpr double a[3] = {1.0, -2.0, 1.0};
+    for (int k = 1; k < n - 1; ++k) {
+        // Row k of A touches columns k-1, k, k+1: add coefficient * a a^T there.
+        for (int r = 0; r < 3; ++r) {
+            d[k - 1 + r] += coefficient * a[r] * a[r];
+        }
+        e[k - 1] += coefficient * a[0] * a[1];
+        e[k] += coefficient * a[1] * a[2];
+        f[k - 1] += coefficient * a[0] * a[2];
+    }
+}
+
+/// Adds `coefficient` times the implicit tension operator to a symmetric tridiagonal part
+/// (d[n], e[n-1]): (L_T X)_i = -(T_{i+1/2} (X_{i+1} - X_i) - T_{i-1/2} (X_i - X_{i-1})), i.e.
+/// minus the tension force of eq. (pinal) times ds^2, tension[n-1] on the half-points.
+inline void add_tension_matrix(int n, const double* tension, double coefficient, double* d,
+                               double* e) {
+    for (int k = 0; k < n - 1; ++k) {
+        const double t = coefficient * tension[k];
+        d[k] += t;
+        d[k + 1] += t;
+        e[k] -= t;
+    }
+}
+
+/// out[n] = coefficient * (A^T A x) (the bending stiffness times x, see add_bending_matrix).
+inline void bending_times(int n, double coefficient, const double* x, double* out) {
+    for (int i = 0; i < n; ++i) {
+        out[i] = 0.0;
+    }
+    for (int k = 1; k < n - 1; ++k) {
+        const double kappa = coefficient * (x[k + 1] - 2.0 * x[k] + x[k - 1]);
+        out[k - 1] += kappa;
+        out[k] -= 2.0 * kappa;
+        out[k + 1] += kappa;
+    }
+}
+
+/// out[n] += coefficient * (L_T x) (the implicit tension operator, see add_tension_matrix).
+inline void tension_times(int n, const double* tension, double coefficient, const double* x,
+                          double* out) {
+    for (int k = 0; k < n - 1; ++k) {
+        const double flux = coefficient * tension[k] * (x[k + 1] - x[k]);
+        out[k] -= flux;
+        out[k + 1] += flux;
+    }
+}
+
+/// LDL^T factorisation of a symmetric pentadiagonal matrix (d[n], e[n-1], f[n-2]), without
+/// pivoting (the fiber's matrix is dominated by its mass term W/dt^2 and its SPD bending part).
+/// Outputs the pivots D[n] and the unit lower factor's subdiagonals l1[n-1], l2[n-2].
+inline void factor_pentadiagonal(int n, const double* d, const double* e, const double* f,
+                                 double* D, double* l1, double* l2) {
+    for (int i = 0; i < n; ++i) {
+        double pivot = d[i];
+        if (i >= 1) {
+            pivot -= l1[i - 1] * l1[i - 1] * D[i - 1];
+        }
+        if (i >= 2) {
+            pivot -= l2[i - 2] * l2[i - 2] * D[i - 2];
+        }
+        D[i] = pivot;
+        if (i < n - 1) {
+            double off = e[i];
+            if (i >= 1) {
+                off -= l2[i - 1] * l1[i - 1] * D[i - 1];
+            }
+            l1[i] = off / pivot;
+        }
+        if (i < n - 2) {
+            l2[i] = f[i] / pivot;
+        }
+    }
+}
+
+/// Solves L D L^T x = b in place (x[n] holds b on entry), factors from factor_pentadiagonal.
+inline void solve_pentadiagonal(int n, const double* D, const double* l1, const double* l2,
+                                double* x) {
+    for (int i = 1; i < n; ++i) {
+        x[i] -= l1[i - 1] * x[i - 1];
+        if (i >= 2) {
+            x[i] -= l2[i - 2] * x[i - 2];
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        x[i] /= D[i];
+    }
+    for (int i = n - 2; i >= 0; --i) {
+        x[i] -= l1[i] * x[i + 1];
+        if (i + 2 < n) {
+            x[i] -= l2[i] * x[i + 2];
+        }
+    }
+}
+
+/// Thomas algorithm for a tridiagonal system of size n: sub[i] multiplies x[i-1] (sub[0]
+/// unused), diag[i] x[i], super[i] x[i+1] (super[n-1] unused). x holds the right-hand side on
+/// entry and the solution on exit; work[n] is scratch. No pivoting: the tension matrix is a
+/// negative definite Gram matrix, diagonally dominant.
+inline void solve_tridiagonal(int n, const double* sub, const double* diag, const double* super,
+                              double* x, double* work) {
+    double pivot = diag[0];
+    x[0] /= pivot;
+    for (int i = 1; i < n; ++i) {
+        work[i] = super[i - 1] / pivot;
+        pivot = diag[i] - sub[i] * work[i];
+        x[i] = (x[i] - sub[i] * x[i - 1]) / pivot;
+    }
+    for (int i = n - 2; i >= 0; --i) {
+        x[i] -= work[i + 1] * x[i + 1];
+    }
+}
+
+/// Discrete bending energy (B/2) sum_{i=1}^{n-2} |kappa_i|^2 ds of one fiber whose point
+/// coordinates are x[n], y[n], z[n] (contiguous), in the fiber's energy unit.
+inline double bending_energy(int n, const double* x, const double* y, const double* z,
+                             double ds, double bending) {
+    double sum = 0.0;
+    for (int i = 1; i < n - 1; ++i) {
+        const double kx = x[i + 1] - 2.0 * x[i] + x[i - 1];
+        const double ky = y[i + 1] - 2.0 * y[i] + y[i - 1];
+        const double kz = z[i + 1] - 2.0 * z[i] + z[i - 1];
+        sum += kx * kx + ky * ky + kz * kz;
+    }
+    return 0.5 * bending * sum / (ds * ds * ds);
+}
+
+} // namespace fibershear

@@ -1,0 +1,189 @@
+// Interpolation and spreading on the staggered grid: adjointness with the staggered offsets
+// and the periodic wrap, exact transfer of force and first moment, exact interpolation of
+// linear fields, thread-count independence, and the wall guard.
+#include "core/Error.hpp"
+#include "coupling/CouplingTestSupport.hpp"
+#include "coupling/ImmersedBoundary.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <random>
+
+using namespace fibershear;
+
+namespace {
+
+template <Location Loc>
+double dot_fields(const Field<Loc>& a, const Field<Loc>& b) {
+    double sum = 0.0;
+    for (int k = 0; k < a.nk(); ++k)
+        for (int j = 0; j < a.nj(); ++j)
+            for (int i = 0; i < a.ni(); ++i) sum += a(i, j, k) * b(i, j, k);
+    return sum;
+}
+
+/// Random points: some straddling the periodic boundaries (and outside [0, L) in x, z),
+/// all at least 1.5 h from the walls.
+PointArrays random_points(const StaggeredGrid& g, int n, std::mt19937& rng) {
+    std::uniform_real_distribution<double> ux(-g.lx(), 2.0 * g.lx());
+    std::uniform_real_distribution<double> uy(1.5 * g.dx(), g.ly() - 1.5 * g.dx());
+    std::uniform_real_distribution<double> uz(-0.1 * g.lz(), 1.1 * g.lz());
+    PointArrays p;
+    p.resize(static_cast<std::size_t>(n));
+    for (int q = 0; q < n; ++q) {
+        p.set(static_cast<std::size_t>(q), {ux(rng), uy(rng), uz(rng)});
+    }
+    return p;
+}
+
+} // namespace
+
+TEST(ImmersedBoundary, InterpolationAndSpreadingAreAdjoint) {
+    const StaggeredGrid grid(10, 12, 9, 0.25);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 200;
+    const PointArrays x = random_points(grid, n, rng);
+    PointArrays force;
+    force.resize(n);
+    std::vector<double> weight(n);
+    for (int q = 0; q < n; ++q) {
+        force.set(q, {r(rng), r(rng), r(rng)});
+        weight[q] = 0.5 + 0.5 * r(rng);
+    }
+    VectorField u(grid), f(grid);
+    test::fill_velocity(grid, u, [&](const Vec3&) { return Vec3{r(rng), r(rng), r(rng)}; });
+    f.fill(0.0);
+    Spreader spreader(grid);
+    spreader.spread(x, force, weight, f);
+    PointArrays ju;
+    interpolate(grid, u, x, ju);
+    const double h3 = std::pow(grid.dx(), 3);
+    const double lhs = h3 * (dot_fields(f.x, u.x) + dot_fields(f.y, u.y) + dot_fields(f.z, u.z));
+    double rhs = 0.0;
+    for (int q = 0; q < n; ++q) rhs += weight[q] * dot(force.get(q), ju.get(q));
+    // Both sides are the same sum of 200 * 27 * 3 products of order one in another order.
+    EXPECT_NEAR(lhs, rhs, 1e-12 * std::abs(rhs) + 1e-12);
+    EXPECT_GT(std::abs(rhs), 1.0);
+}
+
+TEST(ImmersedBoundary, SpreadingCarriesTotalForceAndFirstMoment) {
+    const StaggeredGrid grid(16, 16, 16, 1.0 / 8.0);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> in(0.5, 1.5); // away from the periodic seams
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 50;
+    PointArrays x, force;
+    x.resize(n);
+    force.resize(n);
+    std::vector<double> weight(n, 0.3);
+    for (int q = 0; q < n; ++q) {
+        x.set(q, {in(rng), in(rng), in(rng)});
+        force.set(q, {r(rng), r(rng), r(rng)});
+    }
+    VectorField f(grid);
+    Spreader spreader(grid);
+    spreader.spread(x, force, weight, f);
+    Vec3 total_points, total_grid;
+    double moment_points[3][3] = {}, moment_grid[3][3] = {};
+    for (int q = 0; q < n; ++q) {
+        total_points += weight[q] * force.get(q);
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) moment_points[a][b] += weight[q] * force.get(q)[a] * x.get(q)[b];
+    }
+    const double h3 = std::pow(grid.dx(), 3);
+    auto accumulate = [&](const auto& field, Location loc, int a) {
+        for (int k = 0; k < field.nk(); ++k)
+            for (int j = 0; j < field.nj(); ++j)
+                for (int i = 0; i < field.ni(); ++i) {
+                    const double v = h3 * field(i, j, k);
+                    total_grid[a] += v;
+                    const double c[3] = {grid.coordinate(loc, 0, i), grid.coordinate(loc, 1, j),
+                                         grid.coordinate(loc, 2, k)};
+                    for (int b = 0; b < 3; ++b) moment_grid[a][b] += v * c[b];
+                }
+    };
+    accumulate(f.x, Location::FaceX, 0);
+    accumulate(f.y, Location::FaceY, 1);
+    accumulate(f.z, Location::FaceZ, 2);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(total_grid[a], total_points[a], 1e-13);
+        for (int b = 0; b < 3; ++b) {
+            EXPECT_NEAR(moment_grid[a][b], moment_points[a][b], 1e-13) << a << b;
+        }
+    }
+}
+
+TEST(ImmersedBoundary, InterpolatesLinearFieldsExactlyWithStaggeredOffsets) {
+    // Each component is linear in y and in the non-periodic sense only inside one period, so
+    // use fields periodic in x and z: linear in y, plus a constant. Different slopes per
+    // component catch a wrong offset (half a cell shifts the value by slope * h / 2).
+    const StaggeredGrid grid(8, 10, 6, 0.2);
+    auto field = [&](const Vec3& x) {
+        return Vec3{x.y - 1.0, 3.0 * x.y + 0.5, -2.0 * x.y + 0.25};
+    };
+    VectorField u(grid);
+    test::fill_velocity(grid, u, field);
+    std::mt19937 rng(2);
+    const PointArrays x = random_points(grid, 300, rng);
+    PointArrays ub;
+    interpolate(grid, u, x, ub);
+    for (std::size_t q = 0; q < 300; ++q) {
+        const Vec3 e = field(x.get(q));
+        EXPECT_NEAR(ub.x[q], e.x, 1e-13);
+        EXPECT_NEAR(ub.y[q], e.y, 1e-13);
+        EXPECT_NEAR(ub.z[q], e.z, 1e-13);
+    }
+    // Linear in x inside a period (away from the seam): u = x exactly there.
+    test::fill_velocity(grid, u, [](const Vec3& p) { return Vec3{p.x, p.z, p.x + p.z}; });
+    PointArrays inner;
+    inner.resize(1);
+    inner.set(0, {0.77, 1.0, 0.61});
+    interpolate(grid, u, inner, ub);
+    EXPECT_NEAR(ub.x[0], 0.77, 1e-14);
+    EXPECT_NEAR(ub.y[0], 0.61, 1e-14);
+    EXPECT_NEAR(ub.z[0], 0.77 + 0.61, 1e-14);
+}
+
+TEST(ImmersedBoundary, SpreadingIsIndependentOfTheThreadCount) {
+    const StaggeredGrid grid(24, 12, 8, 0.125);
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 5000;
+    const PointArrays x = random_points(grid, n, rng);
+    PointArrays force;
+    force.resize(n);
+    for (int q = 0; q < n; ++q) force.set(q, {r(rng), r(rng), r(rng)});
+    const std::vector<double> weight(n, 1.0);
+    Spreader spreader(grid);
+    EXPECT_GE(spreader.slab_count(), 2);
+    const int saved = omp_get_max_threads();
+    VectorField one(grid), many(grid);
+    omp_set_num_threads(1);
+    spreader.spread(x, force, weight, one);
+    omp_set_num_threads(4);
+    spreader.spread(x, force, weight, many);
+    omp_set_num_threads(saved);
+    // Bitwise: each face sums its contributions in an order fixed by the point indices.
+    for (std::size_t q = 0; q < one.x.size(); ++q) ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
+    for (std::size_t q = 0; q < one.y.size(); ++q) ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
+    for (std::size_t q = 0; q < one.z.size(); ++q) ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
+}
+
+TEST(ImmersedBoundary, WallGuardNamesTheFiberAndPoint) {
+    const StaggeredGrid grid(8, 16, 8, 0.125);
+    FiberSet fibers(3, 5);
+    for (int f = 0; f < 3; ++f)
+        for (int p = 0; p < 5; ++p) fibers.position.set(fibers.index(f, p), {0.5, 1.0, 0.5});
+    EXPECT_NO_THROW(check_wall_clearance(grid, fibers));
+    fibers.position.y[fibers.index(2, 3)] = 1.4 * grid.dx();
+    try {
+        check_wall_clearance(grid, fibers);
+        FAIL() << "no error for a point within 1.5 dx of the wall";
+    } catch (const InstabilityError& e) {
+        EXPECT_NE(std::string(e.what()).find("fiber 2 point 3"), std::string::npos) << e.what();
+    }
+    fibers.position.y[fibers.index(2, 3)] = grid.ly() - 1.4 * grid.dx();
+    EXPECT_THROW(check_wall_clearance(grid, fibers), InstabilityError);
+}

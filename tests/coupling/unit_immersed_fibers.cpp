@@ -1,0 +1,154 @@
+// The coupled fiber sub-step in prescribed (frozen) flows: a fluid at rest and a linear shear
+// that the fibers cannot change. These isolate the fiber solver and the bookkeeping of the
+// coupling force from the flow solver (the real flow is in the validation tests).
+#include "coupling/CouplingTestSupport.hpp"
+#include "coupling/ImmersedFibers.hpp"
+#include "fibers/FiberKernels.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace fibershear;
+
+namespace {
+
+FiberParams fiber_params(double b_tilde) {
+    FiberParams p;
+    p.aspect_ratio = 16.0;
+    p.points = 17;
+    p.bending_rigidity = b_tilde;
+    return p;
+}
+
+const StaggeredGrid grid(32, 32, 32, 1.0 / 16.0); // 2 x 2 x 2 L, the paper's dx
+
+Vec3 shear(const Vec3& x) { return {x.y - 1.0, 0.0, 0.0}; }
+
+} // namespace
+
+TEST(ImmersedFibers, StraightFiberAtRestInFluidAtRestStaysAtRest) {
+    FiberSet fibers(1, 17);
+    test::place_arc(fibers, 0, {1.03, 0.97, 1.01}, {0.8, 0.0, 0.6}, {0.0, 1.0, 0.0}, 0.0);
+    const FiberSet start = fibers;
+    VectorField u(grid), force(grid);
+    ImmersedFibers immersed(grid, fibers, fiber_params(0.07), 0.1, 1e-4);
+    immersed.initialize(u);
+    for (int step = 0; step < 1000; ++step) {
+        immersed.advance(u, force);
+    }
+    for (std::size_t q = 0; q < fibers.total_points(); ++q) {
+        EXPECT_NEAR(norm(fibers.position.get(q) - start.position.get(q)), 0.0, 1e-13);
+    }
+    double max_force = 0.0;
+    for (std::size_t q = 0; q < force.x.size(); ++q) {
+        max_force = std::max({max_force, std::abs(force.x.data()[q]), std::abs(force.y.data()[q])});
+    }
+    EXPECT_LT(max_force, 1e-8);
+}
+
+TEST(ImmersedFibers, BentFiberRelaxesMonotonicallyInFluidAtRest) {
+    // A fluid at rest that the fiber cannot move: each step F = U/dt takes the fiber's
+    // momentum, so the scheme is an implicit gradient flow of the bending energy (with the
+    // length constraint): the energy must fall every step and the fiber straighten.
+    for (double b_tilde : {0.005, 0.07, 0.2}) {
+        FiberSet fibers(1, 17);
+        test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 2.0);
+        VectorField u(grid), force(grid);
+        const double b = bending_coefficient(b_tilde, 1.0 / 16.0, 0.1);
+        ImmersedFibers immersed(grid, fibers, fiber_params(b_tilde), 0.1, 1e-4);
+        immersed.initialize(u);
+        const double e0 = test::fiber_bending_energy(fibers, 0, b);
+        double previous = e0;
+        double worst_stretch = 0.0;
+        for (int step = 0; step < 4000; ++step) {
+            immersed.advance(u, force);
+            const double e = test::fiber_bending_energy(fibers, 0, b);
+            ASSERT_LE(e, previous * (1.0 + 1e-12)) << "B~ " << b_tilde << " step " << step;
+            previous = e;
+            worst_stretch = std::max(worst_stretch, immersed.inextensibility_error());
+        }
+        EXPECT_LT(previous, 0.05 * e0) << "B~ " << b_tilde;
+        EXPECT_LT(worst_stretch, 1e-4) << "B~ " << b_tilde;
+    }
+}
+
+TEST(ImmersedFibers, StableInShearAcrossThePapersRigidities) {
+    // Frozen linear shear, dt = 1e-4, Re = 0.1, a slightly bent fiber in the extensional
+    // quadrant: 1e4 steps (strain 1). Segment lengths within 1e-4 of ds; bounded motion.
+    for (double b_tilde : {0.005, 0.014, 0.07, 0.2}) {
+        FiberSet fibers(1, 17);
+        const double c = std::sqrt(0.5);
+        test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {c, c, 0.0}, {-c, c, 0.0}, 0.3);
+        VectorField u(grid), force(grid);
+        test::fill_velocity(grid, u, shear);
+        ImmersedFibers immersed(grid, fibers, fiber_params(b_tilde), 0.1, 1e-4);
+        immersed.initialize(u);
+        double worst = 0.0;
+        for (int step = 0; step < 10000; ++step) {
+            immersed.advance(u, force);
+            worst = std::max(worst, immersed.inextensibility_error());
+        }
+        EXPECT_LT(worst, 1e-4) << "B~ " << b_tilde;
+        const Vec3 c_end = fibers.center(0);
+        EXPECT_TRUE(std::isfinite(c_end.x) && std::isfinite(c_end.y));
+        // The centre sits near y = 1 where u = 0: it barely moves.
+        EXPECT_LT(norm(c_end - Vec3{1.0, 1.0, 1.0}), 0.05) << "B~ " << b_tilde;
+        EXPECT_GT(norm(fibers.end_to_end(0)), 0.9);
+    }
+}
+
+TEST(ImmersedFibers, FiberAlongTheFlowMovesWithTheFlow) {
+    // Sign and time-level bookkeeping: a straight fiber along x at height y0 in u = y - 1
+    // moves at exactly u(y0) (interpolation of a linear field is exact), with no force.
+    FiberSet fibers(1, 17);
+    const double y0 = 1.37;
+    test::place_arc(fibers, 0, {0.9, y0, 1.0}, {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 0.0);
+    VectorField u(grid), force(grid);
+    test::fill_velocity(grid, u, shear);
+    const double dt = 1e-3;
+    ImmersedFibers immersed(grid, fibers, fiber_params(0.07), 0.1, dt);
+    immersed.initialize(u);
+    for (int step = 0; step < 500; ++step) {
+        immersed.advance(u, force);
+    }
+    EXPECT_NEAR(fibers.center(0).x, 0.9 + 500 * dt * (y0 - 1.0), 1e-11);
+    EXPECT_NEAR(fibers.center(0).y, y0, 1e-12);
+    EXPECT_NEAR(norm(immersed.net_coupling_force()), 0.0, 1e-9);
+}
+
+TEST(ImmersedFibers, MomentumExchangeIsExactEveryStep) {
+    // What the fluid receives, h^3 sum of the body force, equals (pi/4) r_p^2 sum w ds F, and
+    // the fibers' momentum changes by (pi/4) r_p^2 sum w ds (F^a - F): the same F, opposite
+    // sign. Two fibers in frozen shear, one crossing the periodic seam in x.
+    FiberSet fibers(2, 17);
+    const double c = std::sqrt(0.5);
+    test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {c, c, 0.0}, {-c, c, 0.0}, 1.0);
+    test::place_arc(fibers, 1, {0.1, 1.4, 0.3}, {0.8, 0.0, 0.6}, {0.0, 1.0, 0.0}, 2.0);
+    VectorField u(grid), force(grid);
+    test::fill_velocity(grid, u, shear);
+    const double dt = 1e-4;
+    ImmersedFibers immersed(grid, fibers, fiber_params(0.02), 0.1, dt);
+    immersed.initialize(u);
+    const std::vector<double>& w = immersed.point_weights();
+    for (int step = 0; step < 200; ++step) {
+        std::vector<Vec3> u_before(fibers.total_points());
+        for (std::size_t q = 0; q < fibers.total_points(); ++q) u_before[q] = fibers.velocity.get(q);
+        immersed.advance(u, force);
+        const Vec3 grid_force{test::integrate(grid, force.x), test::integrate(grid, force.y),
+                              test::integrate(grid, force.z)};
+        Vec3 momentum_change, coupling, fluid_accel;
+        for (std::size_t q = 0; q < fibers.total_points(); ++q) {
+            momentum_change += w[q] * (fibers.velocity.get(q) - u_before[q]) / dt;
+            coupling += w[q] * fibers.coupling_force.get(q);
+            fluid_accel += w[q] * (fibers.fluid_velocity.get(q) -
+                                   fibers.previous_fluid_velocity.get(q)) / dt;
+        }
+        const double scale = 1e-12 * (1.0 + norm(coupling));
+        EXPECT_NEAR(norm(grid_force - coupling), 0.0, scale) << step;
+        EXPECT_NEAR(norm(immersed.net_coupling_force() - coupling), 0.0, scale) << step;
+        // Internal forces cancel: the fibers lose exactly what the fluid gains (plus F^a).
+        EXPECT_NEAR(norm(momentum_change - (fluid_accel - grid_force)), 0.0,
+                    1e-9 * (1.0 + norm(momentum_change))) << step;
+    }
+}
