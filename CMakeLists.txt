@@ -55,8 +55,8 @@ fibershear_module(fibers fibershear_core)
 fibershear_module(coupling fibershear_grid fibershear_fibers)
 fibershear_module(interactions fibershear_fibers)
 fibershear_module(rheology fibershear_interactions fibershear_coupling PkgConfig::GSL)
-fibershear_module(io fibershear_core tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-                  HDF5::HDF5)
+fibershear_module(io fibershear_core fibershear_grid fibershear_fibers tomlplusplus::tomlplusplus
+                  nlohmann_json::nlohmann_json HDF5::HDF5)
 fibershear_module(simulation fibershear_fluid fibershear_coupling fibershear_interactions
                   fibershear_rheology fibershear_io)
 

@@ -306,18 +306,28 @@ void Hdf5File::write_attribute(const std::string& object, const std::string& nam
     }
 }
 
-void Hdf5File::write_attribute(const std::string& object, const std::string& name,
-                               std::int64_t value) {
+void Hdf5File::write_scalar_attribute(const std::string& object, const std::string& name,
+                                      hid_t type, const void* value) {
     require_writable("write attribute '" + name + "'");
     const Handle obj(H5Oopen(m_file, object.c_str(), H5P_DEFAULT), H5Oclose);
     const Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    const Handle attr(obj.valid() ? H5Acreate2(obj.get(), name.c_str(), H5T_NATIVE_INT64,
-                                               space.get(), H5P_DEFAULT, H5P_DEFAULT)
+    const Handle attr(obj.valid() ? H5Acreate2(obj.get(), name.c_str(), type, space.get(),
+                                               H5P_DEFAULT, H5P_DEFAULT)
                                   : H5I_INVALID_HID,
                       H5Aclose);
-    if (!attr.valid() || H5Awrite(attr.get(), H5T_NATIVE_INT64, &value) < 0) {
+    if (!attr.valid() || H5Awrite(attr.get(), type, value) < 0) {
         fail("cannot write attribute '" + name + "' on '" + object + "'");
     }
+}
+
+void Hdf5File::write_attribute(const std::string& object, const std::string& name,
+                               std::int64_t value) {
+    write_scalar_attribute(object, name, H5T_NATIVE_INT64, &value);
+}
+
+void Hdf5File::write_attribute(const std::string& object, const std::string& name,
+                               double value) {
+    write_scalar_attribute(object, name, H5T_NATIVE_DOUBLE, &value);
 }
 
 std::string Hdf5File::read_string_attribute(const std::string& object,
@@ -349,8 +359,9 @@ std::string Hdf5File::read_string_attribute(const std::string& object,
     return value;
 }
 
-std::int64_t Hdf5File::read_int_attribute(const std::string& object,
-                                          const std::string& name) const {
+void Hdf5File::read_scalar_attribute(const std::string& object, const std::string& name,
+                                     H5T_class_t type_class, hid_t memory_type,
+                                     void* value) const {
     if (m_file < 0 || H5Aexists_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT) <= 0) {
         fail("no attribute '" + name + "' on '" + object + "'");
     }
@@ -358,11 +369,25 @@ std::int64_t Hdf5File::read_int_attribute(const std::string& object,
                                       H5P_DEFAULT),
                       H5Aclose);
     const Handle type(H5Aget_type(attr.get()), H5Tclose);
-    std::int64_t value = 0;
-    if (!type.valid() || H5Tget_class(type.get()) != H5T_INTEGER ||
-        H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) {
-        fail("attribute '" + name + "' on '" + object + "' is not a readable integer");
+    const Handle space(H5Aget_space(attr.get()), H5Sclose);
+    if (!type.valid() || H5Tget_class(type.get()) != type_class || !space.valid() ||
+        H5Sget_simple_extent_npoints(space.get()) != 1 ||
+        H5Aread(attr.get(), memory_type, value) < 0) {
+        fail("attribute '" + name + "' on '" + object + "' is not a readable " +
+             (type_class == H5T_FLOAT ? "real" : "integer"));
     }
+}
+
+std::int64_t Hdf5File::read_int_attribute(const std::string& object,
+                                          const std::string& name) const {
+    std::int64_t value = 0;
+    read_scalar_attribute(object, name, H5T_INTEGER, H5T_NATIVE_INT64, &value);
+    return value;
+}
+
+double Hdf5File::read_double_attribute(const std::string& object, const std::string& name) const {
+    double value = 0.0;
+    read_scalar_attribute(object, name, H5T_FLOAT, H5T_NATIVE_DOUBLE, &value);
     return value;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// \file Hdf5File.hpp
 /// A small RAII wrapper of the HDF5 C API for checkpoints (issue 6) and flow snapshots:
-/// groups, named N-D datasets of double, int64 and uint64, string and integer attributes,
+/// groups, named N-D datasets of double, int64 and uint64, string, integer and double
+/// attributes,
 /// and atomic creation (the file is written as `NAME.tmp` and renamed to NAME by commit(),
 /// so that a reader never sees a half-written file and an older file of the same name
 /// survives until the new one is complete). Every failure throws fibershear::IoError naming
@@ -70,8 +71,10 @@ class Hdf5File {
     void write_attribute(const std::string& object, const std::string& name,
                          const std::string& value);
     void write_attribute(const std::string& object, const std::string& name, std::int64_t value);
+    void write_attribute(const std::string& object, const std::string& name, double value);
     std::string read_string_attribute(const std::string& object, const std::string& name) const;
     std::int64_t read_int_attribute(const std::string& object, const std::string& name) const;
+    double read_double_attribute(const std::string& object, const std::string& name) const;
 
   private:
     Hdf5File(std::filesystem::path path, std::filesystem::path open_path, hid_t file,
@@ -81,6 +84,10 @@ class Hdf5File {
     void require_writable(const std::string& what) const;
     void write_raw(const std::string& name, hid_t type, const void* data,
                    std::span<const std::size_t> dims);
+    void write_scalar_attribute(const std::string& object, const std::string& name, hid_t type,
+                                const void* value);
+    void read_scalar_attribute(const std::string& object, const std::string& name,
+                               H5T_class_t type_class, hid_t memory_type, void* value) const;
     template <class T>
     std::vector<T> read_raw(const std::string& name, hid_t memory_type, H5T_class_t type_class,
                             int sign) const;

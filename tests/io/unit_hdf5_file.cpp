@@ -60,6 +60,7 @@ void write_sample(const fs::path& path) {
     file.write_attribute("/", "version", std::int64_t{3});
     file.write_attribute("fibers", "note", std::string(""));
     file.write_attribute("fluid/cube", "step", std::int64_t{-7});
+    file.write_attribute("fluid", "strain", 0.1 + 0.2);
     file.commit();
 }
 
@@ -85,6 +86,7 @@ TEST_F(Hdf5FileTest, RoundTripOfEveryTypeBitForBit) {
     EXPECT_EQ(file.read_int_attribute("/", "version"), 3);
     EXPECT_EQ(file.read_string_attribute("fibers", "note"), "");
     EXPECT_EQ(file.read_int_attribute("fluid/cube", "step"), -7);
+    EXPECT_EQ(file.read_double_attribute("fluid", "strain"), 0.1 + 0.2);
     EXPECT_TRUE(file.exists("fluid/state/ints"));
     EXPECT_TRUE(file.exists("/fibers"));
     EXPECT_FALSE(file.exists("fluid/nothing/here"));
@@ -157,6 +159,7 @@ TEST_F(Hdf5FileTest, MissingDatasetOrAttributeOrWrongTypeIsAnIoError) {
     msg = io_error_of([&] { file.read_int_attribute("/", "versoin"); });
     EXPECT_NE(msg.find("versoin"), std::string::npos) << msg;
     EXPECT_NE(io_error_of([&] { file.read_int_attribute("/", "format"); }), "");
+    EXPECT_NE(io_error_of([&] { file.read_double_attribute("/", "version"); }), "");
     EXPECT_NE(io_error_of([&] { file.read_string_attribute("nowhere", "format"); }), "");
 }
 
