@@ -1,8 +1,134 @@
-// The `fibershear` command. The commands are being written (issue 2); this entry point only
-// reports the version until then.
-#include <cstdio>
+// The `fibershear` command (DESIGN.md section 6): `run` and `check`. The commands of later
+// issues (resume, sweep, fit, plot) are registered when they exist.
+//
+// Exit statuses: 0 done; 2 bad input or a refused run directory (nothing written); 3 an
+// instability; 4 an I/O failure.
+#include "core/Error.hpp"
+#include "io/Config.hpp"
+#include "simulation/Run.hpp"
 
-int main() {
-    std::puts("fibershear 0.1.0");
+#include <CLI/CLI.hpp>
+#include <omp.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace fibershear;
+
+/// runs/<case-name>-<YYYYmmdd-HHMMSS> (UTC), the case name being the input file's stem.
+std::filesystem::path default_run_directory(const std::optional<std::filesystem::path>& file) {
+    const std::string name = file ? file->stem().string() : std::string("default");
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+    return std::filesystem::path("runs") / (name + "-" + stamp);
+}
+
+std::string joined(int argc, char** argv) {
+    std::string line;
+    for (int a = 0; a < argc; ++a) {
+        line += (a == 0 ? "" : " ");
+        line += argv[a];
+    }
+    return line;
+}
+
+int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
+    const Parameters params = load_config(std::filesystem::path(case_file), sets);
+    std::cout << case_file << ": valid\n";
+    std::size_t width = 0;
+    for (const DerivedQuantity& q : derived_quantities(params)) {
+        width = std::max(width, q.name.size());
+    }
+    for (const DerivedQuantity& q : derived_quantities(params)) {
+        std::cout << "  " << q.name << std::string(width - q.name.size(), ' ') << " = " << q.value
+                  << "  (" << q.note << ")\n";
+    }
     return 0;
+}
+
+int command_run(const std::string& case_file, const std::vector<std::string>& sets,
+                const std::string& out, bool force, int threads, const std::string& line) {
+    if (threads > 0) {
+        omp_set_num_threads(threads);
+    }
+    std::optional<std::filesystem::path> file;
+    if (!case_file.empty()) {
+        file = case_file;
+    }
+    const Parameters params = load_config(file, sets);
+    RunOptions options;
+    options.directory = out.empty() ? default_run_directory(file) : std::filesystem::path(out);
+    options.force = force;
+    options.command_line = line;
+    options.progress = &std::cerr;
+    const RunResult result = run_case(params, options);
+    std::cout << "fibershear run: " << options.directory.string() << "\n"
+              << summary_text(result.summary);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"fibershear: DNS of flexible frictional fiber suspensions in plane Couette flow"};
+    app.set_version_flag("--version", "fibershear 0.1.0");
+    app.require_subcommand(1);
+
+    std::string case_file;
+    std::vector<std::string> sets;
+    std::string out;
+    bool force = false;
+    int threads = 0;
+
+    CLI::App* run = app.add_subcommand("run", "run a case (no CASE: the built-in default case)");
+    run->add_option("case", case_file, "input file (TOML)");
+    run->add_option("--set", sets, "override one key: --set section.key=value (TOML value)")
+        ->allow_extra_args(false);
+    run->add_option("--out", out, "run directory (default runs/<case>-<date>)");
+    run->add_flag("--force", force, "write into an existing non-empty run directory");
+    run->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all)")
+        ->check(CLI::PositiveNumber);
+
+    std::string check_file;
+    std::vector<std::string> check_sets;
+    CLI::App* check = app.add_subcommand("check", "validate a case and print derived quantities");
+    check->add_option("case", check_file, "input file (TOML)")->required();
+    check->add_option("--set", check_sets, "override one key: --set section.key=value")
+        ->allow_extra_args(false);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int rc = app.exit(e);
+        return rc == 0 ? 0 : static_cast<int>(ExitStatus::bad_input);
+    }
+
+    try {
+        if (run->parsed()) {
+            return command_run(case_file, sets, out, force, threads, joined(argc, argv));
+        }
+        return command_check(check_file, check_sets);
+    } catch (const InputError& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return static_cast<int>(ExitStatus::bad_input);
+    } catch (const InstabilityError& e) {
+        std::cerr << "error: instability: " << e.what() << "\n";
+        return static_cast<int>(ExitStatus::instability);
+    } catch (const IoError& e) {
+        std::cerr << "error: I/O: " << e.what() << "\n";
+        return static_cast<int>(ExitStatus::io_failure);
+    } catch (const std::exception& e) {
+        std::cerr << "error: internal: " << e.what() << "\n";
+        return 1;
+    }
 }

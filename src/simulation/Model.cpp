@@ -1,0 +1,162 @@
+#include "simulation/Model.hpp"
+
+#include "core/Error.hpp"
+#include "io/Config.hpp"
+
+#include <climits>
+#include <cmath>
+#include <sstream>
+
+namespace fibershear {
+
+namespace {
+
+/// The first non-finite value of a field in storage order (deterministic whatever the thread
+/// count), as (i, j, k); false when all are finite.
+template <Location Loc>
+bool first_non_finite(const Field<Loc>& f, int& bad_i, int& bad_j, int& bad_k) {
+    long first = LONG_MAX;
+    const int ni = f.ni();
+    const int nj = f.nj();
+    const int nk = f.nk();
+#pragma omp parallel for reduction(min : first)
+    for (int k = 0; k < nk; ++k) {
+        for (int j = 0; j < nj; ++j) {
+            for (int i = 0; i < ni; ++i) {
+                if (!std::isfinite(f(i, j, k))) {
+                    first = std::min(first, (static_cast<long>(k) * nj + j) * ni + i);
+                }
+            }
+        }
+    }
+    if (first == LONG_MAX) {
+        return false;
+    }
+    bad_i = static_cast<int>(first % ni);
+    bad_j = static_cast<int>((first / ni) % nj);
+    bad_k = static_cast<int>(first / (static_cast<long>(ni) * nj));
+    return true;
+}
+
+/// Largest |value| of a field and where (the first such point in storage order).
+template <Location Loc>
+double max_abs(const Field<Loc>& f, int& at_i, int& at_j, int& at_k) {
+    double best = -1.0;
+    at_i = at_j = at_k = 0;
+    for (int k = 0; k < f.nk(); ++k) {
+        for (int j = 0; j < f.nj(); ++j) {
+            for (int i = 0; i < f.ni(); ++i) {
+                if (std::abs(f(i, j, k)) > best) {
+                    best = std::abs(f(i, j, k));
+                    at_i = i;
+                    at_j = j;
+                    at_k = k;
+                }
+            }
+        }
+    }
+    return best;
+}
+
+std::string where(const StaggeredGrid& grid, Location loc, int i, int j, int k) {
+    std::ostringstream os;
+    os << "(" << i << ", " << j << ", " << k << ") at (" << grid.coordinate(loc, 0, i) << ", "
+       << grid.coordinate(loc, 1, j) << ", " << grid.coordinate(loc, 2, k) << ") L";
+    return os.str();
+}
+
+} // namespace
+
+Model::Model(const Parameters& params)
+    : m_params(params), m_grid(params.domain),
+      m_flow(m_grid, params.flow.reynolds, params.time.dt) {
+    if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
+        throw InputError("fibers.volume_fraction = " +
+                         format_real(params.fibers.volume_fraction) + ", fibers.list of " +
+                         std::to_string(params.fibers.list.size()) +
+                         ": this build runs the flow only (fibers come with issue 3); set "
+                         "fibers.volume_fraction = 0 and no fibers.list");
+    }
+    if (params.flow.initial == "rest") {
+        m_flow.set_rest();
+    } else {
+        m_flow.set_couette();
+    }
+}
+
+void Model::step() {
+    // 1. Interactions (neighbour list, lubrication, contact, friction, walls): TODO(#4).
+    // 2. Coupled fiber sub-step (interpolate, coupling force, tension and position solves,
+    //    spreading onto the body force): TODO(#3). Until then the body force stays zero.
+    // 3. Fluid: AB2 convection, Crank-Nicolson Helmholtz solves, Poisson solve, projection.
+    m_flow.step();
+    // 4. Statistics are computed by observe(), only on steps where an output reads them.
+}
+
+Observables Model::observe() const {
+    Observables o;
+    // DESIGN.md section 4 point 4: the Reynolds stress column is -Re <u'v'>, so that on
+    // average wall_shear_stress = eta_r + reynolds_stress (0.0 - x: no "-0" in the CSV).
+    o.set(Column::reynolds_stress, 0.0 - m_flow.reynolds_stress());
+    o.set(Column::wall_shear_stress, m_flow.wall_shear_stress());
+    o.set(Column::max_divergence, m_flow.max_divergence());
+    return o;
+}
+
+double Model::progress_viscosity() const { return m_flow.wall_shear_stress(); }
+
+void Model::check_stability(long step, double strain) const {
+    std::ostringstream at;
+    at << "step " << step << ", strain " << strain << ": ";
+    const VectorField& u = m_flow.velocity();
+    int i = 0;
+    int j = 0;
+    int k = 0;
+    if (first_non_finite(u.x, i, j, k)) {
+        throw InstabilityError(at.str() + "u is not finite at x-face " +
+                               where(m_grid, Location::FaceX, i, j, k));
+    }
+    if (first_non_finite(u.y, i, j, k)) {
+        throw InstabilityError(at.str() + "v is not finite at y-face " +
+                               where(m_grid, Location::FaceY, i, j, k));
+    }
+    if (first_non_finite(u.z, i, j, k)) {
+        throw InstabilityError(at.str() + "w is not finite at z-face " +
+                               where(m_grid, Location::FaceZ, i, j, k));
+    }
+    if (first_non_finite(m_flow.pressure(), i, j, k)) {
+        throw InstabilityError(at.str() + "p is not finite at cell " +
+                               where(m_grid, Location::Center, i, j, k));
+    }
+    const double cfl = m_flow.cfl();
+    if (cfl > m_params.limits.cfl) {
+        // Name the face with the fastest velocity component: the cause of the CFL number.
+        int fi[3][3];
+        const double speed[3] = {max_abs(u.x, fi[0][0], fi[0][1], fi[0][2]),
+                                 max_abs(u.y, fi[1][0], fi[1][1], fi[1][2]),
+                                 max_abs(u.z, fi[2][0], fi[2][1], fi[2][2])};
+        int c = 0;
+        for (int d = 1; d < 3; ++d) {
+            if (speed[d] > speed[c]) {
+                c = d;
+            }
+        }
+        const Location loc[3] = {Location::FaceX, Location::FaceY, Location::FaceZ};
+        const char* name[3] = {"u", "v", "w"};
+        std::ostringstream os;
+        os << at.str() << "CFL number " << cfl << " above limits.cfl = " << m_params.limits.cfl
+           << "; fastest component |" << name[c] << "| = " << speed[c] << " at face "
+           << where(m_grid, loc[c], fi[c][0], fi[c][1], fi[c][2]);
+        throw InstabilityError(os.str());
+    }
+}
+
+std::vector<std::pair<std::string, double>> Model::timings() const {
+    const FluidTimers& t = m_flow.timers();
+    return {{"fluid: convection", t.convection},
+            {"fluid: helmholtz", t.helmholtz},
+            {"fluid: poisson", t.poisson},
+            {"fluid: projection", t.projection}};
+}
+
+} // namespace fibershear

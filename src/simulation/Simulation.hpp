@@ -1,0 +1,70 @@
+#pragma once
+/// \file Simulation.hpp
+/// A run as Oceananigans composes it (src/Simulations/run.jl): a model, a clock with a stop
+/// step, and scheduled outputs that fire after the steps their schedule selects. Progress goes
+/// to a stream (stderr) at most every `progress_interval` wall seconds.
+
+#include "simulation/Model.hpp"
+#include "simulation/Schedule.hpp"
+
+#include <chrono>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace fibershear {
+
+/// Drives a Model from the clock's current step to the stop step.
+class Simulation {
+  public:
+    /// An output: fires after every step its schedule selects, and also before the first step
+    /// when `at_start`, and after the last step when `at_end` (once, even if the schedule
+    /// selected that step too).
+    struct Output {
+        std::string name;
+        Schedule schedule;
+        bool at_start = false;
+        bool at_end = false;
+        std::function<void(const Clock&)> fire;
+        double seconds = 0.0; ///< wall time spent in fire, accumulated
+    };
+
+    /// `stop_step` >= 0: the run ends after that many steps in all.
+    Simulation(Model& model, long stop_step);
+
+    void add_output(Output output);
+    /// Progress lines on `stream` (nullptr: none), at most every `interval` wall seconds.
+    void set_progress(std::ostream* stream, double interval = 2.0);
+
+    /// Steps until the stop step, firing the outputs. Exceptions from the model or an output
+    /// (InstabilityError, IoError) propagate after the clock shows the step reached.
+    void run();
+
+    /// Steps needed to reach `strain` with step `dt`: ceil(strain / dt), a strain that is a
+    /// multiple of dt to round-off counting as exact.
+    static long steps_for(double strain, double dt);
+
+    const Clock& clock() const { return m_clock; }
+    long stop_step() const { return m_stop_step; }
+    /// Wall seconds spent in run() so far.
+    double wall_seconds() const { return m_wall; }
+    const std::vector<Output>& outputs() const { return m_outputs; }
+
+  private:
+    void fire(Output& output);
+    void report_progress(bool final_line);
+
+    Model& m_model;
+    Clock m_clock;
+    long m_stop_step;
+    std::vector<Output> m_outputs;
+    std::ostream* m_progress = nullptr;
+    double m_progress_interval = 2.0;
+    double m_last_progress = 0.0;
+    std::chrono::steady_clock::time_point m_start;
+    long m_start_step = 0;
+    double m_wall = 0.0;
+};
+
+} // namespace fibershear
