@@ -1,0 +1,129 @@
+// Figures through gnuplot: PNG files are produced (non-empty, PNG signature), atomically (no
+// temporary left behind), and a missing column gives an error naming it.
+#include "io/Plot.hpp"
+
+#include "core/Error.hpp"
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace fibershear;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_directory(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() /
+                         ("fibershear_plot_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+bool is_png(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    char head[8] = {};
+    in.read(head, 8);
+    return in.gcount() == 8 && static_cast<unsigned char>(head[0]) == 0x89 &&
+           std::string(head + 1, 3) == "PNG";
+}
+
+std::string timeseries(bool with_mu) {
+    std::string text = "strain,eta_r,eta_hydro,eta_contact,N1,N2,N1_contact,N2_contact,";
+    text += with_mu ? "mu_avg," : "";
+    text += "friction_ratio,contacts_per_fiber,wall_shear_stress\n";
+    for (int i = 0; i <= 50; ++i) {
+        const double t = 0.2 * i;
+        const double eta = 3.0 + std::exp(-t) + 0.1 * std::sin(3.0 * t);
+        text += std::to_string(t) + "," + std::to_string(eta) + "," +
+                std::to_string(1.5 + 0.2 * std::exp(-t)) + "," + std::to_string(eta - 1.5) +
+                ",0.8,-0.3,0.6,-0.2," + (with_mu ? "0.45," : "") + "0.4," +
+                std::to_string(2.0 + 0.1 * i / 50.0) + "," + std::to_string(eta + 0.05) + "\n";
+    }
+    return text;
+}
+
+std::size_t leftover_temporaries(const fs::path& dir) {
+    std::size_t n = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        n += entry.path().filename().string().front() == '.' ? 1 : 0;
+    }
+    return n;
+}
+
+} // namespace
+
+TEST(Plot, GnuplotHasAPngTerminal) {
+    const std::string terminal = png_terminal();
+    EXPECT_TRUE(terminal == "pngcairo" || terminal == "png");
+    PlotOptions missing;
+    missing.gnuplot = "/nonexistent/gnuplot";
+    EXPECT_THROW(png_terminal(missing), IoError);
+}
+
+TEST(Plot, RunDirectoryGivesFourPngFigures) {
+    const fs::path dir = fresh_directory("run");
+    write(dir / "timeseries.csv", timeseries(true));
+    const auto pngs = plot_run(dir);
+    ASSERT_EQ(pngs.size(), 4u);
+    for (const char* name : {"viscosity", "normal_stress", "friction", "contacts"}) {
+        const fs::path png = dir / (std::string(name) + ".png");
+        ASSERT_TRUE(fs::exists(png)) << png;
+        EXPECT_GT(fs::file_size(png), 1000u) << png;
+        EXPECT_TRUE(is_png(png)) << png;
+        EXPECT_TRUE(fs::exists(dir / (std::string(name) + ".gp")));
+    }
+    EXPECT_EQ(leftover_temporaries(dir), 0u);
+    fs::remove_all(dir);
+}
+
+TEST(Plot, MissingColumnIsAClearError) {
+    const fs::path dir = fresh_directory("missing");
+    write(dir / "timeseries.csv", timeseries(false));
+    try {
+        plot_run(dir);
+        ADD_FAILURE() << "a timeseries without mu_avg was plotted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("mu_avg"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "viscosity.png")); // checked before drawing anything
+    EXPECT_THROW(plot_run(dir / "nonexistent"), IoError);
+    fs::remove_all(dir);
+}
+
+TEST(Plot, SweepWithErrorBarsGroupsAndAFittedCurve) {
+    const fs::path dir = fresh_directory("sweep");
+    // Two groups, one unfinished point (empty cells) that must be skipped.
+    write(dir / "sweep.csv",
+          "contact.shear_rate,fibers.aspect_ratio,eta_r,eta_r_stderr\n"
+          "1,10,5.0,0.2\n10,10,3.9,0.2\n100,10,3.1,0.1\n1000,10,2.6,0.1\n"
+          "1,16,9.0,0.4\n10,16,6.5,0.3\n100,16,,\n1000,16,4.0,0.2\n");
+    SweepPlotSpec spec;
+    spec.group_column = "fibers.aspect_ratio";
+    PlotCurve curve{"k Gamma^-m", {}, {}};
+    for (int i = 0; i <= 30; ++i) {
+        const double g = std::pow(10.0, 0.1 * i);
+        curve.x.push_back(g);
+        curve.y.push_back(5.0 * std::pow(g, -0.09));
+    }
+    spec.curves.push_back(curve);
+    const fs::path png = plot_sweep(dir / "sweep.csv", spec);
+    EXPECT_EQ(png, dir / "eta_r_vs_contact.shear_rate.png");
+    ASSERT_TRUE(fs::exists(png));
+    EXPECT_GT(fs::file_size(png), 1000u);
+    EXPECT_TRUE(is_png(png));
+    EXPECT_EQ(leftover_temporaries(dir), 0u);
+
+    SweepPlotSpec wrong;
+    wrong.y_column = "viscosity";
+    EXPECT_THROW(plot_sweep(dir / "sweep.csv", wrong), InputError);
+    fs::remove_all(dir);
+}
