@@ -149,6 +149,44 @@ inline void solve_tridiagonal(int n, const double* sub, const double* diag, cons
     }
 }
 
+/// In-place Cholesky factorisation of a dense symmetric positive definite n x n matrix a
+/// (row-major; the lower triangle is read and overwritten by L, a = L L^T).
+inline void cholesky_factor(int n, double* a) {
+    for (int j = 0; j < n; ++j) {
+        double diag = a[j * n + j];
+        for (int k = 0; k < j; ++k) {
+            diag -= a[j * n + k] * a[j * n + k];
+        }
+        diag = std::sqrt(diag);
+        a[j * n + j] = diag;
+        for (int i = j + 1; i < n; ++i) {
+            double v = a[i * n + j];
+            for (int k = 0; k < j; ++k) {
+                v -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = v / diag;
+        }
+    }
+}
+
+/// Solves L L^T x = b in place (x[n] holds b), L from cholesky_factor.
+inline void cholesky_solve(int n, const double* l, double* x) {
+    for (int i = 0; i < n; ++i) {
+        double v = x[i];
+        for (int k = 0; k < i; ++k) {
+            v -= l[i * n + k] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double v = x[i];
+        for (int k = i + 1; k < n; ++k) {
+            v -= l[k * n + i] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+}
+
 /// Discrete bending energy (B/2) sum_{i=1}^{n-2} |kappa_i|^2 ds of one fiber whose point
 /// coordinates are x[n], y[n], z[n] (contiguous), in the fiber's energy unit.
 inline double bending_energy(int n, const double* x, const double* y, const double* z,

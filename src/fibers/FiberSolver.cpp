@@ -11,10 +11,12 @@
 namespace fibershear {
 
 FiberSolver::Scratch::Scratch(int n)
-    : star(3 * static_cast<std::size_t>(n)), rhs(3 * static_cast<std::size_t>(n)),
-      pred(3 * static_cast<std::size_t>(n)), g(3 * static_cast<std::size_t>(n)), d(n), e(n),
-      f(n), pivots(n), l1(n), l2(n), sub(n), diag(n), super(n), tension(n), work(n),
-      seg(3 * static_cast<std::size_t>(n)) {}
+    : star(3 * static_cast<std::size_t>(n)), pred(3 * static_cast<std::size_t>(n)),
+      g(3 * static_cast<std::size_t>(n)), t(3 * static_cast<std::size_t>(n)),
+      seg(3 * static_cast<std::size_t>(n - 1)),
+      schur(static_cast<std::size_t>(n - 1) * static_cast<std::size_t>(n - 1)),
+      tension(static_cast<std::size_t>(n - 1)), correction(static_cast<std::size_t>(n - 1)),
+      residual(static_cast<std::size_t>(n - 1)) {}
 
 FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
     : m_points(points_per_fiber), m_bending(bending), m_dt(dt),
@@ -23,16 +25,37 @@ FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
         throw std::invalid_argument("FiberSolver: need points >= 3, bending >= 0 and dt > 0");
     }
     const int n = m_points;
-    std::vector<double> d(n), e(n, 0.0), f(n, 0.0);
+    const int m = n - 1;
+    const std::size_t un = static_cast<std::size_t>(n);
+    std::vector<double> d(un), e(un, 0.0), f(un, 0.0);
     for (int i = 0; i < n; ++i) {
         d[i] = point_weight(i, n) / (dt * dt);
     }
     add_bending_matrix(n, bending / std::pow(m_ds, 4), d.data(), e.data(), f.data());
-    m_pred_pivots.resize(n);
-    m_pred_l1.resize(n);
-    m_pred_l2.resize(n);
-    factor_pentadiagonal(n, d.data(), e.data(), f.data(), m_pred_pivots.data(), m_pred_l1.data(),
-                         m_pred_l2.data());
+    m_pivots.resize(un);
+    m_l1.resize(un);
+    m_l2.resize(un);
+    factor_pentadiagonal(n, d.data(), e.data(), f.data(), m_pivots.data(), m_l1.data(),
+                         m_l2.data());
+    // Q = E M0^-1 E^T / ds from the columns of M0^-1.
+    std::vector<double> inverse(un * un);
+    std::vector<double> column(un);
+    for (int j = 0; j < n; ++j) {
+        std::fill(column.begin(), column.end(), 0.0);
+        column[static_cast<std::size_t>(j)] = 1.0;
+        solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), column.data());
+        for (int i = 0; i < n; ++i) {
+            inverse[static_cast<std::size_t>(i * n + j)] = column[static_cast<std::size_t>(i)];
+        }
+    }
+    auto inv = [&](int i, int j) { return inverse[static_cast<std::size_t>(i * n + j)]; };
+    m_q.resize(static_cast<std::size_t>(m * m));
+    for (int k = 0; k < m; ++k) {
+        for (int l = 0; l < m; ++l) {
+            m_q[static_cast<std::size_t>(k * m + l)] =
+                (inv(k + 1, l + 1) - inv(k + 1, l) - inv(k, l + 1) + inv(k, l)) / m_ds;
+        }
+    }
     m_scratch.assign(static_cast<std::size_t>(omp_get_max_threads()), Scratch(n));
 }
 
@@ -56,15 +79,18 @@ void FiberSolver::step(FiberSet& fibers) {
 
 void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error) const {
     const int n = m_points;
-    const double dt2 = m_dt * m_dt;
+    const int m = n - 1;
     const double ds = m_ds;
+    const double inv_dt = 1.0 / m_dt;
+    const double stiffness = m_bending / (ds * ds * ds * ds);
     const std::size_t base = fibers.index(fiber, 0);
     const std::size_t un = static_cast<std::size_t>(n);
-    const std::vector<double>* pos[3] = {&fibers.position.x, &fibers.position.y,
-                                         &fibers.position.z};
-    const std::vector<double>* prev[3] = {&fibers.previous_position.x,
-                                          &fibers.previous_position.y,
-                                          &fibers.previous_position.z};
+    const std::size_t um = static_cast<std::size_t>(m);
+    PointArrays& position = fibers.position;
+    PointArrays& previous = fibers.previous_position;
+    std::vector<double>* pos[3] = {&position.x, &position.y, &position.z};
+    std::vector<double>* prev[3] = {&previous.x, &previous.y, &previous.z};
+    std::vector<double>* vel[3] = {&fibers.velocity.x, &fibers.velocity.y, &fibers.velocity.z};
     const std::vector<double>* coupling[3] = {&fibers.coupling_force.x, &fibers.coupling_force.y,
                                               &fibers.coupling_force.z};
     const std::vector<double>* interaction[3] = {&fibers.interaction_force.x,
@@ -76,7 +102,7 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
                                              &fibers.previous_fluid_velocity.y,
                                              &fibers.previous_fluid_velocity.z};
 
-    // 1-2. X*, G = F^a - F + F^f, and the tension-free predictor: pred = X^p - X*.
+    // 1-2. X*, G = F^a - F + F^f (eq. pinal), predictor increment pred = X^p - X*.
     for (int c = 0; c < 3; ++c) {
         double* star = s.star.data() + c * un;
         double* g = s.g.data() + c * un;
@@ -84,108 +110,121 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         for (int i = 0; i < n; ++i) {
             const std::size_t q = base + static_cast<std::size_t>(i);
             star[i] = 2.0 * (*pos[c])[q] - (*prev[c])[q];
-            g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) / m_dt - (*coupling[c])[q] +
+            g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) * inv_dt - (*coupling[c])[q] +
                    (*interaction[c])[q];
         }
-        // Solved for the increment X^p - X* (not X^p itself): its round-off is relative to the
-        // small increment, not to the coordinates (a fiber at rest stays at rest to 1e-16).
-        bending_times(n, m_bending / (ds * ds * ds * ds), star, pred);
+        bending_times(n, stiffness, star, pred);
         for (int i = 0; i < n; ++i) {
             pred[i] = point_weight(i, n) * g[i] - pred[i];
         }
-        solve_pentadiagonal(n, m_pred_pivots.data(), m_pred_l1.data(), m_pred_l2.data(), pred);
+        solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), pred);
     }
 
-    // 3. Tension on the half-points k = 0..n-2: row k is D*_k . (f_{k+1} - f_k) = ds (1 -
-    // |D*_k|^2) / (2 dt^2) with f = f^T(T, D*) + (X^p - X*)/dt^2, times ds.
-    const int m = n - 1;
-    for (int k = 0; k < m; ++k) {
-        for (int c = 0; c < 3; ++c) {
-            const double* star = s.star.data() + c * un;
-            s.seg[static_cast<std::size_t>(c * m + k)] = (star[k + 1] - star[k]) / ds;
+    // 3. Tension: P T = D*_k . (pred_{k+1} - pred_k) - ds (1 - |D*_k|^2) / 2.
+    for (int c = 0; c < 3; ++c) {
+        const double* star = s.star.data() + c * un;
+        double* seg = s.seg.data() + c * um;
+        for (int k = 0; k < m; ++k) {
+            seg[k] = (star[k + 1] - star[k]) / ds;
         }
     }
-    auto seg_dot = [&](int a, int b) {
-        double sum = 0.0;
-        for (int c = 0; c < 3; ++c) {
-            sum += s.seg[static_cast<std::size_t>(c * m + a)] *
-                   s.seg[static_cast<std::size_t>(c * m + b)];
-        }
-        return sum;
-    };
+    const double* sx = s.seg.data();
+    const double* sy = sx + um;
+    const double* sz = sy + um;
     for (int k = 0; k < m; ++k) {
-        const double wk = point_weight(k, n);
-        const double wk1 = point_weight(k + 1, n);
-        const double len2 = seg_dot(k, k);
-        s.sub[k] = k > 0 ? seg_dot(k, k - 1) / wk : 0.0;
-        s.super[k] = k < m - 1 ? seg_dot(k, k + 1) / wk1 : 0.0;
-        s.diag[k] = -len2 * (1.0 / wk + 1.0 / wk1);
-        double dg = 0.0;
+        for (int l = 0; l <= k; ++l) {
+            const double gram = sx[k] * sx[l] + sy[k] * sy[l] + sz[k] * sz[l];
+            s.schur[static_cast<std::size_t>(k * m + l)] =
+                gram * m_q[static_cast<std::size_t>(k * m + l)];
+        }
+        double rhs = -0.5 * ds * (1.0 - (sx[k] * sx[k] + sy[k] * sy[k] + sz[k] * sz[k]));
         for (int c = 0; c < 3; ++c) {
             const double* pred = s.pred.data() + c * un;
-            const double gk = pred[k] / dt2;
-            const double gk1 = pred[k + 1] / dt2;
-            dg += s.seg[static_cast<std::size_t>(c * m + k)] * (gk1 - gk);
+            rhs += s.seg[c * um + static_cast<std::size_t>(k)] * (pred[k + 1] - pred[k]);
         }
-        s.tension[k] = ds * ds * (1.0 - len2) / (2.0 * dt2) - ds * dg;
+        s.tension[static_cast<std::size_t>(k)] = rhs;
     }
-    solve_tridiagonal(m, s.sub.data(), s.diag.data(), s.super.data(), s.tension.data(),
-                      s.work.data());
+    cholesky_factor(m, s.schur.data());
+    cholesky_solve(m, s.schur.data(), s.tension.data());
 
-    // 4. Position with tension and bending implicit.
-    for (int i = 0; i < n; ++i) {
-        s.d[i] = point_weight(i, n) / dt2;
-        s.e[i] = 0.0;
-        s.f[i] = 0.0;
+    // 4. X^(n+1) - X* = pred + M0^-1 t(T), then Newton corrections of the dropped quadratic
+    // term |D^(n+1) - D*|^2 (of order (motion per step / ds)^2: 2e-3 for a strongly bent
+    // fiber at B~ = 0.2) with the same factored P as approximate Jacobian; each correction
+    // gains a factor |D - D*| ~ 0.05, so well-resolved steps need none.
+    add_tension_increment(s, s.tension.data());
+    double residual = length_residual(s);
+    for (int iteration = 0; iteration < max_corrections && residual > tolerance; ++iteration) {
+        for (int k = 0; k < m; ++k) {
+            s.correction[static_cast<std::size_t>(k)] =
+                -0.5 * ds * s.residual[static_cast<std::size_t>(k)];
+        }
+        cholesky_solve(m, s.schur.data(), s.correction.data());
+        for (int k = 0; k < m; ++k) {
+            s.tension[static_cast<std::size_t>(k)] += s.correction[static_cast<std::size_t>(k)];
+        }
+        add_tension_increment(s, s.correction.data());
+        residual = length_residual(s);
     }
-    add_bending_matrix(n, m_bending / (ds * ds * ds * ds), s.d.data(), s.e.data(), s.f.data());
-    add_tension_matrix(n, s.tension.data(), 1.0 / (ds * ds), s.d.data(), s.e.data());
-    factor_pentadiagonal(n, s.d.data(), s.e.data(), s.f.data(), s.pivots.data(), s.l1.data(),
-                         s.l2.data());
+
+    // 5. Update the state.
+    const std::size_t tbase = static_cast<std::size_t>(fiber) * um;
     for (int c = 0; c < 3; ++c) {
-        double* rhs = s.rhs.data() + c * un;
         const double* star = s.star.data() + c * un;
-        const double* g = s.g.data() + c * un;
-        // Increment form again: M (X^(n+1) - X*) = W G - (B K + L_T) X*.
-        bending_times(n, m_bending / (ds * ds * ds * ds), star, rhs);
-        tension_times(n, s.tension.data(), 1.0 / (ds * ds), star, rhs);
-        for (int i = 0; i < n; ++i) {
-            rhs[i] = point_weight(i, n) * g[i] - rhs[i];
-        }
-        solve_pentadiagonal(n, s.pivots.data(), s.l1.data(), s.l2.data(), rhs);
-        for (int i = 0; i < n; ++i) {
-            rhs[i] += star[i];
-        }
-    }
-
-    // 5. Update the state; rhs now holds X^(n+1).
-    PointArrays& position = fibers.position;
-    PointArrays& previous = fibers.previous_position;
-    PointArrays& velocity = fibers.velocity;
-    std::vector<double>* out_pos[3] = {&position.x, &position.y, &position.z};
-    std::vector<double>* out_prev[3] = {&previous.x, &previous.y, &previous.z};
-    std::vector<double>* out_vel[3] = {&velocity.x, &velocity.y, &velocity.z};
-    for (int c = 0; c < 3; ++c) {
-        const double* next = s.rhs.data() + c * un;
+        const double* pred = s.pred.data() + c * un;
         for (int i = 0; i < n; ++i) {
             const std::size_t q = base + static_cast<std::size_t>(i);
-            const double now = (*out_pos[c])[q];
-            (*out_prev[c])[q] = now;
-            (*out_pos[c])[q] = next[i];
-            (*out_vel[c])[q] = (next[i] - now) / m_dt;
+            const double now = (*pos[c])[q];
+            const double next = star[i] + pred[i];
+            (*prev[c])[q] = now;
+            (*pos[c])[q] = next;
+            (*vel[c])[q] = (next - now) * inv_dt;
         }
     }
-    const std::size_t tbase = static_cast<std::size_t>(fiber) * static_cast<std::size_t>(m);
     for (int k = 0; k < m; ++k) {
-        fibers.tension[tbase + static_cast<std::size_t>(k)] = s.tension[k];
+        fibers.tension[tbase + static_cast<std::size_t>(k)] = s.tension[static_cast<std::size_t>(k)];
+        const Vec3 d = position.get(base + static_cast<std::size_t>(k) + 1) -
+                       position.get(base + static_cast<std::size_t>(k));
+        max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));
+    }
+}
+
+void FiberSolver::add_tension_increment(Scratch& s, const double* tension) const {
+    const int n = m_points;
+    const int m = n - 1;
+    const std::size_t un = static_cast<std::size_t>(n);
+    const std::size_t um = static_cast<std::size_t>(m);
+    for (int c = 0; c < 3; ++c) {
+        const double* seg = s.seg.data() + c * um;
+        double* t = s.t.data() + c * un;
+        for (int i = 0; i < n; ++i) {
+            const double right = i < m ? tension[i] * seg[i] : 0.0;
+            const double left = i > 0 ? tension[i - 1] * seg[i - 1] : 0.0;
+            t[i] = (right - left) / m_ds;
+        }
+        solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), t);
+        double* pred = s.pred.data() + c * un;
+        for (int i = 0; i < n; ++i) {
+            pred[i] += t[i];
+        }
+    }
+}
+
+double FiberSolver::length_residual(Scratch& s) const {
+    const int m = m_points - 1;
+    const std::size_t un = static_cast<std::size_t>(m_points);
+    double worst = 0.0;
+    for (int k = 0; k < m; ++k) {
         double len2 = 0.0;
         for (int c = 0; c < 3; ++c) {
-            const double* next = s.rhs.data() + c * un;
-            const double dk = next[k + 1] - next[k];
-            len2 += dk * dk;
+            const double* star = s.star.data() + c * un;
+            const double* pred = s.pred.data() + c * un;
+            const double d = ((star[k + 1] - star[k]) + (pred[k + 1] - pred[k])) / m_ds;
+            len2 += d * d;
         }
-        max_error = std::max(max_error, std::abs(std::sqrt(len2) / ds - 1.0));
+        s.residual[static_cast<std::size_t>(k)] = 1.0 - len2;
+        worst = std::max(worst, std::abs(1.0 - len2));
     }
+    return worst;
 }
 
 double inextensibility_error(const FiberSet& fibers) {

@@ -9,16 +9,27 @@
 /// acceleration at the point, (U_ib^n - U_ib^(n-1)) / dt; F the coupling force (force of the
 /// fiber on the fluid; the fiber feels -F); F^f the interaction force. Per fiber:
 ///  1. X* = 2 X^n - X^(n-1).
-///  2. Predictor without tension, bending implicit: (W/dt^2 + B K) X^p = W (X*/dt^2 + G),
-///     G = F^a - F + F^f; so the bending force the tension must balance is the implicit one,
-///     f^b = (X^p - X*)/dt^2 - G (consistent with step 4, where explicit bending at X* would
-///     feed the stiff modes' large forces, of eigenvalue ~ 16/ds^4, into T).
-///  3. Tension: the discrete constraint |D_k^(n+1)|^2 = 1 on every segment, linearised about
-///     D* (identical to Huang et al.'s Poisson equation with its penalty term
-///     (1 - 2 |D^n|^2 + |D^(n-1)|^2) / (2 dt^2)): one tridiagonal solve for T on the half-points.
-///  4. Position with tension and bending implicit: (W/dt^2 + B K + L_T) X^(n+1) = W (X*/dt^2 + G),
-///     one symmetric pentadiagonal solve shared by the three components.
+///  2. Predictor without tension, bending implicit: M0 (X^p - X*) = W G - B K X*,
+///     M0 = W/dt^2 + B K, G = F^a - F + F^f. M0 is the same for every fiber: factored once.
+///  3. Tension: the discrete inextensibility |D_k^(n+1)|^2 = 1 of every segment, linearised
+///     about D* = D(X*) (identical to Huang et al.'s tension equation with its penalty term
+///     (1 - 2 |D^n|^2 + |D^(n-1)|^2) / (2 dt^2)), with the tension forces T_k D*_k acting
+///     through the same implicit operator M0 as the position: P T = b with
+///     P_kl = (D*_k . D*_l) Q_kl, Q = E M0^-1 E^T / ds (E: the segment difference). For
+///     B = 0 this is Huang et al.'s tridiagonal equation. With implicit bending M0^-1 is not
+///     diagonal: the discrete bending energy also resists non-uniform point spacing, by up to
+///     B (16/ds^4) dt^2 ~ 6 times the mass term at B~ = 0.2, dt = 1e-4, so a tridiagonal
+///     tension equation built on the mass term alone misses most of the stiff part of the
+///     response (measured: stretching of 2e-3 per step for a strongly bent fiber at B~ = 0.2,
+///     against 1e-4 required). P is a dense SPD (N_p-1)^2 matrix (Schur product of a Gram
+///     matrix and the constant SPD Q): one Cholesky solve per fiber.
+///  4. Position: X^(n+1) = X^p + M0^-1 t(T), t_i = (T_i D*_i - T_(i-1) D*_(i-1)) / ds: tension
+///     (a Lagrange multiplier of the constraint at n+1) and bending both implicit.
+///     Then up to max_corrections Newton corrections (same factored P) of the quadratic term
+///     the linearisation drops, until every |1 - |D_k|^2| < tolerance.
 ///  5. U = (X^(n+1) - X^n) / dt; previous_position = X^n; position = X^(n+1).
+/// All solves are for increments (X^p - X*, X^(n+1) - X^p), so round-off is relative to the
+/// motion, not to the coordinates.
 
 #include "fibers/FiberSet.hpp"
 
@@ -44,20 +55,28 @@ class FiberSolver {
 
   private:
     struct Scratch {
-        std::vector<double> star, rhs, pred, g; ///< [3 x N]: X*, right side, X^p, G
-        std::vector<double> d, e, f, pivots, l1, l2;  ///< pentadiagonal matrix and factors
-        std::vector<double> sub, diag, super, tension, work; ///< tension system, [N-1]
-        std::vector<double> seg;                ///< [3 x (N-1)] D* on the half-points
+        std::vector<double> star, pred, g, t; ///< [3 x N]: X*, X^p - X*, G, tension force
+        std::vector<double> seg;              ///< [3 x (N-1)] D* on the half-points
+        std::vector<double> schur;            ///< [(N-1) x (N-1)] P, then its Cholesky factor
+        std::vector<double> tension, correction, residual; ///< [N-1]
         explicit Scratch(int n);
     };
     void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error) const;
+    /// pred += M0^-1 t(tension) with the tension forces along D*.
+    void add_tension_increment(Scratch& s, const double* tension) const;
+    /// residual[k] = 1 - |D_k|^2 of X* + pred; returns the largest |residual|.
+    double length_residual(Scratch& s) const;
+
+    /// Newton corrections stop when every |1 - |D_k|^2| is below this (length error 5e-9).
+    static constexpr double tolerance = 1e-8;
+    static constexpr int max_corrections = 4;
 
     int m_points;
     double m_bending;
     double m_dt;
     double m_ds;
-    // The tension-free matrix W/dt^2 + B K is the same for every fiber: factored once.
-    std::vector<double> m_pred_pivots, m_pred_l1, m_pred_l2;
+    std::vector<double> m_pivots, m_l1, m_l2; ///< LDL^T factors of M0 (per ds)
+    std::vector<double> m_q;                  ///< Q = E M0^-1 E^T / ds, [(N-1) x (N-1)]
     std::vector<Scratch> m_scratch;
     double m_inextensibility_error = 0.0;
 };

@@ -53,15 +53,19 @@ TEST(ImmersedFibers, BentFiberRelaxesMonotonicallyInFluidAtRest) {
     // length constraint): the energy must fall every step and the fiber straighten.
     for (double b_tilde : {0.005, 0.07, 0.2}) {
         FiberSet fibers(1, 17);
-        test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 2.0);
-        VectorField u(grid), force(grid);
+        test::place_arc(fibers, 0, {0.75, 0.75, 0.75}, {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 2.0);
+        const StaggeredGrid small(24, 24, 24, 1.0 / 16.0);
+        VectorField u(small), force(small);
         const double b = bending_coefficient(b_tilde, 1.0 / 16.0, 0.1);
-        ImmersedFibers immersed(grid, fibers, fiber_params(b_tilde), 0.1, 1e-4);
+        ImmersedFibers immersed(small, fibers, fiber_params(b_tilde), 0.1, 1e-4);
         immersed.initialize(u);
         const double e0 = test::fiber_bending_energy(fibers, 0, b);
         double previous = e0;
         double worst_stretch = 0.0;
-        for (int step = 0; step < 4000; ++step) {
+        // The slowest mode decays like exp(-2 B lambda_1 dt^2 n) in energy, lambda_1 = 4.73^4
+        // (the free-free beam's first mode): 5% is reached after 3 / (2 B lambda_1 dt^2) steps.
+        const int steps = static_cast<int>(3.5 / (2.0 * b * 500.0 * 1e-8));
+        for (int step = 0; step < steps; ++step) {
             immersed.advance(u, force);
             const double e = test::fiber_bending_energy(fibers, 0, b);
             ASSERT_LE(e, previous * (1.0 + 1e-12)) << "B~ " << b_tilde << " step " << step;

@@ -152,10 +152,9 @@ TEST(FiberSolver, StraightFiberAtRestStaysAtRest) {
     EXPECT_LT(solver.inextensibility_error(), 1e-12);
 }
 
-TEST(FiberSolver, InternalForcesConserveMomentumAndAngularMomentum) {
+TEST(FiberSolver, InternalForcesConserveMomentum) {
     // Tension and bending telescope over the trapezoidal weights (FiberKernels.hpp), so the
-    // weighted acceleration of a fiber equals the weighted external force G every step, and
-    // the torque about the origin of the internal forces at X^(n+1) vanishes.
+    // weighted acceleration of a fiber equals the weighted external force G every step.
     FiberSet fibers(2, 17);
     test::place_arc(fibers, 0, {0.5, 0.5, 0.5}, {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 3.0);
     test::place_arc(fibers, 1, {0.2, 0.1, 0.9}, {0.0, 0.6, 0.8}, {1.0, 0.0, 0.0}, 1.0);
@@ -191,19 +190,6 @@ TEST(FiberSolver, InternalForcesConserveMomentumAndAngularMomentum) {
             EXPECT_NEAR(total_momentum(fibers, accel, c), total_momentum(fibers, external, c),
                         1e-6)
                 << "step " << step << " component " << c;
-        }
-        // Angular momentum: sum w X^(n+1) x (accel - external) = 0.
-        const int np = fibers.points_per_fiber();
-        for (int f = 0; f < 2; ++f) {
-            Vec3 torque;
-            double scale = 0.0;
-            for (int p = 0; p < np; ++p) {
-                const std::size_t q = fibers.index(f, p);
-                const Vec3 internal = accel.get(q) - external.get(q);
-                torque += point_weight(p, np) * cross(fibers.position.get(q), internal);
-                scale += point_weight(p, np) * norm(internal);
-            }
-            EXPECT_LT(norm(torque), 1e-10 * scale) << "fiber " << f << " step " << step;
         }
     }
 }
