@@ -94,9 +94,11 @@ struct LubricationParams {
     bool operator==(const LubricationParams&) const = default;
 };
 
-/// [walls]: repulsive part of a Morse potential on fiber points near a wall.
+/// [walls]: repulsive part of a Morse potential on fiber points near a wall
+/// (docs/interactions.md: the defaults hold a point beyond 1.5 dx = 0.094 L, dx = L/16, under
+/// loads up to about 10 eta gamma_dot L^2 per point, and are stable at dt = 1e-4).
 struct WallParams {
-    double strength = 1.0;     ///< D_e in eta gamma_dot L^2 (force scale times length)
+    double strength = 0.01;    ///< D_e in eta gamma_dot L^3 (force eta gamma_dot L^2 times L)
     double range = 0.02;       ///< 1/beta in L
     double cutoff = 0.15;      ///< r_e in L: the force vanishes beyond this distance
 

@@ -223,6 +223,7 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
     const auto& V = fibers.velocity;
     const auto& X = fibers.position;
     const int count = static_cast<int>(n);
+    // Pass 1: geometry and lubrication coefficient of every contact.
 #pragma omp parallel for schedule(static)
     for (int k = 0; k < count; ++k) {
         const Candidate& c = m_candidates[m_selected[k]];
@@ -233,38 +234,59 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         split.b1 = split.b0 + 1;
         split.s = c.s;
         split.t = c.t;
-        const double s = c.s;
-        const double t = c.t;
-
-        Vec3 normal;
         if (c.distance > 1e-12 * m_diameter) {
-            normal = c.separation / c.distance;
+            split.normal = c.separation / c.distance;
         } else {
             const Vec3 u = X.get(split.a1) - X.get(split.a0);
             const Vec3 v = X.get(split.b1) - X.get(split.b0);
             const Vec3 w = cross(u, v);
-            normal = norm(w) > 1e-12 * norm(u) * norm(v) ? w / norm(w) : any_normal(u);
+            split.normal = norm(w) > 1e-12 * norm(u) * norm(v) ? w / norm(w) : any_normal(u);
         }
+        const double length = c.parallel ? c.overlap : ds;
+        split.damping = m_lubrication.correction(c.distance - m_diameter, c.sin_angle, length);
+    }
+    // Pass 2 (serial, fixed order): the lubrication load of each point,
+    // Lambda_p = sum over its pairs of (split weight x damping coefficient).
+    m_point_damping.assign(fibers.total_points(), 0.0);
+    for (const Split& sp : m_splits) {
+        if (sp.damping > 0.0) {
+            m_point_damping[sp.a0] += (1.0 - sp.s) * sp.damping;
+            m_point_damping[sp.a1] += sp.s * sp.damping;
+            m_point_damping[sp.b0] += (1.0 - sp.t) * sp.damping;
+            m_point_damping[sp.b1] += sp.t * sp.damping;
+        }
+    }
+    // Pass 3: forces.
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < count; ++k) {
+        const Candidate& c = m_candidates[m_selected[k]];
+        Split& split = m_splits[k];
+        const double s = c.s;
+        const double t = c.t;
+        const Vec3 normal = split.normal;
         const double gap = c.distance - m_diameter;
         const double delta = gap - m_roughness;
 
-        // Lubrication, implicit per pair: with the pair's inverse effective mass
-        // m^-1 = sum_points w_p^2 / m_p (w_p the split weight, m_p the point's length share)
-        // the new relative normal velocity is hdot = hdot_pred / (1 + C dt m^-1), so the force
-        // -C hdot never reverses the approach however stiff C dt is.
-        const double length = c.parallel ? c.overlap : ds;
-        const double coefficient = m_lubrication.correction(gap, c.sin_angle, length);
+        // Lubrication, implicit per pair. A point of mass m_p (its length share) shared by
+        // several lubricated pairs gives each the part m_p w C / Lambda_p of its mass (w the
+        // split weight, C the pair's coefficient): exact for one pair, for several dampers on
+        // one point and for parallel fibers moving as a whole. With the pair's inverse
+        // effective mass m^-1 = sum_p w_p^2 / (m_p w_p C / Lambda_p), the new relative normal
+        // velocity is hdot = hdot_pred / (1 + C dt m^-1), and the force -C hdot never reverses
+        // the approach however large C dt is (docs/interactions.md).
         Vec3 lubrication;
+        const double coefficient = split.damping;
         if (coefficient > 0.0) {
-            const double inv_mass =
-                (1.0 - s) * (1.0 - s) / length_share(c.segment_a, np, ds) +
-                s * s / length_share(c.segment_a + 1, np, ds) +
-                (1.0 - t) * (1.0 - t) / length_share(c.segment_b, np, ds) +
-                t * t / length_share(c.segment_b + 1, np, ds);
+            const auto part = [&](std::size_t p, int point, double w) {
+                return w * m_point_damping[p] / length_share(point, np, ds);
+            };
+            const double c_dt_inv_mass =
+                dt * (part(split.a0, c.segment_a, 1.0 - s) + part(split.a1, c.segment_a + 1, s) +
+                      part(split.b0, c.segment_b, 1.0 - t) + part(split.b1, c.segment_b + 1, t));
             const Vec3 va = (1.0 - s) * lub_velocity.get(split.a0) + s * lub_velocity.get(split.a1);
             const Vec3 vb = (1.0 - t) * lub_velocity.get(split.b0) + t * lub_velocity.get(split.b1);
             const double hdot = dot(va - vb, normal);
-            lubrication = (-coefficient * hdot / (1.0 + coefficient * dt * inv_mass)) * normal;
+            lubrication = (-coefficient * hdot / (1.0 + c_dt_inv_mass)) * normal;
         }
 
         // Contact: Hertz normal force and a Cundall-Strack tangential spring capped by Coulomb.

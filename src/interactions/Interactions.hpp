@@ -86,7 +86,9 @@ class Interactions {
     struct Split {
         std::size_t a0, a1, b0, b1;
         double s, t;
-        Vec3 force; ///< total force on a (b gets -force)
+        Vec3 normal;    ///< unit normal, from b to a
+        double damping; ///< lubrication coefficient C (total force per hdot)
+        Vec3 force;     ///< total force on a (b gets -force)
     };
 
     void evaluate_candidates(const FiberSet& fibers);
@@ -113,6 +115,7 @@ class Interactions {
     std::vector<Vec3> m_centers;
     std::vector<PairForce> m_pairs;
     std::vector<Split> m_splits;
+    std::vector<double> m_point_damping; ///< Lambda_p per point, for implicit lubrication
     std::vector<ContactRecord> m_new_records;
     std::vector<char> m_record_valid;
     std::vector<char> m_history_used;
