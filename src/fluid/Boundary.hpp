@@ -63,6 +63,8 @@ inline void fill_velocity_ghosts(VectorField& u, double wall_velocity) {
 }
 
 /// First y index of the unknowns of a boundary kind (1 for DirichletFace, else 0).
-inline int first_unknown(BoundaryKind kind) { return kind == BoundaryKind::DirichletFace ? 1 : 0; }
+inline int first_unknown(BoundaryKind kind) {
+    return kind == BoundaryKind::DirichletFace ? 1 : 0;
+}
 
 } // namespace fibershear

@@ -16,8 +16,8 @@ struct FieldStrides {
 };
 
 /// x-component of div(u u) at the u-face (i, j, k), 1/(4 dx) times the flux differences.
-inline double convection_x(const double* u, const double* v, const double* w,
-                           const FieldStrides& s, double quarter_inv_dx) {
+inline double convection_x(const double* u, const double* v, const double* w, const FieldStrides& s,
+                           double quarter_inv_dx) {
     const double uu_e = (u[0] + u[1]) * (u[0] + u[1]);
     const double uu_w = (u[-1] + u[0]) * (u[-1] + u[0]);
     const double uv_n = (u[0] + u[s.u_j]) * (v[s.v_j - 1] + v[s.v_j]);
@@ -28,8 +28,8 @@ inline double convection_x(const double* u, const double* v, const double* w,
 }
 
 /// y-component of div(u u) at the v-face (i, j, k), 1 <= j <= ny - 1.
-inline double convection_y(const double* u, const double* v, const double* w,
-                           const FieldStrides& s, double quarter_inv_dx) {
+inline double convection_y(const double* u, const double* v, const double* w, const FieldStrides& s,
+                           double quarter_inv_dx) {
     const double uv_e = (u[1 - s.u_j] + u[1]) * (v[0] + v[1]);
     const double uv_w = (u[-s.u_j] + u[0]) * (v[-1] + v[0]);
     const double vv_n = (v[0] + v[s.v_j]) * (v[0] + v[s.v_j]);
@@ -40,8 +40,8 @@ inline double convection_y(const double* u, const double* v, const double* w,
 }
 
 /// z-component of div(u u) at the w-face (i, j, k).
-inline double convection_z(const double* u, const double* v, const double* w,
-                           const FieldStrides& s, double quarter_inv_dx) {
+inline double convection_z(const double* u, const double* v, const double* w, const FieldStrides& s,
+                           double quarter_inv_dx) {
     const double uw_e = (u[1 - s.u_k] + u[1]) * (w[0] + w[1]);
     const double uw_w = (u[-s.u_k] + u[0]) * (w[-1] + w[0]);
     const double vw_n = (v[s.v_j - s.v_k] + v[s.v_j]) * (w[0] + w[s.w_j]);

@@ -122,8 +122,8 @@ void NavierStokes::explicit_terms() {
     const double c = m_b * inv_dx * inv_dx;
     const double alpha = m_first ? 1.0 : 1.5;
     const double beta = m_first ? 0.0 : -0.5;
-    const double lift_u = m_solver.wall_rhs_coefficient(BoundaryKind::DirichletGhost, m_b) *
-                          wall_velocity();
+    const double lift_u =
+        m_solver.wall_rhs_coefficient(BoundaryKind::DirichletGhost, m_b) * wall_velocity();
     const FaceXField& u = m_velocity.x;
     const FaceYField& v = m_velocity.y;
     const FaceZField& w = m_velocity.z;
@@ -365,8 +365,8 @@ double NavierStokes::reynolds_stress() const {
     for (int k = 0; k < m_grid.nz(); ++k) {
         for (int j = 0; j < m_grid.ny(); ++j) {
             for (int i = 0; i < m_grid.nx(); ++i) {
-                const double uc = 0.5 * (u.x(i, j, k) + u.x(i + 1, j, k)) -
-                                  mean[static_cast<std::size_t>(j)];
+                const double uc =
+                    0.5 * (u.x(i, j, k) + u.x(i + 1, j, k)) - mean[static_cast<std::size_t>(j)];
                 const double vc = 0.5 * (u.y(i, j, k) + u.y(i, j + 1, k));
                 sum += uc * vc;
             }

@@ -30,8 +30,8 @@ void apply_helmholtz(BoundaryKind kind, double a, double b, double dx, const Fie
             const double* f = phi.data() + phi.index(0, j, k);
             double* o = out.data() + out.index(0, j, k);
             for (int i = 0; i < phi.ni(); ++i) {
-                const double lap_dx2 =
-                    f[i - 1] + f[i + 1] + f[i - sj] + f[i + sj] + f[i - sk] + f[i + sk] - 6.0 * f[i];
+                const double lap_dx2 = f[i - 1] + f[i + 1] + f[i - sj] + f[i + sj] + f[i - sk] +
+                                       f[i + sk] - 6.0 * f[i];
                 o[i] = a * f[i] - c * lap_dx2;
             }
         }
@@ -46,8 +46,8 @@ inline void divergence(const VectorField& u, double dx, CenterField& div) {
     for (int k = 0; k < div.nk(); ++k) {
         for (int j = 0; j < div.nj(); ++j) {
             for (int i = 0; i < div.ni(); ++i) {
-                div(i, j, k) = (u.x(i + 1, j, k) - u.x(i, j, k) + u.y(i, j + 1, k) -
-                                u.y(i, j, k) + u.z(i, j, k + 1) - u.z(i, j, k)) *
+                div(i, j, k) = (u.x(i + 1, j, k) - u.x(i, j, k) + u.y(i, j + 1, k) - u.y(i, j, k) +
+                                u.z(i, j, k + 1) - u.z(i, j, k)) *
                                inv_dx;
             }
         }
@@ -55,8 +55,7 @@ inline void divergence(const VectorField& u, double dx, CenterField& div) {
 }
 
 /// Largest |value| over the stored points of `f` (ghosts excluded).
-template <Location Loc>
-double max_abs(const Field<Loc>& f) {
+template <Location Loc> double max_abs(const Field<Loc>& f) {
     double m = 0.0;
 #pragma omp parallel for reduction(max : m) schedule(static)
     for (int k = 0; k < f.nk(); ++k) {

@@ -55,9 +55,9 @@ SpectralSolver::SpectralSolver(const StaggeredGrid& grid, unsigned fftw_flags)
         m_forward[s] = fftw_plan_many_r2r(2, n, howmany, m_scratch.get(), nullptr, 1, plane,
                                           m_scratch.get(), nullptr, 1, plane, forward, fftw_flags);
         fftw_plan_with_nthreads(omp_get_max_threads());
-        m_backward[s] = fftw_plan_many_r2r(2, n, howmany, m_scratch.get(), nullptr, 1, plane,
-                                           m_scratch.get(), nullptr, 1, plane, backward,
-                                           fftw_flags);
+        m_backward[s] =
+            fftw_plan_many_r2r(2, n, howmany, m_scratch.get(), nullptr, 1, plane, m_scratch.get(),
+                               nullptr, 1, plane, backward, fftw_flags);
         if (m_forward[s] == nullptr || m_backward[s] == nullptr) {
             throw std::runtime_error("SpectralSolver: FFTW could not make a plan");
         }
@@ -106,7 +106,9 @@ double SpectralSolver::wall_rhs_coefficient(BoundaryKind kind, double b) const {
     return 0.0;
 }
 
-void SpectralSolver::prepare(BoundaryKind kind, double a, double b) { factorisation(kind, a, b); }
+void SpectralSolver::prepare(BoundaryKind kind, double a, double b) {
+    factorisation(kind, a, b);
+}
 
 const SpectralSolver::Factorisation& SpectralSolver::factorisation(BoundaryKind kind, double a,
                                                                    double b) {
@@ -134,14 +136,15 @@ const SpectralSolver::Factorisation& SpectralSolver::factorisation(BoundaryKind 
 #pragma omp parallel for schedule(static)
     for (int k = 0; k < m_nz; ++k) {
         for (int i = 0; i < m_nx; ++i) {
-            const double diagonal = a - b * (m_lambda_x[static_cast<std::size_t>(i)] +
-                                             m_lambda_z[static_cast<std::size_t>(k)]) +
+            const double diagonal = a -
+                                    b * (m_lambda_x[static_cast<std::size_t>(i)] +
+                                         m_lambda_z[static_cast<std::size_t>(k)]) +
                                     2.0 * c;
             // The (0,0) mode of the Neumann Poisson problem is singular: any change of row 0
             // alone makes the solution satisfy the other rows, hence (for a zero-sum rhs) all
             // rows, with phi_0 = 0. Adding c does that.
-            const bool singular = kind == BoundaryKind::NeumannCenter && a == 0.0 && i == 0 &&
-                                  k == 0;
+            const bool singular =
+                kind == BoundaryKind::NeumannCenter && a == 0.0 && i == 0 && k == 0;
             double w = 0.0;
             for (int p = 0; p < np; ++p) {
                 double d = diagonal;

@@ -13,8 +13,7 @@ namespace fibershear {
 
 /// Fills the x and z ghost layers of `f` with periodic copies of its stored points; the y
 /// ghost rows are copied along, so set them before calling.
-template <Location Loc>
-void fill_periodic_ghosts(Field<Loc>& f) {
+template <Location Loc> void fill_periodic_ghosts(Field<Loc>& f) {
     const int ni = f.ni();
     const int nj = f.nj();
     const int nk = f.nk();

@@ -15,8 +15,7 @@ using namespace fibershear;
 
 namespace {
 
-template <Location Loc>
-void fill_random(Field<Loc>& f, BoundaryKind kind, unsigned seed) {
+template <Location Loc> void fill_random(Field<Loc>& f, BoundaryKind kind, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
     const int j0 = first_unknown(kind);
@@ -72,11 +71,13 @@ TEST(SpectralSolver, PoissonNeumannResidual) {
     double mean = 0.0;
     for (int k = 0; k < 10; ++k)
         for (int j = 0; j < 20; ++j)
-            for (int i = 0; i < 12; ++i) mean += rhs(i, j, k);
+            for (int i = 0; i < 12; ++i)
+                mean += rhs(i, j, k);
     mean /= 12.0 * 20.0 * 10.0;
     for (int k = 0; k < 10; ++k)
         for (int j = 0; j < 20; ++j)
-            for (int i = 0; i < 12; ++i) rhs(i, j, k) -= mean;
+            for (int i = 0; i < 12; ++i)
+                rhs(i, j, k) -= mean;
     solver.solve(BoundaryKind::NeumannCenter, 0.0, -1.0, rhs, phi);
     EXPECT_LT(relative_residual(BoundaryKind::NeumannCenter, 0.0, -1.0, grid.dx(), phi, rhs, work),
               1e-10);
@@ -87,9 +88,9 @@ TEST(SpectralSolver, HelmholtzNeumannResidual) {
     CenterField rhs(grid), phi(grid), work(grid);
     fill_random(rhs, BoundaryKind::NeumannCenter, 2);
     solver.solve(BoundaryKind::NeumannCenter, 1.0, helmholtz_b, rhs, phi);
-    EXPECT_LT(relative_residual(BoundaryKind::NeumannCenter, 1.0, helmholtz_b, grid.dx(), phi, rhs,
-                                work),
-              1e-10);
+    EXPECT_LT(
+        relative_residual(BoundaryKind::NeumannCenter, 1.0, helmholtz_b, grid.dx(), phi, rhs, work),
+        1e-10);
 }
 
 TEST(SpectralSolver, HelmholtzDirichletGhostResidualWithMovingWalls) {
@@ -97,8 +98,8 @@ TEST(SpectralSolver, HelmholtzDirichletGhostResidualWithMovingWalls) {
     FaceXField rhs(grid), phi(grid), work(grid);
     fill_random(rhs, BoundaryKind::DirichletGhost, 3);
     solver.solve(BoundaryKind::DirichletGhost, 1.0, helmholtz_b, rhs, phi, -1.0, 1.0);
-    EXPECT_LT(relative_residual(BoundaryKind::DirichletGhost, 1.0, helmholtz_b, grid.dx(), phi,
-                                rhs, work),
+    EXPECT_LT(relative_residual(BoundaryKind::DirichletGhost, 1.0, helmholtz_b, grid.dx(), phi, rhs,
+                                work),
               1e-10);
     // The ghost really carries the wall value: the mean of ghost and first value is g.
     EXPECT_NEAR(0.5 * (phi(4, -1, 3) + phi(4, 0, 3)), -1.0, 1e-14);
@@ -119,9 +120,9 @@ TEST(SpectralSolver, HelmholtzDirichletFaceResidual) {
     FaceYField rhs(grid), phi(grid), work(grid);
     fill_random(rhs, BoundaryKind::DirichletFace, 5);
     solver.solve(BoundaryKind::DirichletFace, 1.0, helmholtz_b, rhs, phi, 0.0, 0.0);
-    EXPECT_LT(relative_residual(BoundaryKind::DirichletFace, 1.0, helmholtz_b, grid.dx(), phi, rhs,
-                                work),
-              1e-10);
+    EXPECT_LT(
+        relative_residual(BoundaryKind::DirichletFace, 1.0, helmholtz_b, grid.dx(), phi, rhs, work),
+        1e-10);
     EXPECT_EQ(phi(3, 0, 2), 0.0);
     EXPECT_EQ(phi(3, 20, 2), 0.0);
 }

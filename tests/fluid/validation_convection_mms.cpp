@@ -28,8 +28,12 @@ constexpr double t_end = 0.5;
 constexpr double kx = 2.0 * pi; // Lx = 1
 constexpr double ay = pi;       // Ly = 1
 
-double eps(double t) { return eps0 * (1.0 + 0.5 * std::sin(omega * t)); }
-double eps_dot(double t) { return eps0 * 0.5 * omega * std::cos(omega * t); }
+double eps(double t) {
+    return eps0 * (1.0 + 0.5 * std::sin(omega * t));
+}
+double eps_dot(double t) {
+    return eps0 * 0.5 * omega * std::cos(omega * t);
+}
 
 struct Exact {
     double u, v, fx, fy;
@@ -106,8 +110,10 @@ MmsRun run(int n, int steps) {
 
 double distance(const MmsRun& a, const MmsRun& b) {
     double d = 0.0;
-    for (std::size_t i = 0; i < a.u.size(); ++i) d = std::max(d, std::abs(a.u[i] - b.u[i]));
-    for (std::size_t i = 0; i < a.v.size(); ++i) d = std::max(d, std::abs(a.v[i] - b.v[i]));
+    for (std::size_t i = 0; i < a.u.size(); ++i)
+        d = std::max(d, std::abs(a.u[i] - b.u[i]));
+    for (std::size_t i = 0; i < a.v.size(); ++i)
+        d = std::max(d, std::abs(a.v[i] - b.v[i]));
     return d / eps0;
 }
 
@@ -120,8 +126,8 @@ TEST(ConvectionManufactured, SecondOrderInSpaceAndTime) {
     const MmsRun fine = run(64, 128);
     const double order_1 = std::log2(coarse.error / medium.error);
     const double order_2 = std::log2(medium.error / fine.error);
-    std::printf("errors %.3e %.3e %.3e (of eps0), orders %.3f %.3f\n", coarse.error,
-                medium.error, fine.error, order_1, order_2);
+    std::printf("errors %.3e %.3e %.3e (of eps0), orders %.3f %.3f\n", coarse.error, medium.error,
+                fine.error, order_1, order_2);
     // Second-order stencils and AB2/CN: order 2; 0.25 allows the pre-asymptotic coarse grid
     // (16 cells per wavelength) while excluding first order.
     EXPECT_NEAR(order_1, 2.0, 0.25);

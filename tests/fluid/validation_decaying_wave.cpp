@@ -46,7 +46,8 @@ WaveResult decaying_wave(int n, double re, double dt, int steps) {
     FaceXField& u = ns.velocity().x;
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
-            for (int i = 0; i < 4; ++i) u(i, j, k) += amplitude * shape(j, k);
+            for (int i = 0; i < 4; ++i)
+                u(i, j, k) += amplitude * shape(j, k);
     ns.reset_history();
     for (int s = 0; s < steps; ++s) {
         ns.step();
@@ -104,6 +105,10 @@ void check(double re, double t_end) {
 
 } // namespace
 
-TEST(DecayingWave, ViscousReynolds0p1) { check(0.1, 2.0 * 0.1 / (5.0 * std::numbers::pi * std::numbers::pi)); }
+TEST(DecayingWave, ViscousReynolds0p1) {
+    check(0.1, 2.0 * 0.1 / (5.0 * std::numbers::pi * std::numbers::pi));
+}
 
-TEST(DecayingWave, Reynolds10) { check(10.0, 2.0 * 10.0 / (5.0 * std::numbers::pi * std::numbers::pi)); }
+TEST(DecayingWave, Reynolds10) {
+    check(10.0, 2.0 * 10.0 / (5.0 * std::numbers::pi * std::numbers::pi));
+}

@@ -24,8 +24,8 @@ double series(double y, double t) {
     const double wall = 0.5;
     double u = wall * (2.0 * y / h - 1.0);
     for (int m = 1; m <= 2000; ++m) {
-        const double decay = std::exp(-4.0 * m * m * std::numbers::pi * std::numbers::pi * t /
-                                      (re * h * h));
+        const double decay =
+            std::exp(-4.0 * m * m * std::numbers::pi * std::numbers::pi * t / (re * h * h));
         if (decay < 1e-20) {
             break;
         }
@@ -89,8 +89,8 @@ TEST(StartupCouette, SecondOrderInSpaceAgainstTheSeries) {
     for (std::size_t n = 0; n < times.size(); ++n) {
         const double order_1 = std::log2(errors[0][n] / errors[1][n]);
         const double order_2 = std::log2(errors[1][n] / errors[2][n]);
-        std::printf("t = %.3f: errors %.3e %.3e %.3e, orders %.3f %.3f\n", times[n],
-                    errors[0][n], errors[1][n], errors[2][n], order_1, order_2);
+        std::printf("t = %.3f: errors %.3e %.3e %.3e, orders %.3f %.3f\n", times[n], errors[0][n],
+                    errors[1][n], errors[2][n], order_1, order_2);
         // Second order: a 1.8-2.2 window separates it from the 1.6 of a wall value averaged
         // over the first step and from first order.
         EXPECT_NEAR(order_1, 2.0, 0.2);
@@ -117,8 +117,8 @@ TEST(StartupCouette, SecondOrderInTimeAgainstAFineStep) {
     for (std::size_t n = 0; n < times.size(); ++n) {
         const double order_1 = std::log2(errors[0][n] / errors[1][n]);
         const double order_2 = std::log2(errors[1][n] / errors[2][n]);
-        std::printf("t = %.3f: errors %.3e %.3e %.3e, orders %.3f %.3f\n", times[n],
-                    errors[0][n], errors[1][n], errors[2][n], order_1, order_2);
+        std::printf("t = %.3f: errors %.3e %.3e %.3e, orders %.3f %.3f\n", times[n], errors[0][n],
+                    errors[1][n], errors[2][n], order_1, order_2);
         EXPECT_NEAR(order_1, 2.0, 0.2);
         EXPECT_NEAR(order_2, 2.0, 0.2);
     }

@@ -1,0 +1,63 @@
+// Results independent of the thread count to round-off (STYLE: every hot loop is OpenMP, the
+// reductions are max or order-free sums of a few terms, and FFTW's threaded plans differ only
+// in the order of operations). A perturbed Couette flow on a non-cubic grid, 20 steps with 1
+// and with 2 threads: the fields must agree to 1e-12 of their size (round-off accumulated over
+// 20 steps of transforms of ~1e4 points is a few 1e-15).
+
+#include "fluid/NavierStokes.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace fibershear;
+
+namespace {
+
+std::vector<double> run(int threads) {
+    omp_set_num_threads(threads);
+    const StaggeredGrid grid(12, 20, 10, 0.1);
+    NavierStokes ns(grid, 5.0, 2e-3);
+    VectorField& u = ns.velocity();
+    for (int k = 0; k < grid.nz(); ++k)
+        for (int j = 0; j < grid.ny(); ++j)
+            for (int i = 0; i < grid.nx(); ++i) {
+                u.x(i, j, k) += 0.1 * std::sin(0.7 * i + 0.3 * j) * std::cos(0.5 * k);
+                u.z(i, j, k) = 0.1 * std::cos(0.4 * i - 0.9 * j + 0.2 * k);
+                if (j > 0) {
+                    u.y(i, j, k) = 0.1 * std::sin(0.2 * i + 1.1 * k) * std::sin(0.3 * j);
+                }
+            }
+    ns.reset_history();
+    for (int s = 0; s < 20; ++s) {
+        ns.step();
+    }
+    std::vector<double> out;
+    for (int k = 0; k < grid.nz(); ++k)
+        for (int j = 0; j < grid.ny(); ++j)
+            for (int i = 0; i < grid.nx(); ++i) {
+                out.push_back(u.x(i, j, k));
+                out.push_back(u.y(i, j, k));
+                out.push_back(u.z(i, j, k));
+                out.push_back(ns.pressure()(i, j, k));
+            }
+    return out;
+}
+
+} // namespace
+
+TEST(NavierStokesThreads, OneAndTwoThreadsAgreeToRoundOff) {
+    const int saved = omp_get_max_threads();
+    const std::vector<double> one = run(1);
+    const std::vector<double> two = run(2);
+    omp_set_num_threads(saved);
+    double diff = 0.0;
+    double size = 0.0;
+    for (std::size_t n = 0; n < one.size(); ++n) {
+        diff = std::max(diff, std::abs(one[n] - two[n]));
+        size = std::max(size, std::abs(one[n]));
+    }
+    EXPECT_LT(diff, 1e-12 * size);
+}
