@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/Error.hpp"
+
 #include <omp.h>
 
 namespace fibershear {
@@ -50,6 +52,9 @@ void CellList::build(const FiberSet& fibers) {
         ymin = std::min(ymin, m_mid_y[k]);
         ymax = std::max(ymax, m_mid_y[k]);
     }
+    if (!std::isfinite(longest2) || !std::isfinite(ymin) || !std::isfinite(ymax)) {
+        throw InstabilityError("interactions: a fiber point position is not finite");
+    }
     // Two segments are within `cutoff` only if their midpoints are within cutoff + longest.
     const double reach = m_cutoff + std::sqrt(longest2);
     m_origin = {0.0, ymin, 0.0};
@@ -60,6 +65,8 @@ void CellList::build(const FiberSet& fibers) {
         if (c < 3) {
             c = 1;
         }
+        // Bound the cell count by the segment count (escaped points can stretch the y extent).
+        c = std::min(c, std::max(3, 2 * n));
         m_cells[d] = c;
         m_cell_size[d] = extent[d] / c;
     }

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <limits>
 #include <random>
 
 using namespace fibershear;
@@ -419,4 +420,70 @@ TEST(Interactions, WallKeepsPointsBeyondKernelHalfWidth) {
         }
         EXPECT_EQ(inter.diagnostics().min_wall_distance, now);
     }
+}
+
+namespace {
+
+/// Two crossing fibers pressed together by a total force `load` (fiber units), each moving
+/// rigidly in y with the mass 2 ds of the two points of its crossing segment (the contact's
+/// local mode, no fluid, no lubrication, no friction), from first touch at rest. Returns the
+/// largest overlap |delta|/h_r over 40 oscillation periods (infinite once it passes 100).
+double pressed_contact_overlap(double stiffness, double dt, double load) {
+    Parameters p = no_walls();
+    p.lubrication.enabled = false;
+    p.contact.friction = "none";
+    p.contact.stiffness = stiffness;
+    Interactions inter(p, box);
+    FiberSet f = crossing(2.0 + 0.5 * ds, 2.0 + 0.5 * ds, d + hr, 0.5 * ds);
+    const double mass = 2.0 * ds;
+    const double fref = stiffness * 24.0 / re;
+    const double k = 1.5 * std::cbrt(load) * std::pow(fref, 2.0 / 3.0) / hr;
+    const double period = 2.0 * pi / std::sqrt(k * 2.0 / mass);
+    const int steps = static_cast<int>(40.0 * period / dt) + 1;
+    double velocity[2] = {0.0, 0.0};
+    double worst = 0.0;
+    for (int step = 0; step < steps; ++step) {
+        f.interaction_force.fill(0.0);
+        inter.compute(f, dt);
+        for (int fiber = 0; fiber < 2; ++fiber) {
+            const double push = fiber == 0 ? load : -load; // a pushed up into b
+            velocity[fiber] += dt * (fiber_total(f, fiber).y + push) / mass;
+            for (int k2 = 0; k2 < 17; ++k2) {
+                f.position.y[f.index(fiber, k2)] += dt * velocity[fiber];
+            }
+        }
+        for (const PairForce& pf : inter.pairs()) {
+            worst = std::max(worst, pf.overlap * d / hr);
+        }
+        if (!std::isfinite(worst) || worst > 100.0) {
+            return std::numeric_limits<double>::infinity();
+        }
+    }
+    return worst;
+}
+
+} // namespace
+
+TEST(Interactions, HertzContactStabilityLimitBracketsTheEstimate) {
+    // DESIGN.md 4.5: the explicit Hertz spring is stable for omega dt < 2, omega^2 = 2k / M
+    // (M = 2 ds per fiber: the local mode of the two points of a crossing segment), with
+    // k = 1.5 F^(1/3) F_ref^(2/3) / h_r at load F, F_ref = K 24/Re. The undamped first touch
+    // overshoots to |delta|/h_r = (2.5 F/F_ref)^(2/3), where k is 2.5^(1/3) = 1.36 times the
+    // static one: limit dt ~ 2 sqrt(ds/k) / 1.17 = 1.8e-4 at K = 100, F = 1 eta gamma_dot L^2,
+    // scaling as K^(-1/3) (measured 1.5e-4; 3.5e-4 at K = 10, 7e-5 at K = 1000; see
+    // docs/interactions.md). Bracket it from both sides: stable with the predicted overshoot
+    // at dt = 1e-4, unstable (overlap growing past 3x the overshoot) at 2e-4; at K = 1000
+    // unstable at 1e-4 and stable at 4e-5.
+    const double load = 1.0 / (re * 0.25 * pi * d * d);
+    auto ratio = [&](double stiffness, double dt) {
+        const double expected = std::pow(2.5 * load / (stiffness * 24.0 / re), 2.0 / 3.0);
+        return pressed_contact_overlap(stiffness, dt, load) / expected;
+    };
+    // Symplectic Euler overshoots by O((omega dt)^2): 5% at omega dt ~ 1.
+    EXPECT_NEAR(ratio(100.0, 1e-4), 1.0, 0.1);
+    EXPECT_GT(ratio(100.0, 2e-4), 3.0);
+    EXPECT_GT(ratio(1000.0, 1e-4), 3.0);
+    EXPECT_NEAR(ratio(1000.0, 4e-5), 1.0, 0.1);
+    // K = 10 is stable to beyond 3e-4.
+    EXPECT_NEAR(ratio(10.0, 3e-4), 1.0, 0.2);
 }
