@@ -222,20 +222,54 @@ TEST_F(VtkWriterTest, SnapshotsAndCollectionOnDisk) {
 }
 
 TEST_F(VtkWriterTest, ReadableByVtkItselfWhenAvailable) {
-    if (std::system("python3 -c 'import vtk' > /dev/null 2>&1") != 0) {
-        GTEST_SKIP() << "python3 with vtk not installed: VTK's own reader not tried";
+    // VTK's own XML reader, through its Python bindings, where some python3 has them (the
+    // Debian package python3-vtk9 installs them for /usr/bin/python3).
+    const std::string imports = "from vtkmodules.vtkIOXML import vtkXMLPolyDataReader\n"
+                                "from vtkmodules.vtkCommonCore import vtkIdList\n";
+    fs::create_directories(m_dir);
+    const fs::path probe = m_dir / "probe.py";
+    std::ofstream(probe) << imports;
+    std::string python;
+    for (const char* candidate : {"python3", "/usr/bin/python3"}) {
+        std::string cmd = candidate;
+        cmd += " '";
+        cmd += probe.string();
+        cmd += "' > /dev/null 2>&1";
+        if (std::system(cmd.c_str()) == 0) {
+            python = candidate;
+            break;
+        }
     }
-    FiberSnapshotWriter writer(m_dir, VtkEncoding::binary);
-    const fs::path vtp = writer.write(sample_fibers(), 0.5);
+    if (python.empty()) {
+        GTEST_SKIP() << "no python3 with vtk: VTK's own reader not tried";
+    }
     const fs::path script = m_dir / "read.py";
-    std::ofstream(script) << "import sys, vtk\n"
-                             "r = vtk.vtkXMLPolyDataReader()\n"
-                             "r.SetFileName(sys.argv[1])\n"
-                             "r.Update()\n"
-                             "d = r.GetOutput()\n"
-                             "ok = d.GetNumberOfPoints() == 15 and d.GetNumberOfLines() == 3\n"
-                             "ok = ok and abs(d.GetPoint(7)[0] - (0.1 + 0.5 + 1.0/3.0)) < 1e-15\n"
+    std::ofstream(script) << "import sys\n"
+                          << imports
+                          << "ok = True\n"
+                             "for name in sys.argv[1:]:\n"
+                             "    r = vtkXMLPolyDataReader()\n"
+                             "    r.SetFileName(name)\n"
+                             "    r.Update()\n"
+                             "    d = r.GetOutput()\n"
+                             "    ok = ok and d.GetNumberOfPoints() == 15 and d.GetNumberOfLines() == 3\n"
+                             "    ok = ok and d.GetPoint(7)[0] == 0.1 + 0.5 + 1.0 / 3.0\n"
+                             "    ok = ok and d.GetPoint(7)[2] == -0.7 * 2\n"
+                             "    ids = vtkIdList()\n"
+                             "    d.GetCellPoints(1, ids)\n"
+                             "    ok = ok and [ids.GetId(i) for i in range(ids.GetNumberOfIds())]"
+                             " == [5, 6, 7, 8, 9]\n"
+                             "    pd = d.GetPointData()\n"
+                             "    ok = ok and pd.GetArray('tension').GetValue(6) == 11.5\n"
+                             "    ok = ok and pd.GetArray('fiber').GetValue(10) == 2\n"
+                             "    ok = ok and pd.GetArray('velocity').GetTuple3(4)[0] == 4e-3\n"
                              "sys.exit(0 if ok else 1)\n";
-    const std::string cmd = "python3 '" + script.string() + "' '" + vtp.string() + "'";
-    EXPECT_EQ(std::system(cmd.c_str()), 0);
+    std::string cmd = python + " '" + script.string() + "'";
+    for (const VtkEncoding encoding : {VtkEncoding::binary, VtkEncoding::ascii}) {
+        FiberSnapshotWriter writer(m_dir / (encoding == VtkEncoding::ascii ? "a" : "b"), encoding);
+        cmd += " '";
+        cmd += writer.write(sample_fibers(), 0.5).string();
+        cmd += "'";
+    }
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
 }
