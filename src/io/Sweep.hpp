@@ -1,0 +1,113 @@
+#pragma once
+/// \file Sweep.hpp
+/// Parameter sweeps for `fibershear sweep SWEEP.toml [--jobs N]` (DESIGN.md section 6):
+/// a base case and lists of values for any keys, expanded into points (their full product or
+/// zipped), one run directory per point under the sweep's directory, finished points skipped
+/// on a rerun (an interrupted sweep resumes), and sweep.csv with one row per point: each swept
+/// key under its full name, then NAME and NAME_stderr for every averaged quantity of the
+/// points' summary.json files. The run itself is a callback given by the caller.
+///
+/// The sweep file (docs/rheology.md):
+///   base = "case.toml"            # optional, relative to the sweep file
+///   [fibers]                      # optional inline sections, merged over the base file
+///   volume_fraction = 0.1
+///   [sweep]
+///   mode = "product"              # or "zip" (all lists the same length); default product
+///   [sweep.values]
+///   "contact.shear_rate" = [1, 10, 100]
+///   "fibers.aspect_ratio" = [10, 16]
+/// Keys are expanded in the order they appear in the file; in product mode the first key
+/// varies slowest.
+
+#include <toml++/toml.h>
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace fibershear {
+
+/// One swept setting of one point: a key "section.key" and its TOML value.
+struct SweepOverride {
+    std::string key;
+    std::shared_ptr<const toml::node> value; ///< a deep copy of the value from the sweep file
+
+    /// The value as TOML text (for `--set key=TEXT`): 100, 0.5, "constant", [32, 48, 32].
+    std::string toml_text() const;
+    /// The value as a CSV cell: numbers in shortest round-trip form, strings unquoted, arrays
+    /// as TOML text.
+    std::string csv_text() const;
+};
+
+/// One point of a sweep.
+struct SweepPoint {
+    std::size_t index = 0;                ///< 0-based position in the expansion
+    std::vector<SweepOverride> overrides; ///< one per swept key, in key order
+    std::string directory;                ///< e.g. point_003_contact.shear_rate=100
+
+    /// `base` with this point's overrides applied (sections created where missing).
+    toml::table case_table(const toml::table& base) const;
+};
+
+/// A parsed and expanded sweep.
+struct SweepSpec {
+    std::string source;            ///< the sweep file, for messages
+    toml::table base;              ///< the base case (file base, then inline sections)
+    std::string mode = "product";  ///< "product" or "zip"
+    std::vector<std::string> keys; ///< swept keys in file order
+    std::vector<SweepPoint> points;
+};
+
+/// Parses sweep TOML text; `base_dir` resolves `base = "file"`. Throws InputError (naming the
+/// key) for a missing or empty [sweep.values], a key not of the form section.key or not an
+/// input key, a value list that is not a non-empty array, an unknown mode, zip lists of
+/// different lengths, or a base file that cannot be read or parsed.
+SweepSpec parse_sweep(std::string_view toml_text, const std::filesystem::path& base_dir,
+                      const std::string& source = "sweep");
+
+/// parse_sweep on a file (base paths relative to its directory). InputError if unreadable.
+SweepSpec load_sweep(const std::filesystem::path& file);
+
+/// Checks every point's case with parse_config before anything runs, so that a bad value in
+/// the last point fails at once. Throws InputError naming the point.
+void validate_sweep_points(const SweepSpec& spec);
+
+/// True when `point_dir`/summary.json exists, parses, and reports a completed run:
+/// "status": "done" (what `fibershear run` writes) or "completed", or "completed": true.
+bool point_finished(const std::filesystem::path& point_dir);
+
+/// Whether a point's directory is new or left by an interrupted run.
+enum class PointState {
+    fresh,   ///< no directory yet
+    partial, ///< the directory exists but the point is not finished (resume or overwrite it)
+};
+
+/// Runs one point: writes its results (summary.json) into `dir`. Throwing marks the point
+/// failed; the sweep goes on with the others.
+using RunPointFn = std::function<void(const SweepPoint& point, const toml::table& case_table,
+                                      const std::filesystem::path& dir, PointState state)>;
+
+/// What run_sweep did.
+struct SweepOutcome {
+    std::vector<std::size_t> ran;     ///< indices of points run now and finished
+    std::vector<std::size_t> skipped; ///< already finished before this call
+    std::vector<std::pair<std::size_t, std::string>> failed; ///< index and error message
+    std::filesystem::path csv;        ///< sweep.csv
+};
+
+/// Runs every unfinished point (up to `jobs` at a time, each in its own thread), then writes
+/// sweep.csv. Creates `sweep_dir`. IoError when a directory cannot be created.
+SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_dir,
+                       const RunPointFn& run, int jobs = 1);
+
+/// Writes `sweep_dir`/sweep.csv from the points' summary.json files, atomically: the swept
+/// keys, then NAME, NAME_stderr for every quantity under "averages" (in the order of the
+/// first summary that has it). Unfinished points keep their row with empty result cells.
+std::filesystem::path write_sweep_csv(const SweepSpec& spec,
+                                      const std::filesystem::path& sweep_dir);
+
+} // namespace fibershear
