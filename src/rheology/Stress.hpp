@@ -103,6 +103,8 @@ Tensor3 hydrodynamic_moment_stress(const FiberSet& fibers, const StressScales& s
 /// `stress.lubrication` (DESIGN 4.3). Each record is one contact, counted once.
 template <class PairRange>
 void add_pair_virial(BulkStress& stress, const PairRange& pairs, const StressScales& scales) {
+    // Serial on purpose: 18 multiply-adds per record on output steps only, far below the cost
+    // of the pair loop that produced the records, and the sum order stays fixed.
     const double w = -scales.prefactor();
     for (const auto& pair : pairs) {
         add_outer(stress.contact, pair.contact_force, pair.branch, w);

@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <vector>
 
 using namespace fibershear;
@@ -60,7 +63,7 @@ TEST(PairVirial, TwoFibersPressedTogetherGiveTheForceDipoleStress) {
         fibers.coupling_force.set(fibers.index(0, p), {0.0, f0 + g0, 0.0});
         fibers.coupling_force.set(fibers.index(1, p), {0.0, -(f0 + g0), 0.0});
     }
-    PairForce pair;
+    PairForce pair{};
     pair.fiber_a = 0;
     pair.fiber_b = 1;
     pair.contact_force = {0.0, f0, 0.0};
@@ -113,7 +116,7 @@ TEST(PairVirial, FrictionalPairCarriesShearStressOfItsLeverArm) {
     FiberSet fibers(2, 5);
     place_straight(fibers, 0, {0.5, 1.6, 0.5}, {0.0, 0.0, 1.0});
     place_straight(fibers, 1, {0.5, 1.5, 0.5}, {1.0, 0.0, 0.0});
-    PairForce pair;
+    PairForce pair{};
     pair.contact_force = {-0.8, 2.0, 0.0};
     pair.branch = {0.0, 0.1, 0.0};
     const std::vector<PairForce> pairs{pair};
@@ -218,4 +221,40 @@ TEST(StressSummary, ViscosityPartsAndNormalDifferences) {
     EXPECT_DOUBLE_EQ(r.N1_contact, 4.0);
     EXPECT_DOUBLE_EQ(r.N2_contact, -1.5);
     EXPECT_DOUBLE_EQ(r.reynolds_stress, -0.01);
+}
+
+TEST(Stresslet, IndependentOfTheThreadCountToRoundOff) {
+    // 200 random bent fibers with random forces: the OpenMP reduction may reorder the sum over
+    // fibers, which changes the result by round-off only (relative 1e-13 of the largest entry).
+    const StressScales scales = test_scales();
+    FiberSet fibers(200, 17);
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int f = 0; f < fibers.count(); ++f) {
+        Vec3 x{u(rng) + 1.0, u(rng) + 1.5, u(rng) + 1.0};
+        for (int p = 0; p < 17; ++p) {
+            fibers.position.set(fibers.index(f, p), x);
+            fibers.coupling_force.set(fibers.index(f, p), {u(rng), u(rng), u(rng)});
+            Vec3 step{1.0 + 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)};
+            x += step / (16.0 * norm(step));
+        }
+    }
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const Tensor3 one = hydrodynamic_moment_stress(fibers, scales);
+    omp_set_num_threads(2);
+    const Tensor3 two = hydrodynamic_moment_stress(fibers, scales);
+    omp_set_num_threads(saved);
+    double largest = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            largest = std::max(largest, std::abs(one(i, j)));
+        }
+    }
+    ASSERT_GT(largest, 0.0);
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            EXPECT_NEAR(one(i, j), two(i, j), 1e-13 * largest);
+        }
+    }
 }
