@@ -66,9 +66,18 @@ std::string show(const std::array<int, 3>& v) {
     throw InputError(os.str());
 }
 
+/// A number as a message shows it: shortest form, no ".0" ("flow.reynolds = -1").
+std::string message_number(double value) {
+    std::string text = format_real(value);
+    if (text.size() > 2 && text.compare(text.size() - 2, 2, ".0") == 0) {
+        text.resize(text.size() - 2);
+    }
+    return text;
+}
+
 void require(bool ok, std::string_view key, double value) {
     if (!ok) {
-        out_of_range(key, format_real(value));
+        out_of_range(key, message_number(value));
     }
 }
 

@@ -1,0 +1,284 @@
+// The `fibershear` command as users run it (issue 2 items 3, 4 and 6): exit statuses, messages,
+// the refused run directory, and a tiny flow-only run that writes every output file.
+#include "io/Config.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fibershear {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+    int status = -1;
+    std::string out;
+    std::string err;
+};
+
+std::string read_file(const fs::path& path) {
+    std::ifstream in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        lines.push_back(line);
+    }
+    return lines;
+}
+
+std::vector<std::string> split(const std::string& line, char sep = ',') {
+    std::vector<std::string> fields;
+    std::string field;
+    std::istringstream in(line);
+    while (std::getline(in, field, sep)) {
+        fields.push_back(field);
+    }
+    if (!line.empty() && line.back() == sep) {
+        fields.emplace_back();
+    }
+    return fields;
+}
+
+/// Each test works in its own scratch directory, removed afterwards.
+class Command : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        m_dir = fs::temp_directory_path() /
+                ("fibershear_app_" + std::to_string(::getpid()) + "_" + info->name());
+        fs::remove_all(m_dir);
+        fs::create_directories(m_dir);
+    }
+    void TearDown() override { fs::remove_all(m_dir); }
+
+    Result run(const std::string& args) {
+        const fs::path out = m_dir / "stdout.txt";
+        const fs::path err = m_dir / "stderr.txt";
+        const std::string command = "cd '" + m_dir.string() + "' && '" FIBERSHEAR_EXE "' " +
+                                    args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+        const int raw = std::system(command.c_str());
+        Result r;
+        r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+        r.out = read_file(out);
+        r.err = read_file(err);
+        fs::remove(out);
+        fs::remove(err);
+        return r;
+    }
+
+    fs::path m_dir;
+};
+
+/// A flow-only case that runs in a fraction of a second: 8^3 cells, 300 steps.
+const std::string k_tiny = "--set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
+                           "--set time.strain=0.3 --set output.every=0.05 "
+                           "--set time.average_from=0.2 --set flow.initial=rest";
+
+TEST_F(Command, BadKeyExitsTwoNamesTheKeyAndWritesNothing) {
+    const Result r = run("run --set flow.reynold=1 --out out");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("error: unknown key 'flow.reynold'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("flow.reynolds"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(m_dir / "out"));
+    EXPECT_FALSE(fs::exists(m_dir / "runs"));
+}
+
+TEST_F(Command, EveryConfigErrorClassExitsTwoBeforeWriting) {
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"--set flow.reynolds=-1", "flow.reynolds = -1: must be > 0"},
+        {"--set 'domain.cells=[0,8,8]'", "domain.cells"},
+        {"--set 'domain.size=[2,2,2.1]'", "same in every direction"},
+        {"--set time.dt=0.5", "time.dt = 0.5"},
+        {"--set fibers.points=1.5", "fibers.points must be an integer"},
+        {"--set contact.stiffness=soft", "contact.stiffness"},
+        {"--set fibers.volume_fraction=0.1 "
+         "--set 'fibers.list=[{center=[1,1,1],direction=[1,0,0]}]'",
+         "exclusive"},
+        {"no-such-case.toml", "cannot read the case file 'no-such-case.toml'"},
+    };
+    for (const auto& [args, expected] : cases) {
+        const Result r = run("run " + args + " --out out");
+        EXPECT_EQ(r.status, 2) << args;
+        EXPECT_NE(r.err.find(expected), std::string::npos) << args << ": " << r.err;
+        EXPECT_FALSE(fs::exists(m_dir / "out")) << args;
+    }
+    const Result threads = run("run --threads 0 --out out");
+    EXPECT_EQ(threads.status, 2);
+    EXPECT_FALSE(fs::exists(m_dir / "out"));
+}
+
+TEST_F(Command, ExistingNonEmptyDirectoryIsRefusedWithoutForce) {
+    fs::create_directories(m_dir / "out");
+    { std::ofstream(m_dir / "out" / "keep.txt") << "precious\n"; }
+    const Result r = run("run " + k_tiny + " --out out");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+    std::vector<fs::path> entries;
+    for (const auto& e : fs::directory_iterator(m_dir / "out")) {
+        entries.push_back(e.path().filename());
+    }
+    EXPECT_EQ(entries, std::vector<fs::path>{"keep.txt"});
+    EXPECT_EQ(read_file(m_dir / "out" / "keep.txt"), "precious\n");
+
+    const Result forced = run("run " + k_tiny + " --out out --force");
+    EXPECT_EQ(forced.status, 0) << forced.err;
+    EXPECT_TRUE(fs::exists(m_dir / "out" / "summary.json"));
+
+    // An existing empty directory is fine without --force.
+    fs::create_directories(m_dir / "empty");
+    EXPECT_EQ(run("run " + k_tiny + " --out empty").status, 0);
+}
+
+TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
+    const Result r = run("run " + k_tiny + " --out out --threads 1");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const fs::path out = m_dir / "out";
+    for (const char* name : {"config.toml", "log.txt", "timeseries.csv", "profile.csv",
+                             "summary.json"}) {
+        EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
+    }
+    // Progress on stderr, summary on stdout.
+    EXPECT_NE(r.err.find("steps/s"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("wall_shear_stress"), std::string::npos) << r.out;
+
+    // timeseries.csv: the columns of DESIGN.md section 6 in that order, a row at strain 0, one
+    // every 0.05 and the last at the final strain 0.3.
+    const auto rows = lines_of(read_file(out / "timeseries.csv"));
+    ASSERT_EQ(rows.size(), 8U);
+    EXPECT_EQ(rows[0], "strain,eta_r,eta_hydro,eta_contact,N1,N2,N1_contact,N2_contact,"
+                       "reynolds_stress,mu_avg,friction_ratio,contacts_per_fiber,end_to_end,"
+                       "orbit_constant,wall_shear_stress,max_overlap,max_divergence");
+    const auto header = split(rows[0]);
+    const auto column = [&](const std::string& name) {
+        return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
+                                        header.begin());
+    };
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+        const auto fields = split(rows[i]);
+        ASSERT_EQ(fields.size(), header.size()) << rows[i];
+        EXPECT_NEAR(std::stod(fields[0]), 0.05 * static_cast<double>(i - 1), 1e-12);
+        // The divergence after a projection is at round-off (issue 2).
+        EXPECT_LT(std::stod(fields[column("max_divergence")]), 1e-10) << rows[i];
+        EXPECT_TRUE(fields[column("eta_r")].empty()); // no fiber stress in a flow-only build
+    }
+    // Started from rest, the walls shear a thin layer: wall stress far above 1 at first. The
+    // slowest start-up mode decays as exp(-4 pi^2 t / (Re Ly^2)) = exp(-98.7 t), 1e-13 at
+    // t = 0.3, so the last row is the Couette value 1 to well within 1e-8.
+    EXPECT_GT(std::stod(split(rows[1])[column("wall_shear_stress")]), 2.0);
+    EXPECT_NEAR(std::stod(split(rows.back())[column("wall_shear_stress")]), 1.0, 1e-8);
+
+    // profile.csv: y at the 8 cell centres, u = y - Ly/2 (the same decay argument).
+    const auto profile = lines_of(read_file(out / "profile.csv"));
+    ASSERT_EQ(profile.size(), 9U);
+    EXPECT_EQ(profile[0], "y,u");
+    for (std::size_t j = 0; j < 8; ++j) {
+        const auto fields = split(profile[j + 1]);
+        ASSERT_EQ(fields.size(), 2U);
+        const double y = (static_cast<double>(j) + 0.5) * 0.25;
+        EXPECT_NEAR(std::stod(fields[0]), y, 1e-14);
+        EXPECT_NEAR(std::stod(fields[1]), y - 1.0, 1e-8);
+    }
+
+    // summary.json: realised fibers, steps, resolved parameters, averages of every column over
+    // strain >= 0.2 (rows at 0.2, 0.25, 0.3).
+    const nlohmann::json s = nlohmann::json::parse(read_file(out / "summary.json"));
+    EXPECT_EQ(s["status"], "done");
+    EXPECT_EQ(s["steps"], 300);
+    EXPECT_NEAR(s["strain"].get<double>(), 0.3, 1e-12);
+    EXPECT_GT(s["wall_seconds"].get<double>(), 0.0);
+    EXPECT_EQ(s["fibers"]["count"], 0);
+    EXPECT_EQ(s["fibers"]["volume_fraction"], 0.0);
+    EXPECT_EQ(s["parameters"]["flow"]["initial"], "rest");
+    EXPECT_EQ(s["parameters"]["domain"]["cells"], nlohmann::json::array({8, 8, 8}));
+    EXPECT_EQ(s["averaging"]["samples"], 3);
+    for (std::size_t c = 1; c < header.size(); ++c) {
+        ASSERT_TRUE(s["averages"].contains(header[c])) << header[c];
+        EXPECT_TRUE(s["averages"][header[c]].contains("mean")) << header[c];
+        EXPECT_TRUE(s["averages"][header[c]].contains("stderr")) << header[c];
+    }
+    EXPECT_NEAR(s["averages"]["wall_shear_stress"]["mean"].get<double>(), 1.0, 1e-8);
+    EXPECT_TRUE(s["averages"]["eta_r"]["mean"].is_null());
+
+    // config.toml is the resolved input: reading it back gives the same parameters.
+    const std::vector<std::string> sets{"domain.cells=[8,8,8]", "time.dt=0.001",
+                                        "time.strain=0.3",      "output.every=0.05",
+                                        "time.average_from=0.2", "flow.initial=rest"};
+    EXPECT_EQ(load_config(out / "config.toml"), load_config(std::nullopt, sets));
+
+    const std::string log = read_file(out / "log.txt");
+    EXPECT_NE(log.find("threads: 1"), std::string::npos);
+    EXPECT_NE(log.find("fluid: helmholtz"), std::string::npos);
+    EXPECT_NE(log.find("done: 300 steps"), std::string::npos);
+}
+
+TEST_F(Command, DefaultRunDirectoryIsNamedAfterTheCase) {
+    {
+        std::ofstream(m_dir / "mycase.toml") << "[domain]\ncells = [8, 8, 8]\n"
+                                                "[time]\ndt = 0.001\nstrain = 0.01\n";
+    }
+    const Result r = run("run mycase.toml --threads 2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::vector<std::string> runs;
+    for (const auto& e : fs::directory_iterator(m_dir / "runs")) {
+        runs.push_back(e.path().filename().string());
+    }
+    ASSERT_EQ(runs.size(), 1U);
+    EXPECT_EQ(runs[0].rfind("mycase-", 0), 0U) << runs[0];
+    EXPECT_NE(read_file(m_dir / "runs" / runs[0] / "log.txt").find("threads: 2"),
+              std::string::npos);
+}
+
+TEST_F(Command, CheckValidatesAndPrintsDerivedQuantities) {
+    const Result ok = run("check '" FIBERSHEAR_SOURCE_DIR "/examples/couette.toml'");
+    EXPECT_EQ(ok.status, 0) << ok.err;
+    for (const char* part : {"fibers", "grid", "dx", "B ", "F0", "memory", "dt limit"}) {
+        EXPECT_NE(ok.out.find(part), std::string::npos) << part << " in " << ok.out;
+    }
+    { std::ofstream(m_dir / "bad.toml") << "[flow]\nreynolds = 0\n"; }
+    const Result bad = run("check bad.toml");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.err.find("flow.reynolds = 0: must be > 0"), std::string::npos) << bad.err;
+    EXPECT_EQ(run("check").status, 2); // the case file is required
+}
+
+TEST(Examples, EveryExampleIsValid) {
+    int count = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(FIBERSHEAR_SOURCE_DIR) / "examples")) {
+        if (e.path().extension() == ".toml" && e.path().filename().string().find("sweep") ==
+                                                   std::string::npos) {
+            EXPECT_NO_THROW(load_config(e.path())) << e.path();
+            ++count;
+        }
+    }
+    EXPECT_GE(count, 3);
+}
+
+TEST(Docs, EveryKeyIsDocumented) {
+    const std::string docs = read_file(fs::path(FIBERSHEAR_SOURCE_DIR) / "docs" / "input.md");
+    ASSERT_FALSE(docs.empty());
+    for (const KeyInfo& key : config_keys()) {
+        // The table spells each key in full, in backquotes.
+        const std::string name(key.name);
+        EXPECT_TRUE(docs.find("`" + name + "`") != std::string::npos) << name;
+    }
+}
+
+} // namespace
+} // namespace fibershear
