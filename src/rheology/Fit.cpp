@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -370,6 +371,28 @@ FitResult fit_maron_pierce(const FitData& raw, const MaronPierceOptions& options
     }
     finish(result, data, ls, variances);
     return result;
+}
+
+std::string describe_fit(const FitResult& fit) {
+    std::string out;
+    char line[160];
+    for (const auto& p : fit.parameters) {
+        if (p.fixed) {
+            std::snprintf(line, sizeof line, "%s = %.6g (fixed)\n", p.name.c_str(), p.value);
+        } else {
+            std::snprintf(line, sizeof line, "%s = %.6g +- %.3g\n", p.name.c_str(), p.value,
+                          p.stderr_value);
+        }
+        out += line;
+    }
+    std::snprintf(line, sizeof line, "chi2 = %.6g (dof %d, %s)\n", fit.chi2, fit.dof,
+                  fit.weighted ? "weighted" : "unweighted");
+    out += line;
+    for (std::size_t i = 0; i < fit.x.size(); ++i) {
+        std::snprintf(line, sizeof line, "residual x = %.6g: %.4g\n", fit.x[i], fit.residuals[i]);
+        out += line;
+    }
+    return out;
 }
 
 std::vector<GroupFit> fit_groups(const FitData& data, const std::vector<std::string>& group_keys,

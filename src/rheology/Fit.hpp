@@ -78,6 +78,11 @@ FitResult fit_power_law(const FitData& data);
 /// default start fits eta^(-1/beta0) linearly in phi (beta0 = the fixed beta or 1).
 FitResult fit_maron_pierce(const FitData& data, const MaronPierceOptions& options = {});
 
+/// The fit as text for `fibershear fit`: one `name = value +- error` line per parameter
+/// ("(fixed)" for a fixed one), then `chi2 = ... (dof N, weighted|unweighted)`, then one
+/// `residual x = ...: ...` line per point.
+std::string describe_fit(const FitResult& fit);
+
 /// One fit per distinct value of a group column (e.g. one per aspect ratio).
 struct GroupFit {
     std::string group; ///< the group column's text

@@ -204,3 +204,18 @@ TEST(Fit, OneFitPerGroup) {
     EXPECT_NEAR(fits[1].fit.parameter("k").value, 18.2, 1e-7);
     EXPECT_NEAR(fits[1].fit.evaluate(10.0), power_law_of(10.0, b), 1e-9);
 }
+
+TEST(Fit, DescribedAsNameValueErrorLines) {
+    const double p[3] = {1.54, 0.47, 1.0};
+    MaronPierceOptions options;
+    options.beta = 1.0;
+    const FitResult r =
+        fit_maron_pierce(noisy(fractions, 0.03, 5, maron_pierce_of, p, true), options);
+    const std::string text = describe_fit(r);
+    EXPECT_EQ(text.rfind("alpha = ", 0), 0u) << text;
+    EXPECT_NE(text.find("\nphi_m = "), std::string::npos) << text;
+    EXPECT_NE(text.find(" +- "), std::string::npos) << text;
+    EXPECT_NE(text.find("beta = 1 (fixed)"), std::string::npos) << text;
+    EXPECT_NE(text.find("(dof 6, weighted)"), std::string::npos) << text;
+    EXPECT_NE(text.find("residual x = 0.4: "), std::string::npos) << text;
+}
