@@ -72,9 +72,13 @@ void CellList::build(const FiberSet& fibers) {
     }
     const int ncell = m_cells[0] * m_cells[1] * m_cells[2];
     m_cell_start.assign(ncell + 1, 0);
+    m_wrap_x.resize(n);
+    m_wrap_z.resize(n);
     for (int k = 0; k < n; ++k) {
         const double xw = m_mid_x[k] - m_box[0] * std::floor(m_mid_x[k] / m_box[0]);
         const double zw = m_mid_z[k] - m_box[2] * std::floor(m_mid_z[k] / m_box[2]);
+        m_wrap_x[k] = xw;
+        m_wrap_z[k] = zw;
         const int ix = std::min(static_cast<int>(xw / m_cell_size[0]), m_cells[0] - 1);
         const int iy = std::clamp(static_cast<int>((m_mid_y[k] - m_origin[1]) / m_cell_size[1]),
                                   0, m_cells[1] - 1);
@@ -87,10 +91,11 @@ void CellList::build(const FiberSet& fibers) {
         m_cell_start[c + 1] += m_cell_start[c];
     }
     // Counting sort, stable: ids ascend within a cell.
-    m_cell_entries.resize(n);
     m_cell_next.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+    m_sorted.resize(n);
     for (int k = 0; k < n; ++k) {
-        m_cell_entries[m_cell_next[m_cell_of[k]]++] = k;
+        const int e = m_cell_next[m_cell_of[k]]++;
+        m_sorted[e] = {m_wrap_x[k], m_mid_y[k], m_wrap_z[k], k};
     }
 
     const double reach2 = reach * reach;
@@ -113,35 +118,57 @@ void CellList::build(const FiberSet& fibers) {
             const int fk = k / per_fiber;
             const int ik = k - fk * per_fiber;
             const std::size_t begin = local.size();
-            const int sx = m_cells[0] > 1 ? 1 : 0;
-            const int sz = m_cells[2] > 1 ? 1 : 0;
+            const double xk = m_wrap_x[k];
+            const double yk = m_mid_y[k];
+            const double zk = m_wrap_z[k];
+            // With three or more cells a neighbour across the box edge is one box length away
+            // (shift known from the cell offset); with one cell use the minimum image.
+            const bool one_x = m_cells[0] == 1;
+            const bool one_z = m_cells[2] == 1;
+            const int sx = one_x ? 0 : 1;
+            const int sz = one_z ? 0 : 1;
             for (int dz = -sz; dz <= sz; ++dz) {
-                const int nz = (cz + dz + m_cells[2]) % m_cells[2];
+                const int rz = cz + dz;
+                const int nz = rz < 0 ? rz + m_cells[2] : (rz >= m_cells[2] ? rz - m_cells[2] : rz);
+                const double shift_z = rz < 0 ? -m_box[2] : (rz >= m_cells[2] ? m_box[2] : 0.0);
                 for (int dy = -1; dy <= 1; ++dy) {
                     const int ny = cy + dy;
                     if (ny < 0 || ny >= m_cells[1]) {
                         continue;
                     }
                     for (int dx = -sx; dx <= sx; ++dx) {
-                        const int nx = (cx + dx + m_cells[0]) % m_cells[0];
+                        const int rx = cx + dx;
+                        const int nx =
+                            rx < 0 ? rx + m_cells[0] : (rx >= m_cells[0] ? rx - m_cells[0] : rx);
+                        const double shift_x =
+                            rx < 0 ? -m_box[0] : (rx >= m_cells[0] ? m_box[0] : 0.0);
                         const int nc = (nz * m_cells[1] + ny) * m_cells[0] + nx;
-                        for (int e = m_cell_start[nc]; e < m_cell_start[nc + 1]; ++e) {
-                            const int j = m_cell_entries[e];
-                            if (j <= k) {
+                        // Ids ascend within a cell: start after k (pairs are kept once, j > k).
+                        const BinnedMidpoint* first = m_sorted.data() + m_cell_start[nc];
+                        const BinnedMidpoint* last = m_sorted.data() + m_cell_start[nc + 1];
+                        first = std::upper_bound(first, last, k,
+                                                 [](int key, const BinnedMidpoint& m) {
+                                                     return key < m.id;
+                                                 });
+                        for (const BinnedMidpoint* m = first; m != last; ++m) {
+                            const int j = m->id;
+                            double ex = m->x + shift_x - xk;
+                            double ez = m->z + shift_z - zk;
+                            if (one_x) {
+                                ex -= m_box[0] * std::round(ex / m_box[0]);
+                            }
+                            if (one_z) {
+                                ez -= m_box[2] * std::round(ez / m_box[2]);
+                            }
+                            const double ey = m->y - yk;
+                            if (ex * ex + ey * ey + ez * ez >= reach2) {
                                 continue;
                             }
                             const int fj = j / per_fiber;
                             if (fj == fk && j - fk * per_fiber - ik < m_min_separation) {
                                 continue;
                             }
-                            double rx = m_mid_x[j] - m_mid_x[k];
-                            double rz = m_mid_z[j] - m_mid_z[k];
-                            rx -= m_box[0] * std::round(rx / m_box[0]);
-                            rz -= m_box[2] * std::round(rz / m_box[2]);
-                            const double ry = m_mid_y[j] - m_mid_y[k];
-                            if (rx * rx + ry * ry + rz * rz < reach2) {
-                                local.push_back({k, j});
-                            }
+                            local.push_back({k, j});
                         }
                     }
                 }

@@ -48,10 +48,16 @@ class CellList {
     std::array<int, 3> m_cells{1, 1, 1};
     std::array<double, 3> m_origin{};   ///< lower corner of the binned region (y can extend)
     std::array<double, 3> m_cell_size{};
-    std::vector<double> m_mid_x, m_mid_y, m_mid_z;
+    std::vector<double> m_mid_x, m_mid_y, m_mid_z; ///< segment midpoints (unwrapped)
+    std::vector<double> m_wrap_x, m_wrap_z;        ///< midpoints wrapped into the box
+    /// A wrapped midpoint and its segment id, stored in cell order for the pair sweep.
+    struct BinnedMidpoint {
+        double x, y, z;
+        int id;
+    };
+    std::vector<BinnedMidpoint> m_sorted;
     std::vector<int> m_cell_of;      ///< cell of each segment
     std::vector<int> m_cell_start;   ///< CSR offsets, cells + 1
-    std::vector<int> m_cell_entries; ///< segment ids sorted by cell (and by id within a cell)
     std::vector<int> m_cell_next;    ///< fill cursor of the counting sort
     std::vector<std::vector<SegmentPair>> m_thread_pairs;
     std::vector<SegmentPair> m_pairs;
