@@ -3,6 +3,7 @@
 #include "core/Error.hpp"
 #include "coupling/DeltaKernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -26,10 +27,15 @@ inline PointStencil point_stencil(const StaggeredGrid& grid, double x, double y,
     for (int d = 0; d < 3; ++d) {
         for (int o = 0; o < 2; ++o) {
             const KernelStencil k = roma_stencil(coord[d] - 0.5 * o);
+            // One modulo per stencil (integer division is the costliest operation here).
+            int i = (d == 1) ? k.first : wrap_index(k.first, n[d]);
             for (int a = 0; a < 3; ++a) {
-                const int i = k.first + a;
-                s.index[d][o][a] = (d == 1) ? i : wrap_index(i, n[d]);
+                s.index[d][o][a] = i;
                 s.weight[d][o][a] = k.weight[a];
+                ++i;
+                if (d != 1 && i == n[d]) {
+                    i = 0;
+                }
             }
         }
     }
@@ -149,34 +155,50 @@ Spreader::Spreader(const StaggeredGrid& grid) : m_grid(grid) {
             m_cell_slab[static_cast<std::size_t>(i)] = s;
         }
     }
-    m_start.resize(static_cast<std::size_t>(slabs) + 1);
-    m_fill.resize(static_cast<std::size_t>(slabs));
+    const std::size_t buckets = static_cast<std::size_t>(slabs) *
+                                static_cast<std::size_t>(grid.ny()) *
+                                static_cast<std::size_t>(grid.nz());
+    m_start.resize(buckets + 1);
+    m_fill.resize(buckets);
 }
 
 void Spreader::spread(const PointArrays& positions, const PointArrays& force,
                       const std::vector<double>& weight, VectorField& body_force) {
     const std::size_t n = positions.x.size();
     const int slabs = slab_count();
+    const int nx = m_grid.nx();
+    const int ny = m_grid.ny();
+    const int nz = m_grid.nz();
+    const std::size_t per_slab = static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
     if (m_order.size() != n) {
         m_order.resize(n);
+        m_key.resize(n);
     }
-    // Stable counting sort of the points by slab.
-    std::fill(m_start.begin(), m_start.end(), 0);
+    // Stable counting sort of the points by (slab, z-cell, y-cell): slabs for the colouring,
+    // and inside a slab an order that walks the field's memory (x fastest, then y, then z), so
+    // that consecutive points scatter into cached lines.
     const double inv_h = 1.0 / m_grid.dx();
-    const int nx = m_grid.nx();
-    auto slab_of = [&](std::size_t p) {
-        const int cell = wrap_index(static_cast<int>(std::floor(positions.x[p] * inv_h)), nx);
-        return static_cast<std::size_t>(m_cell_slab[static_cast<std::size_t>(cell)]);
-    };
-    for (std::size_t p = 0; p < n; ++p) {
-        ++m_start[slab_of(p) + 1];
+    std::fill(m_start.begin(), m_start.end(), 0);
+    const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        const int i = wrap_index(static_cast<int>(std::floor(positions.x[p] * inv_h)), nx);
+        const int j = std::clamp(static_cast<int>(std::floor(positions.y[p] * inv_h)), 0, ny - 1);
+        const int k = wrap_index(static_cast<int>(std::floor(positions.z[p] * inv_h)), nz);
+        m_key[p] = static_cast<std::size_t>(m_cell_slab[static_cast<std::size_t>(i)]) * per_slab +
+                   static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) +
+                   static_cast<std::size_t>(j);
     }
-    for (int s = 0; s < slabs; ++s) {
-        m_start[static_cast<std::size_t>(s) + 1] += m_start[static_cast<std::size_t>(s)];
+    for (std::size_t p = 0; p < n; ++p) {
+        ++m_start[m_key[p] + 1];
+    }
+    for (std::size_t b = 1; b < m_start.size(); ++b) {
+        m_start[b] += m_start[b - 1];
     }
     std::copy(m_start.begin(), m_start.end() - 1, m_fill.begin());
     for (std::size_t p = 0; p < n; ++p) {
-        m_order[m_fill[slab_of(p)]++] = p;
+        m_order[m_fill[m_key[p]]++] = p;
     }
 
     const double inv_volume = inv_h * inv_h * inv_h;
@@ -185,8 +207,9 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
     for (int colour = 0; colour < 2; ++colour) {
 #pragma omp parallel for schedule(dynamic, 1)
         for (int s = colour; s < slabs; s += 2) {
-            for (std::size_t e = m_start[static_cast<std::size_t>(s)];
-                 e < m_start[static_cast<std::size_t>(s) + 1]; ++e) {
+            const std::size_t first = m_start[static_cast<std::size_t>(s) * per_slab];
+            const std::size_t last = m_start[static_cast<std::size_t>(s + 1) * per_slab];
+            for (std::size_t e = first; e < last; ++e) {
                 const std::size_t p = m_order[e];
                 const PointStencil st =
                     point_stencil(grid, positions.x[p], positions.y[p], positions.z[p]);

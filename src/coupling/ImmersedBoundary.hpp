@@ -31,8 +31,8 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
 /// Adds sum_p weight[p] force[p] delta_h(x - X_p) to a body-force field (per unit volume).
 /// Threaded without races by two-colouring slabs of x-cells (each slab at least 3 cells wide,
 /// so slabs of one colour never touch the same faces): every face receives its contributions
-/// in an order fixed by the point indices alone, so the result is bitwise independent of the
-/// thread count.
+/// in an order fixed by the point positions and indices alone, so the result is bitwise
+/// independent of the thread count. Inside a slab the points are visited by (z, y) cell.
 class Spreader {
   public:
     explicit Spreader(const StaggeredGrid& grid);
@@ -48,9 +48,10 @@ class Spreader {
     StaggeredGrid m_grid;
     std::vector<int> m_slab_first;   ///< first x-cell of each slab, plus nx at the end
     std::vector<int> m_cell_slab;    ///< slab of each x-cell
-    std::vector<std::size_t> m_start; ///< first entry of each slab in m_order
+    std::vector<std::size_t> m_start; ///< first entry of each (slab, z, y) bucket in m_order
     std::vector<std::size_t> m_fill;
-    std::vector<std::size_t> m_order; ///< point indices sorted by slab (stable)
+    std::vector<std::size_t> m_key;   ///< bucket of each point
+    std::vector<std::size_t> m_order; ///< point indices sorted by bucket (stable)
 };
 
 } // namespace fibershear
