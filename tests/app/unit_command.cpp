@@ -230,6 +230,24 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     EXPECT_NE(log.find("done: 300 steps"), std::string::npos);
 }
 
+TEST_F(Command, InstabilityExitsThreeWithTheDiagnosisInTheLog) {
+    // Crank-Nicolson is A-stable but not L-stable: started from rest with dt / (Re dx^2) = 2e4
+    // (Re = 1e-4, dx = 1/4, dt = 1/8, the largest dt the CFL limit allows) its stiff modes
+    // flip sign instead of decaying, the cell next to a wall overshoots the wall speed
+    // (|u| = 1.75 U) and the CFL number 0.5 |u| / U exceeds limits.cfl = 0.5 after one step.
+    const Result r = run("run --set 'domain.cells=[8,8,8]' --set flow.reynolds=1e-4 "
+                         "--set flow.initial=rest --set time.dt=0.125 --set time.strain=2 "
+                         "--set output.every=0.125 --out out");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find("step 1, strain 0.125"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("CFL number"), std::string::npos) << r.err;
+    const std::string log = read_file(m_dir / "out" / "log.txt");
+    EXPECT_NE(log.find("stopped by an instability: step 1"), std::string::npos) << log;
+    const nlohmann::json s = nlohmann::json::parse(read_file(m_dir / "out" / "summary.json"));
+    EXPECT_EQ(s["status"], "instability");
+    EXPECT_EQ(s["steps"], 1);
+}
+
 TEST_F(Command, DefaultRunDirectoryIsNamedAfterTheCase) {
     {
         std::ofstream(m_dir / "mycase.toml") << "[domain]\ncells = [8, 8, 8]\n"
