@@ -8,11 +8,13 @@
 // it amplifies it: the end-to-end distance falls clearly below its start (measured 0.941;
 // the converged value is lower still: 0.953, 0.941, 0.934 at dt = 1e-3, 5e-4, 2.5e-4).
 //
-// Re = 1, dt = 5e-4. At Re = 0.1 the explicit coupling force F = (U - U_ib)/dt needs dt well
-// below 1e-4 before the fiber's tension stops depending on dt (measured: mid-fiber compression
-// 0.018, 0.040, 0.118 eta gamma_dot L^2 at dt = 1e-3, 4e-4, 1e-4), which this test cannot
-// afford; at Re = 1 the same dt-dependence is ten times weaker. The threshold is an inertia-free
-// result, and Re = 1 keeps the fiber's inertia (its mass is the displaced fluid's) small.
+// Re = 1, dt = 5e-4. The explicit coupling force F = (U - U_ib)/dt makes the fiber's tension
+// depend on the viscous number nu dt / dx^2 = dt / (Re dx^2) (measured mid-fiber compression at
+// t = 0.25 in eta gamma_dot L^2: 0.119 at Re = 0.1, dt = 1e-4 (0.26); 0.177 at Re = 0.1,
+// dt = 5e-5 and 0.176 at Re = 1, dt = 5e-4 (both 0.13); 0.228 at 0.064; 0.295 at 0.026). Re = 1
+// gives this test the small viscous number of a dt ten times smaller at Re = 0.1, which it
+// could not afford. The threshold is an inertia-free result; at Re = 1 the fiber's inertia (its
+// mass is the displaced fluid's) stays small.
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fluid/NavierStokes.hpp"
