@@ -1,5 +1,7 @@
 // Speed of the flow step (issue 2, "Speed"). Run with threads bound to cores, e.g.
 //   OMP_PROC_BIND=true OMP_PLACES=cores ./build/release/bench/bench_fluid
+// The last argument picks the FFTW planner: 0 FFTW_ESTIMATE (the default, deterministic
+// plans), 1 FFTW_MEASURE (faster plans that may differ between runs).
 // Counters:
 //   BM_Triad:      bytes_per_second of a[i] = b[i] + s c[i] (STREAM convention: 24 bytes/element)
 //   BM_FluidStep:  ns_per_cell (per step, full step), and of each part (convection = explicit
@@ -72,11 +74,12 @@ void BM_FluidStep(benchmark::State& state) {
     const int ny = static_cast<int>(state.range(1));
     const int nz = static_cast<int>(state.range(2));
     const int threads = static_cast<int>(state.range(3));
+    const bool measure = state.range(4) != 0;
     const double bandwidth = cached_triad(threads);
     omp_set_num_threads(threads);
     // The paper's box: 5 x 8 x 5 L on 80 x 128 x 80 cells, dx = 1/16; Re = 0.1, dt = 1e-4.
     const StaggeredGrid grid(nx, ny, nz, 5.0 / nx);
-    NavierStokes ns(grid, 0.1, 1e-4);
+    NavierStokes ns(grid, 0.1, 1e-4, measure ? FFTW_MEASURE : FFTW_ESTIMATE);
     ns.set_couette();
     // A perturbation, so that no part sees only zeros.
     VectorField& u = ns.velocity();
@@ -111,16 +114,19 @@ void BM_FluidStep(benchmark::State& state) {
     state.counters["x_stream"] = (elapsed / static_cast<double>(steps)) / (bytes / bandwidth);
     state.counters["triad_GBps"] = bandwidth * 1e-9;
     state.counters["threads"] = threads;
+    state.counters["fftw_measure"] = measure ? 1 : 0;
 }
 
 } // namespace
 
 BENCHMARK(BM_Triad)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FluidStep)
-    ->Args({40, 64, 40, 1})
-    ->Args({40, 64, 40, 2})
-    ->Args({80, 128, 80, 1})
-    ->Args({80, 128, 80, 2})
+    ->Args({40, 64, 40, 1, 0})
+    ->Args({40, 64, 40, 2, 0})
+    ->Args({80, 128, 80, 1, 0})
+    ->Args({80, 128, 80, 2, 0})
+    ->Args({80, 128, 80, 1, 1})
+    ->Args({80, 128, 80, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);

@@ -48,9 +48,6 @@ NavierStokes::NavierStokes(const StaggeredGrid& grid, double reynolds, double dt
     m_rhs[1] = m_solver.make_buffer(BoundaryKind::DirichletFace);
     m_rhs[2] = m_solver.make_buffer(BoundaryKind::DirichletGhost);
     m_phi = m_solver.make_buffer(BoundaryKind::NeumannCenter);
-    m_solver.prepare(BoundaryKind::DirichletGhost, 1.0, m_b);
-    m_solver.prepare(BoundaryKind::DirichletFace, 1.0, m_b);
-    m_solver.prepare(BoundaryKind::NeumannCenter, 0.0, -1.0);
     set_couette();
 }
 
@@ -81,6 +78,14 @@ void NavierStokes::reset_history() {
     m_time = 0.0;
     m_steps = 0;
     m_first = true;
+    fill_velocity_ghosts(m_velocity, wall_velocity());
+    fill_ghosts(m_pressure, BoundaryKind::NeumannCenter);
+}
+
+void NavierStokes::restore_clock(double time, long steps, bool has_history) {
+    m_time = time;
+    m_steps = steps;
+    m_first = !has_history;
     fill_velocity_ghosts(m_velocity, wall_velocity());
     fill_ghosts(m_pressure, BoundaryKind::NeumannCenter);
 }

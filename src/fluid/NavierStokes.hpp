@@ -69,6 +69,18 @@ class NavierStokes {
     std::vector<double> mean_profile() const;
     /// Re <u'v'> over the volume, u' = u minus its x-z mean, both at cell centres (eta gamma_dot).
     double reynolds_stress() const;
+    /// The AB2 history (for checkpoints): div(u u) of the last step at the unknowns of
+    /// component c (0: u, 1: v, 2: w), compact [k][j][i] with j over the unknowns (v: j = 1..
+    /// ny-1, stored from 0). Meaningful when has_history().
+    std::vector<double>& convection_history(int c) { return m_convection[c]; }
+    const std::vector<double>& convection_history(int c) const { return m_convection[c]; }
+    /// False before the first step after set_couette, set_rest or reset_history (the next step
+    /// is then an Euler step).
+    bool has_history() const { return !m_first; }
+    /// Restores the clock after a checkpoint's velocity, pressure and history were copied in;
+    /// refills the ghosts.
+    void restore_clock(double time, long steps, bool has_history);
+
     const FluidTimers& timers() const { return m_timers; }
     void reset_timers() { m_timers = FluidTimers{}; }
 

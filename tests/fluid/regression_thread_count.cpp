@@ -61,3 +61,49 @@ TEST(NavierStokesThreads, OneAndTwoThreadsAgreeToRoundOff) {
     }
     EXPECT_LT(diff, 1e-12 * size);
 }
+
+TEST(NavierStokesRestart, CopiedStateAndHistoryContinueBitForBit) {
+    // What a checkpoint must hold: u, v, w, p, the AB2 history and the clock. A run of 10 steps
+    // equals 5 steps, a copy of that state into a fresh solver, and 5 more, exactly.
+    omp_set_num_threads(1);
+    const StaggeredGrid grid(8, 12, 6, 0.125);
+    auto perturb = [&](NavierStokes& ns) {
+        VectorField& u = ns.velocity();
+        for (int k = 0; k < grid.nz(); ++k)
+            for (int j = 1; j < grid.ny(); ++j)
+                for (int i = 0; i < grid.nx(); ++i) {
+                    u.y(i, j, k) = 0.2 * std::sin(0.9 * i + 0.4 * j + 0.3 * k);
+                }
+        ns.reset_history();
+    };
+    NavierStokes whole(grid, 3.0, 5e-3);
+    perturb(whole);
+    NavierStokes first(grid, 3.0, 5e-3);
+    perturb(first);
+    for (int s = 0; s < 10; ++s)
+        whole.step();
+    for (int s = 0; s < 5; ++s)
+        first.step();
+    NavierStokes second(grid, 3.0, 5e-3);
+    second.velocity() = first.velocity();
+    second.pressure() = first.pressure();
+    for (int c = 0; c < 3; ++c)
+        second.convection_history(c) = first.convection_history(c);
+    second.restore_clock(first.time(), first.step_count(), first.has_history());
+    for (int s = 0; s < 5; ++s)
+        second.step();
+    EXPECT_EQ(second.step_count(), 10);
+    EXPECT_EQ(second.time(), whole.time());
+    double diff = 0.0;
+    for (int k = 0; k < grid.nz(); ++k)
+        for (int j = 0; j < grid.ny(); ++j)
+            for (int i = 0; i < grid.nx(); ++i) {
+                diff = std::max(
+                    diff, std::abs(second.velocity().x(i, j, k) - whole.velocity().x(i, j, k)));
+                diff = std::max(
+                    diff, std::abs(second.velocity().y(i, j, k) - whole.velocity().y(i, j, k)));
+                diff = std::max(diff,
+                                std::abs(second.pressure()(i, j, k) - whole.pressure()(i, j, k)));
+            }
+    EXPECT_EQ(diff, 0.0);
+}
