@@ -117,7 +117,10 @@ int main(int argc, char** argv) {
         if (run->parsed()) {
             return command_run(case_file, sets, out, force, threads, joined(argc, argv));
         }
-        return command_check(check_file, check_sets);
+        if (check->parsed()) {
+            return command_check(check_file, check_sets);
+        }
+        return 0;
     } catch (const InputError& e) {
         std::cerr << "error: " << e.what() << "\n";
         return static_cast<int>(ExitStatus::bad_input);

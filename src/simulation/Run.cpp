@@ -106,7 +106,13 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     for (const DerivedQuantity& q : derived_quantities(params)) {
         log.line(q.name + " = " + q.value + " (" + q.note + ")");
     }
-    log.line("resolved parameters: config.toml");
+    log.line("resolved parameters (config.toml):");
+    std::istringstream resolved(to_toml(params));
+    for (std::string text; std::getline(resolved, text);) {
+        if (!text.empty() && text[0] != '#') {
+            log.line("  " + text.substr(0, text.find("  #")));
+        }
+    }
     if (params.output.snapshot_every > 0.0 || params.output.flow_snapshot_every > 0.0 ||
         params.output.checkpoint_every > 0.0 || params.output.trajectories) {
         log.warning("snapshots, trajectories and checkpoints are not written by this build "

@@ -226,6 +226,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
 
     const std::string log = read_file(out / "log.txt");
     EXPECT_NE(log.find("threads: 1"), std::string::npos);
+    EXPECT_NE(log.find("initial = \"rest\""), std::string::npos); // the parameters
     EXPECT_NE(log.find("fluid: helmholtz"), std::string::npos);
     EXPECT_NE(log.find("done: 300 steps"), std::string::npos);
 }
@@ -246,6 +247,13 @@ TEST_F(Command, InstabilityExitsThreeWithTheDiagnosisInTheLog) {
     const nlohmann::json s = nlohmann::json::parse(read_file(m_dir / "out" / "summary.json"));
     EXPECT_EQ(s["status"], "instability");
     EXPECT_EQ(s["steps"], 1);
+}
+
+TEST_F(Command, AnUnwritableRunDirectoryExitsFour) {
+    { std::ofstream(m_dir / "plain-file") << "x\n"; }
+    const Result r = run("run " + k_tiny + " --out plain-file/run");
+    EXPECT_EQ(r.status, 4) << r.err;
+    EXPECT_NE(r.err.find("cannot create output directory"), std::string::npos) << r.err;
 }
 
 TEST_F(Command, DefaultRunDirectoryIsNamedAfterTheCase) {
