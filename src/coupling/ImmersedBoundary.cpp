@@ -79,15 +79,20 @@ inline void scatter(Field<Loc>& field, const PointStencil& s, double value) {
     constexpr int ox = offset_choice<Loc>(0);
     constexpr int oy = offset_choice<Loc>(1);
     constexpr int oz = offset_choice<Loc>(2);
-    double* data = field.data();
+    // Locals, so that the stores into the field (doubles) cannot be taken to alias the
+    // stencil's weights and force their reloads.
+    const int i0 = s.index[0][ox][0], i1 = s.index[0][ox][1], i2 = s.index[0][ox][2];
+    const double w0 = s.weight[0][ox][0], w1 = s.weight[0][ox][1], w2 = s.weight[0][ox][2];
+    double* __restrict data = field.data();
     for (int c = 0; c < 3; ++c) {
         const double vz = value * s.weight[2][oz][c];
+        const int k = s.index[2][oz][c];
         for (int b = 0; b < 3; ++b) {
             const double vy = vz * s.weight[1][oy][b];
-            const long row = field.index(0, s.index[1][oy][b], s.index[2][oz][c]);
-            for (int a = 0; a < 3; ++a) {
-                data[row + s.index[0][ox][a]] += vy * s.weight[0][ox][a];
-            }
+            double* __restrict row = data + field.index(0, s.index[1][oy][b], k);
+            row[i0] += vy * w0;
+            row[i1] += vy * w1;
+            row[i2] += vy * w2;
         }
     }
 }
@@ -173,6 +178,8 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
     if (m_order.size() != n) {
         m_order.resize(n);
         m_key.resize(n);
+        m_sorted_position.resize(n);
+        m_sorted_force.resize(n);
     }
     // Stable counting sort of the points by (slab, z-cell, y-cell): slabs for the colouring,
     // and inside a slab an order that walks the field's memory (x fastest, then y, then z), so
@@ -201,7 +208,23 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
         m_order[m_fill[m_key[p]]++] = p;
     }
 
+    // Copy the points' data into bucket order: independent loads the processor overlaps, so
+    // that the scatter loop below reads its inputs sequentially.
     const double inv_volume = inv_h * inv_h * inv_h;
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t e = static_cast<std::size_t>(q);
+        const std::size_t p = m_order[e];
+        const double scale = weight[p] * inv_volume;
+        m_sorted_position.x[e] = positions.x[p];
+        m_sorted_position.y[e] = positions.y[p];
+        m_sorted_position.z[e] = positions.z[p];
+        m_sorted_force.x[e] = scale * force.x[p];
+        m_sorted_force.y[e] = scale * force.y[p];
+        m_sorted_force.z[e] = scale * force.z[p];
+    }
+    const PointArrays& sp = m_sorted_position;
+    const PointArrays& sf = m_sorted_force;
     const StaggeredGrid& grid = m_grid;
     // Colour 0 (even slabs) then colour 1 (odd slabs); with one slab, colour 0 does all.
     for (int colour = 0; colour < 2; ++colour) {
@@ -210,13 +233,10 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
             const std::size_t first = m_start[static_cast<std::size_t>(s) * per_slab];
             const std::size_t last = m_start[static_cast<std::size_t>(s + 1) * per_slab];
             for (std::size_t e = first; e < last; ++e) {
-                const std::size_t p = m_order[e];
-                const PointStencil st =
-                    point_stencil(grid, positions.x[p], positions.y[p], positions.z[p]);
-                const double scale = weight[p] * inv_volume;
-                scatter(body_force.x, st, scale * force.x[p]);
-                scatter(body_force.y, st, scale * force.y[p]);
-                scatter(body_force.z, st, scale * force.z[p]);
+                const PointStencil st = point_stencil(grid, sp.x[e], sp.y[e], sp.z[e]);
+                scatter(body_force.x, st, sf.x[e]);
+                scatter(body_force.y, st, sf.y[e]);
+                scatter(body_force.z, st, sf.z[e]);
             }
         }
     }

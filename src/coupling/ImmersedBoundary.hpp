@@ -52,6 +52,8 @@ class Spreader {
     std::vector<std::size_t> m_fill;
     std::vector<std::size_t> m_key;   ///< bucket of each point
     std::vector<std::size_t> m_order; ///< point indices sorted by bucket (stable)
+    PointArrays m_sorted_position;    ///< positions in bucket order
+    PointArrays m_sorted_force;       ///< weight * force / h^3 in bucket order
 };
 
 } // namespace fibershear
