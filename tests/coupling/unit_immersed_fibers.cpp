@@ -6,6 +6,7 @@
 #include "fibers/FiberKernels.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 
@@ -154,5 +155,38 @@ TEST(ImmersedFibers, MomentumExchangeIsExactEveryStep) {
         // Internal forces cancel: the fibers lose exactly what the fluid gains (plus F^a).
         EXPECT_NEAR(norm(momentum_change - (fluid_accel - grid_force)), 0.0,
                     1e-9 * (1.0 + norm(momentum_change))) << step;
+    }
+}
+
+TEST(ImmersedFibers, ResultsDoNotDependOnTheThreadCount) {
+    // Every part is per fiber or per point, and spreading sums each face in a fixed order:
+    // positions and body force are bitwise equal on 1 and 3 threads.
+    auto run = [](int threads, FiberSet& fibers, VectorField& force) {
+        const int saved = omp_get_max_threads();
+        omp_set_num_threads(threads);
+        const double c = std::sqrt(0.5);
+        for (int f = 0; f < fibers.count(); ++f) {
+            test::place_arc(fibers, f, {0.13 * f, 0.5 + 0.05 * f, 0.07 * f}, {c, c, 0.0},
+                            {-c, c, 0.0}, 1.0);
+        }
+        VectorField u(grid);
+        test::fill_velocity(grid, u, shear);
+        ImmersedFibers immersed(grid, fibers, fiber_params(0.02), 0.1, 1e-4);
+        immersed.initialize(u);
+        for (int step = 0; step < 20; ++step) immersed.advance(u, force);
+        omp_set_num_threads(saved);
+    };
+    FiberSet one(20, 17), three(20, 17);
+    VectorField force_one(grid), force_three(grid);
+    run(1, one, force_one);
+    run(3, three, force_three);
+    for (std::size_t q = 0; q < one.total_points(); ++q) {
+        ASSERT_EQ(one.position.x[q], three.position.x[q]);
+        ASSERT_EQ(one.position.y[q], three.position.y[q]);
+        ASSERT_EQ(one.position.z[q], three.position.z[q]);
+    }
+    for (std::size_t q = 0; q < force_one.x.size(); ++q) {
+        ASSERT_EQ(force_one.x.data()[q], force_three.x.data()[q]);
+        ASSERT_EQ(force_one.y.data()[q], force_three.y.data()[q]);
     }
 }
