@@ -76,3 +76,11 @@ endif()
 if(FIBERSHEAR_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The libFuzzer test of the input parser (fuzz/, issue 6 item 7): built with clang++ in its own
+# sub-build when the test runs.
+option(FIBERSHEAR_FUZZ "Add the fuzz test of the input parser (needs clang++ and libFuzzer)"
+       ${FIBERSHEAR_TESTS})
+if(FIBERSHEAR_TESTS AND FIBERSHEAR_FUZZ)
+  add_subdirectory(fuzz)
+endif()
