@@ -48,19 +48,6 @@ inline void add_bending_matrix(int n, double coefficient, double* d, double* e, 
     }
 }
 
-/// Adds `coefficient` times the implicit tension operator to a symmetric tridiagonal part
-/// (d[n], e[n-1]): (L_T X)_i = -(T_{i+1/2} (X_{i+1} - X_i) - T_{i-1/2} (X_i - X_{i-1})), i.e.
-/// minus the tension force of eq. (pinal) times ds^2, tension[n-1] on the half-points.
-inline void add_tension_matrix(int n, const double* tension, double coefficient, double* d,
-                               double* e) {
-    for (int k = 0; k < n - 1; ++k) {
-        const double t = coefficient * tension[k];
-        d[k] += t;
-        d[k + 1] += t;
-        e[k] -= t;
-    }
-}
-
 /// out[n] = coefficient * (A^T A x) (the bending stiffness times x, see add_bending_matrix).
 inline void bending_times(int n, double coefficient, const double* x, double* out) {
     for (int i = 0; i < n; ++i) {
@@ -71,16 +58,6 @@ inline void bending_times(int n, double coefficient, const double* x, double* ou
         out[k - 1] += kappa;
         out[k] -= 2.0 * kappa;
         out[k + 1] += kappa;
-    }
-}
-
-/// out[n] += coefficient * (L_T x) (the implicit tension operator, see add_tension_matrix).
-inline void tension_times(int n, const double* tension, double coefficient, const double* x,
-                          double* out) {
-    for (int k = 0; k < n - 1; ++k) {
-        const double flux = coefficient * tension[k] * (x[k + 1] - x[k]);
-        out[k] -= flux;
-        out[k + 1] += flux;
     }
 }
 
@@ -128,24 +105,6 @@ inline void solve_pentadiagonal(int n, const double* D, const double* l1, const 
         if (i + 2 < n) {
             x[i] -= l2[i] * x[i + 2];
         }
-    }
-}
-
-/// Thomas algorithm for a tridiagonal system of size n: sub[i] multiplies x[i-1] (sub[0]
-/// unused), diag[i] x[i], super[i] x[i+1] (super[n-1] unused). x holds the right-hand side on
-/// entry and the solution on exit; work[n] is scratch. No pivoting: the tension matrix is a
-/// negative definite Gram matrix, diagonally dominant.
-inline void solve_tridiagonal(int n, const double* sub, const double* diag, const double* super,
-                              double* x, double* work) {
-    double pivot = diag[0];
-    x[0] /= pivot;
-    for (int i = 1; i < n; ++i) {
-        work[i] = super[i - 1] / pivot;
-        pivot = diag[i] - sub[i] * work[i];
-        x[i] = (x[i] - sub[i] * x[i - 1]) / pivot;
-    }
-    for (int i = n - 2; i >= 0; --i) {
-        x[i] -= work[i + 1] * x[i + 1];
     }
 }
 

@@ -18,15 +18,16 @@
 ///     P_kl = (D*_k . D*_l) Q_kl, Q = E M0^-1 E^T / ds (E: the segment difference). For
 ///     B = 0 this is Huang et al.'s tridiagonal equation. With implicit bending M0^-1 is not
 ///     diagonal: the discrete bending energy also resists non-uniform point spacing, by up to
-///     B (16/ds^4) dt^2 ~ 6 times the mass term at B~ = 0.2, dt = 1e-4, so a tridiagonal
-///     tension equation built on the mass term alone misses most of the stiff part of the
-///     response (measured: stretching of 2e-3 per step for a strongly bent fiber at B~ = 0.2,
-///     against 1e-4 required). P is a dense SPD (N_p-1)^2 matrix (Schur product of a Gram
-///     matrix and the constant SPD Q): one Cholesky solve per fiber.
+///     B (16/ds^4) dt^2 ~ 6 times the mass term at B~ = 0.2, dt = 1e-4, which a tridiagonal
+///     equation built on the mass term ignores. P is a dense SPD (N_p-1)^2 matrix (Schur
+///     product of a Gram matrix and the constant SPD Q): one Cholesky factorisation per fiber.
 ///  4. Position: X^(n+1) = X^p + M0^-1 t(T), t_i = (T_i D*_i - T_(i-1) D*_(i-1)) / ds: tension
 ///     (a Lagrange multiplier of the constraint at n+1) and bending both implicit.
 ///     Then up to max_corrections Newton corrections (same factored P) of the quadratic term
-///     the linearisation drops, until every |1 - |D_k|^2| < tolerance.
+///     |D^(n+1) - D*|^2 the linearisation drops, until every |1 - |D_k|^2| < tolerance. That
+///     term is (motion per step / ds)^2: for a strongly bent fiber (curvature 2/L) relaxing at
+///     B~ = 0.2 it stretched segments by 2e-3 per step without corrections (with either the
+///     tridiagonal or the dense tension equation), < 1e-4 with them.
 ///  5. U = (X^(n+1) - X^n) / dt; previous_position = X^n; position = X^(n+1).
 /// All solves are for increments (X^p - X*, X^(n+1) - X^p), so round-off is relative to the
 /// motion, not to the coordinates.

@@ -51,18 +51,23 @@ TEST(FiberKernels, BandedSolversHaveRoundOffResiduals) {
             if (i >= 2) ax += f[i - 2] * x[i - 2];
             EXPECT_NEAR(ax, b[i], 1e-13) << "pentadiagonal n=" << n << " row " << i;
         }
-        std::vector<double> sub(n), super(n), work(n);
-        for (int i = 0; i < n; ++i) {
-            sub[i] = r(rng);
-            super[i] = r(rng);
-        }
+        // Dense Cholesky of an SPD matrix (the tension system's solver).
+        const int m = n;
+        std::vector<double> a(static_cast<std::size_t>(m * m)), l(a.size());
+        for (int i = 0; i < m; ++i)
+            for (int j = 0; j <= i; ++j) {
+                const double v = (i == j) ? m + 1.0 : r(rng) / m;
+                a[static_cast<std::size_t>(i * m + j)] = v;
+                a[static_cast<std::size_t>(j * m + i)] = v;
+            }
+        l = a;
+        cholesky_factor(m, l.data());
         x = b;
-        solve_tridiagonal(n, sub.data(), d.data(), super.data(), x.data(), work.data());
-        for (int i = 0; i < n; ++i) {
-            double ax = d[i] * x[i];
-            if (i >= 1) ax += sub[i] * x[i - 1];
-            if (i + 1 < n) ax += super[i] * x[i + 1];
-            EXPECT_NEAR(ax, b[i], 1e-13) << "tridiagonal n=" << n << " row " << i;
+        cholesky_solve(m, l.data(), x.data());
+        for (int i = 0; i < m; ++i) {
+            double ax = 0.0;
+            for (int j = 0; j < m; ++j) ax += a[static_cast<std::size_t>(i * m + j)] * x[j];
+            EXPECT_NEAR(ax, b[i], 1e-13) << "cholesky n=" << n << " row " << i;
         }
     }
 }
