@@ -107,20 +107,20 @@ void CellList::build(const FiberSet& fibers) {
     {
         auto& local = m_thread_pairs[omp_get_thread_num()];
         local.clear();
-        // Static schedule: each thread takes one contiguous, ordered range of segments, so
-        // concatenating the thread buffers in thread order keeps the pairs sorted.
+        // Sweep the segments in cell order, so that neighbouring cells stay in cache.
 #pragma omp for schedule(static)
-        for (int k = 0; k < n; ++k) {
+        for (int e0 = 0; e0 < n; ++e0) {
+            const BinnedMidpoint& self = m_sorted[e0];
+            const int k = self.id;
             const int c = m_cell_of[k];
             const int cx = c % m_cells[0];
             const int cy = (c / m_cells[0]) % m_cells[1];
             const int cz = c / (m_cells[0] * m_cells[1]);
             const int fk = k / per_fiber;
             const int ik = k - fk * per_fiber;
-            const std::size_t begin = local.size();
-            const double xk = m_wrap_x[k];
-            const double yk = m_mid_y[k];
-            const double zk = m_wrap_z[k];
+            const double xk = self.x;
+            const double yk = self.y;
+            const double zk = self.z;
             // With three or more cells a neighbour across the box edge is one box length away
             // (shift known from the cell offset); with one cell use the minimum image.
             const bool one_x = m_cells[0] == 1;
@@ -173,12 +173,10 @@ void CellList::build(const FiberSet& fibers) {
                     }
                 }
             }
-            std::sort(local.begin() + static_cast<std::ptrdiff_t>(begin), local.end(),
-                      [](const SegmentPair& p, const SegmentPair& q) {
-                          return p.second < q.second;
-                      });
         }
     }
+    // Static schedule: each thread sweeps one contiguous range of the cell order, so the
+    // thread buffers concatenated in thread order give the same list for any thread count.
     for (int t = 0; t < nthreads; ++t) {
         m_pairs.insert(m_pairs.end(), m_thread_pairs[t].begin(), m_thread_pairs[t].end());
     }

@@ -21,7 +21,9 @@ struct SegmentPair {
 
 /// Cell list over segments. `build` finds every pair of segments whose midpoints lie within
 /// `cutoff + longest segment` of each other (so every pair whose closest distance is below
-/// `cutoff`), in sorted order (first, then second) whatever the thread count.
+/// `cutoff`), each once, in a deterministic order (the cell order of the first segment, then
+/// the neighbour stencil) that does not depend on the thread count. Interactions sorts the
+/// few pairs that interact by (fiber a, fiber b, segment a, segment b).
 class CellList {
   public:
     /// box: Lx, Ly, Lz in L (periodic in x and z); cutoff: interaction distance between segment
@@ -58,7 +60,7 @@ class CellList {
     std::vector<BinnedMidpoint> m_sorted;
     std::vector<int> m_cell_of;      ///< cell of each segment
     std::vector<int> m_cell_start;   ///< CSR offsets, cells + 1
-    std::vector<int> m_cell_next;    ///< fill cursor of the counting sort
+    std::vector<int> m_cell_next;    ///< fill cursor of the counting sorts
     std::vector<std::vector<SegmentPair>> m_thread_pairs;
     std::vector<SegmentPair> m_pairs;
 };

@@ -1,5 +1,5 @@
-// The cell list finds exactly the pairs of an all-pairs search, in sorted order, whatever the
-// thread count, with minimum image in x and z and none in y.
+// The cell list finds exactly the pairs of an all-pairs search, each once, in the same order
+// whatever the thread count, with minimum image in x and z and none in y.
 #include "interactions/CellList.hpp"
 #include "interactions/SegmentGeometry.hpp"
 
@@ -87,15 +87,11 @@ TEST(CellList, EqualsAllPairsOnRandomConfigurations) {
             cells.build(c.fibers);
             const auto& pairs = cells.pairs();
             std::set<std::pair<int, int>> found;
-            for (std::size_t k = 0; k < pairs.size(); ++k) {
-                ASSERT_LT(pairs[k].first, pairs[k].second);
-                if (k > 0) { // strictly sorted: no duplicates, deterministic order
-                    ASSERT_TRUE(pairs[k - 1].first < pairs[k].first ||
-                                (pairs[k - 1].first == pairs[k].first &&
-                                 pairs[k - 1].second < pairs[k].second));
-                }
-                found.insert({pairs[k].first, pairs[k].second});
+            for (const SegmentPair& pr : pairs) {
+                ASSERT_LT(pr.first, pr.second);
+                found.insert({pr.first, pr.second});
             }
+            ASSERT_EQ(found.size(), pairs.size()); // each pair once
             // Exactly the all-pairs candidates (midpoints within reach) ...
             const auto all = brute_force(c, reach, cutoff, 3, false);
             EXPECT_EQ(found, all);
