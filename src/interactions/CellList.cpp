@@ -10,11 +10,44 @@
 
 namespace fibershear {
 
-CellList::CellList(std::array<double, 3> box, double cutoff, int min_separation)
-    : m_box(box), m_cutoff(cutoff), m_min_separation(std::max(min_separation, 2)) {
-    if (box[0] <= 0.0 || box[1] <= 0.0 || box[2] <= 0.0 || cutoff <= 0.0) {
-        throw std::invalid_argument("CellList: box lengths and cutoff must be positive");
+CellList::CellList(std::array<double, 3> box, double cutoff, int min_separation, double skin)
+    : m_box(box), m_cutoff(cutoff), m_min_separation(std::max(min_separation, 2)), m_skin(skin) {
+    if (box[0] <= 0.0 || box[1] <= 0.0 || box[2] <= 0.0 || cutoff <= 0.0 || skin < 0.0) {
+        throw std::invalid_argument(
+            "CellList: box lengths and cutoff must be positive, skin non-negative");
     }
+}
+
+bool CellList::update(const FiberSet& fibers) {
+    const int np = fibers.points_per_fiber();
+    const int per_fiber = np - 1;
+    const int n = fibers.count() * per_fiber;
+    if (m_skin <= 0.0 || n != m_built_segments) {
+        build(fibers);
+        return true;
+    }
+    const auto& X = fibers.position;
+    double moved2 = 0.0;
+    double longest2 = 0.0;
+#pragma omp parallel for reduction(max : moved2, longest2)
+    for (int k = 0; k < n; ++k) {
+        const int f = k / per_fiber;
+        const std::size_t p = static_cast<std::size_t>(f) * np + (k - f * per_fiber);
+        const double dx = X.x[p + 1] - X.x[p];
+        const double dy = X.y[p + 1] - X.y[p];
+        const double dz = X.z[p + 1] - X.z[p];
+        longest2 = std::max(longest2, dx * dx + dy * dy + dz * dz);
+        const double mx = X.x[p] + 0.5 * dx - m_built_x[k];
+        const double my = X.y[p] + 0.5 * dy - m_built_y[k];
+        const double mz = X.z[p] + 0.5 * dz - m_built_z[k];
+        moved2 = std::max(moved2, mx * mx + my * my + mz * mz);
+    }
+    // Unwrapped positions: a midpoint that moved is compared with its own build position.
+    if (!(2.0 * std::sqrt(moved2) + std::sqrt(longest2) - m_built_longest <= m_skin)) {
+        build(fibers);
+        return true;
+    }
+    return false;
 }
 
 Vec3 CellList::image_shift(const Vec3& a, const Vec3& b) const {
@@ -56,7 +89,12 @@ void CellList::build(const FiberSet& fibers) {
         throw InstabilityError("interactions: a fiber point position is not finite");
     }
     // Two segments are within `cutoff` only if their midpoints are within cutoff + longest.
-    const double reach = m_cutoff + std::sqrt(longest2);
+    m_built_longest = std::sqrt(longest2);
+    m_built_segments = n;
+    m_built_x = m_mid_x;
+    m_built_y = m_mid_y;
+    m_built_z = m_mid_z;
+    const double reach = m_cutoff + m_built_longest + m_skin;
     m_origin = {0.0, ymin, 0.0};
     const std::array<double, 3> extent{m_box[0], ymax - ymin, m_box[2]};
     for (int d = 0; d < 3; ++d) {

@@ -28,11 +28,17 @@ class CellList {
   public:
     /// box: Lx, Ly, Lz in L (periodic in x and z); cutoff: interaction distance between segment
     /// axes in L; min_separation: pairs of segments of one fiber with |i - j| < min_separation
-    /// are skipped (>= 2: neighbours share a node).
-    CellList(std::array<double, 3> box, double cutoff, int min_separation);
+    /// are skipped (>= 2: neighbours share a node); skin (L, >= 0): extra reach so that
+    /// update() may keep the list while no midpoint has moved more than half of it.
+    CellList(std::array<double, 3> box, double cutoff, int min_separation, double skin = 0.0);
 
     /// Bin the segments of `fibers` and collect the candidate pairs (reuses its buffers).
     void build(const FiberSet& fibers);
+    /// Rebuild only if needed: the list stays a superset of the pairs within `cutoff` while
+    /// 2 max |midpoint displacement| + (longest segment growth) <= skin since the last build.
+    /// Returns true if it rebuilt. With skin = 0 it always rebuilds.
+    bool update(const FiberSet& fibers);
+    double skin() const { return m_skin; }
     const std::vector<SegmentPair>& pairs() const { return m_pairs; }
 
     /// Minimum-image shift to add to b so that it is nearest to a (x and z only).
@@ -47,6 +53,10 @@ class CellList {
     std::array<double, 3> m_box;
     double m_cutoff;
     int m_min_separation;
+    double m_skin;
+    double m_built_longest = 0.0;
+    int m_built_segments = -1;
+    std::vector<double> m_built_x, m_built_y, m_built_z; ///< midpoints at the last build
     std::array<int, 3> m_cells{1, 1, 1};
     std::array<double, 3> m_origin{};   ///< lower corner of the binned region (y can extend)
     std::array<double, 3> m_cell_size{};

@@ -33,7 +33,7 @@ Vec3 any_normal(const Vec3& u) {
 
 } // namespace
 
-Interactions::Interactions(const Parameters& params, std::array<double, 3> box)
+Interactions::Interactions(const Parameters& params, std::array<double, 3> box, double skin)
     : m_box(box), m_diameter(params.fibers.diameter()),
       m_roughness(params.contact.roughness * params.fibers.diameter()),
       m_range(1.25 * params.fibers.diameter()),
@@ -43,7 +43,8 @@ Interactions::Interactions(const Parameters& params, std::array<double, 3> box)
       m_lubrication(LubricationLaw::from(params.lubrication, params.contact, params.fibers,
                                          params.flow.reynolds)),
       m_wall(WallLaw::from(params.walls, params.fibers, params.flow.reynolds)),
-      m_cells(box, 1.25 * params.fibers.diameter(), same_fiber_separation(params.fibers)) {}
+      m_cells(box, 1.25 * params.fibers.diameter(), same_fiber_separation(params.fibers),
+              skin) {}
 
 void Interactions::set_contact_history(std::vector<ContactRecord> history) {
     std::sort(history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
@@ -54,7 +55,7 @@ void Interactions::set_contact_history(std::vector<ContactRecord> history) {
 
 void Interactions::compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity) {
     m_fiber_count = fibers.count();
-    m_cells.build(fibers);
+    m_cells.update(fibers);
     evaluate_candidates(fibers);
     select_contacts();
     match_history(fibers.segment_length());

@@ -46,8 +46,10 @@ struct ContactRecord {
 class Interactions {
   public:
     /// params: the run's input (flow.reynolds, fibers, contact, lubrication, walls);
-    /// box: Lx, Ly, Lz in L (walls at y = 0 and y = Ly, periodic in x and z).
-    Interactions(const Parameters& params, std::array<double, 3> box);
+    /// box: Lx, Ly, Lz in L (walls at y = 0 and y = Ly, periodic in x and z); skin: Verlet
+    /// skin of the neighbour list in L (0: rebuild every step; d/2 = 1/32 at AR 16 rebuilds
+    /// about every 40 steps next to the walls at dt = 1e-4, less often in the bulk).
+    Interactions(const Parameters& params, std::array<double, 3> box, double skin = 0.0);
 
     /// ADD the interaction forces per unit length (fiber unit rho (pi d^2/4) gamma_dot^2 L) to
     /// fibers.interaction_force (the caller zeroes it). Friction springs advance by dt.

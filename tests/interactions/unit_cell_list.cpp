@@ -144,3 +144,36 @@ TEST(CellList, MinimumImageInXAndZNotInY) {
     EXPECT_NEAR(s.x, -2.0, 1e-15);
     EXPECT_EQ(s.y, 0.0);
 }
+
+TEST(CellList, SkinKeepsASupersetUntilHalfTheSkinIsUsed) {
+    const std::array<double, 3> box{3.0, 2.0, 3.0};
+    const double cutoff = 1.25 / 16.0;
+    const double skin = 1.0 / 32.0;
+    Config c = random_config(150, box, 11, true);
+    CellList cells(box, cutoff, 3, skin);
+    EXPECT_TRUE(cells.update(c.fibers)); // first call builds
+    std::mt19937_64 rng(12);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    // Move every fiber rigidly by less than skin/2 (midpoints move by the same amount).
+    for (int f = 0; f < c.fibers.count(); ++f) {
+        const Vec3 step = Vec3{u(rng), u(rng), u(rng)} * (0.45 * skin / std::sqrt(3.0));
+        for (int k = 0; k < 17; ++k) {
+            c.fibers.position.add(c.fibers.index(f, k), step);
+        }
+    }
+    EXPECT_FALSE(cells.update(c.fibers));
+    std::set<std::pair<int, int>> found;
+    for (const SegmentPair& pr : cells.pairs()) {
+        found.insert({pr.first, pr.second});
+    }
+    const auto close = brute_force(c, 0.0, cutoff, 3, true);
+    EXPECT_FALSE(close.empty());
+    for (const auto& p : close) {
+        EXPECT_TRUE(found.count(p)) << p.first << " " << p.second;
+    }
+    // One fiber moving by more than skin/2 forces a rebuild.
+    for (int k = 0; k < 17; ++k) {
+        c.fibers.position.x[c.fibers.index(3, k)] += 0.8 * skin;
+    }
+    EXPECT_TRUE(cells.update(c.fibers));
+}

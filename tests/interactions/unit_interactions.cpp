@@ -135,6 +135,16 @@ TEST(Interactions, NewtonThirdLawDenseRandomAndThreadIndependent) {
     const Vec3 total = test::total_interaction_force(f);
     // Round-off: each of ~1e4 terms contributes an error ~1e-16 of its size.
     EXPECT_LT(norm(total), 1e-13 * scale);
+    // A Verlet skin changes the candidates, not the result.
+    FiberSet h = f;
+    h.interaction_force.fill(0.0);
+    FiberSet h0 = h;
+    Interactions skinned(p, small, 1.0 / 32.0);
+    Interactions plain(p, small);
+    skinned.compute(h, 1e-4);
+    plain.compute(h0, 1e-4);
+    EXPECT_EQ(h.interaction_force.y, h0.interaction_force.y);
+    EXPECT_GT(skinned.cell_list().pairs().size(), plain.cell_list().pairs().size());
     // The same bits with 1 and 2 threads.
     EXPECT_EQ(f.interaction_force.x, g.interaction_force.x);
     EXPECT_EQ(f.interaction_force.y, g.interaction_force.y);
