@@ -318,3 +318,25 @@ TEST_F(CheckpointTest, NoCheckpointIsAnError) {
                   .find("no checkpoint in"),
               std::string::npos);
 }
+
+TEST_F(CheckpointTest, ResumedRunReplacesTheDamagedCheckpoint) {
+    write_checkpoint(m_dir, 100);
+    const fs::path newest = write_checkpoint(m_dir, 200);
+    fs::resize_file(newest, fs::file_size(newest) / 3);
+    EXPECT_EQ(CheckpointReader(m_dir).step(), 100);
+    // The resumed run reaches step 200 again: its checkpoint replaces the damaged one.
+    write_checkpoint(m_dir, 200);
+    const CheckpointReader reader(m_dir);
+    EXPECT_EQ(reader.step(), 200);
+    EXPECT_TRUE(reader.warnings().empty());
+    EXPECT_EQ(steps_in(m_dir), (std::vector<std::int64_t>{200, 100}));
+}
+
+TEST_F(CheckpointTest, UnwritableDirectoryIsAnIoError) {
+    fs::create_directories(m_dir);
+    spill(m_dir / "file", {'x'});
+    EXPECT_NE(error_of<IoError>([&] { CheckpointWriter writer(m_dir / "file" / "checkpoint", 1); })
+                  .find("cannot create the checkpoint directory"),
+              std::string::npos);
+    EXPECT_FALSE(error_of<IoError>([&] { CheckpointWriter writer(m_dir, -1); }).empty());
+}
