@@ -38,6 +38,12 @@ void apply_helmholtz(BoundaryKind kind, double a, double b, double dx, const Fie
     }
 }
 
+/// out = Lap phi at the unknowns of `kind` (1/L^2 times phi's unit); phi: ghosts filled.
+template <Location Loc>
+void apply_laplacian(BoundaryKind kind, double dx, const Field<Loc>& phi, Field<Loc>& out) {
+    apply_helmholtz(kind, 0.0, -1.0, dx, phi, out);
+}
+
 /// div u at every cell centre (1/T): (u(i+1)-u(i) + v(j+1)-v(j) + w(k+1)-w(k)) / dx.
 /// u: x and z ghosts filled (the faces i = nx and k = nz are periodic copies).
 inline void divergence(const VectorField& u, double dx, CenterField& div) {

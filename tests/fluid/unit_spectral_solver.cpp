@@ -146,3 +146,20 @@ TEST(SpectralSolver, ResidualIsRoundOffOnAnOddGrid) {
     EXPECT_LT(relative_residual(BoundaryKind::DirichletGhost, 1.0, 0.01, odd.dx(), phi, rhs, work),
               1e-10);
 }
+
+TEST(Operators, LaplacianOfAQuadraticIsExact) {
+    // The 7-point Laplacian is exact for quadratics: Lap (x^2 + 2 y^2 - z^2) = 4, away from
+    // the wall ghosts (interior j) and the periodic seams (interior i, k).
+    FaceXField phi(grid), out(grid);
+    for (int k = -1; k <= 10; ++k)
+        for (int j = -1; j <= 20; ++j)
+            for (int i = -1; i <= 12; ++i) {
+                const double x = i * 0.1, y = (j + 0.5) * 0.1, z = (k + 0.5) * 0.1;
+                phi(i, j, k) = x * x + 2.0 * y * y - z * z;
+            }
+    apply_laplacian(BoundaryKind::DirichletGhost, grid.dx(), phi, out);
+    for (int k = 1; k < 9; ++k)
+        for (int j = 1; j < 19; ++j)
+            for (int i = 1; i < 11; ++i)
+                EXPECT_NEAR(out(i, j, k), 4.0, 1e-10);
+}
