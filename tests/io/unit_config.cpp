@@ -135,6 +135,35 @@ TEST(Config, EveryErrorClassNamesTheKeyAndTheRange) {
     }
 }
 
+TEST(Config, MalformedValuesGiveInputErrorsNotCrashes) {
+    // Each must throw InputError (not another exception) with the expected part.
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"time.dt=2026-01-01", "time.dt must be a number (got date"},
+        {"fibers.list=[1,2]", "fibers.list[0] must be a table"},
+        {"fibers.list={a=1}", "fibers.list must be an array of tables"},
+        {"flow.reynolds=", "flow.reynolds must be a number (got string"},
+        {"flow.reynolds=1e400", "flow.reynolds must be a number"},
+        {"domain.cells=[8,8,8.0]", "domain.cells must be an array of 3 integers"},
+        {"domain.cells=[8,8,99999999999]", "domain.cells"},
+        {"domain.cells=[2000,2000,2000]", "at most 2147483647 cells"},
+        {"domain.size=[1,1,\"a\"]", "domain.size must be an array of 3 numbers"},
+        {"flow.initial=[1]", "flow.initial must be a string"},
+        {"fibers.seed=1.5", "fibers.seed must be an integer"},
+        {"output.every=inf", "output.every = inf: must be > 0"},
+        {"flow.reynolds.x=1", "the key must be section.key"},
+        {".x=1", "the key must be section.key"},
+    };
+    for (const auto& [set, expected] : cases) {
+        try {
+            parse_config("", {set});
+            ADD_FAILURE() << set << ": accepted";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
+                << set << ": " << e.what();
+        }
+    }
+}
+
 TEST(Config, SetParsesTomlValuesAndBareWords) {
     const Parameters p = parse_config(
         "[flow]\nreynolds = 1\n",
