@@ -1,6 +1,6 @@
 // Neighbour search and pair forces: ns per segment per step at 1e3, 1e4 and 1e5 fibers
 // (phi = 0.15, AR 16, 17 points, nearly flow-aligned fibers on a jittered lattice), on 1 and
-// 2 threads. Run: build/<dir>/bench/bench_interactions --benchmark_counters_tabular=true
+// 2 threads; BM_PairForces: the pair loop alone (skinned list, no rebuild). Run: build/<dir>/bench/bench_interactions --benchmark_counters_tabular=true
 #include "core/Parameters.hpp"
 #include "fibers/FiberSet.hpp"
 #include "interactions/CellList.hpp"
@@ -107,8 +107,30 @@ void BM_InteractionStep(benchmark::State& state) {
     state.counters["contacts_per_fiber"] = diag.contacts_per_fiber;
 }
 
+/// Pair forces and walls alone: a skinned list that never needs a rebuild (fibers at rest).
+void BM_PairForces(benchmark::State& state) {
+    const int n = static_cast<int>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    Setup& s = cached(n);
+    Interactions inter(s.params, s.box, 1.0 / 32.0);
+    inter.compute(s.fibers, 1e-4);
+    for (auto _ : state) {
+        s.fibers.interaction_force.fill(0.0);
+        inter.compute(s.fibers, 1e-4);
+        benchmark::DoNotOptimize(s.fibers.interaction_force.x.data());
+    }
+    state.counters["ns_per_segment"] = benchmark::Counter(
+        16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["candidates_per_segment"] =
+        static_cast<double>(inter.cell_list().pairs().size()) / (16.0 * n);
+}
+
 } // namespace
 
+BENCHMARK(BM_PairForces)
+    ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_NeighbourSearch)
     ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
