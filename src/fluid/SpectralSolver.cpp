@@ -69,32 +69,30 @@ SpectralSolver::SpectralSolver(const StaggeredGrid& grid, unsigned fftw_flags)
     // mallocs per step for these plans in estimate mode); without them the plans allocate
     // nothing and are faster.
     const unsigned flags = fftw_flags | FFTW_NO_BUFFERING;
-    for (int s = 0; s < 2; ++s) {
-        const int howmany = s == 0 ? m_ny : m_ny - 1;
-        fftw_plan_with_nthreads(omp_get_max_threads());
-        m_forward[s] = fftw_plan_many_dft_r2c(2, n, howmany, real, real_embed, 1, real_plane,
-                                              complex, complex_embed, 1, complex_plane, flags);
-        fftw_plan_with_nthreads(omp_get_max_threads());
-        m_backward[s] =
-            fftw_plan_many_dft_c2r(2, n, howmany, complex, complex_embed, 1, complex_plane, real,
-                                   real_embed, 1, real_plane, flags);
-        if (m_forward[s] == nullptr || m_backward[s] == nullptr) {
-            throw std::runtime_error("SpectralSolver: FFTW could not make a plan");
-        }
+    // One plan for one x-z plane, executed on every plane by the solver's own OpenMP loop:
+    // coarse-grained (one parallel region per transform, not FFTW's fine-grained splits) and
+    // the same arithmetic on each plane whatever the thread count. Every plane starts an even
+    // number of doubles after the buffer, so it has the planned alignment
+    // (fftw_alignment_of) when the buffer comes from fftw_malloc.
+    fftw_plan_with_nthreads(1);
+    m_forward = fftw_plan_many_dft_r2c(2, n, 1, real, real_embed, 1, real_plane, complex,
+                                       complex_embed, 1, complex_plane, flags);
+    fftw_plan_with_nthreads(1);
+    m_backward = fftw_plan_many_dft_c2r(2, n, 1, complex, complex_embed, 1, complex_plane, real,
+                                        real_embed, 1, real_plane, flags);
+    if (m_forward == nullptr || m_backward == nullptr) {
+        throw std::runtime_error("SpectralSolver: FFTW could not make a plan");
     }
 }
 
 SpectralSolver::~SpectralSolver() {
-    for (int s = 0; s < 2; ++s) {
-        if (m_forward[s] != nullptr) {
-            fftw_destroy_plan(m_forward[s]);
-        }
-        if (m_backward[s] != nullptr) {
-            fftw_destroy_plan(m_backward[s]);
-        }
+    if (m_forward != nullptr) {
+        fftw_destroy_plan(m_forward);
+    }
+    if (m_backward != nullptr) {
+        fftw_destroy_plan(m_backward);
     }
 }
-
 int SpectralSolver::planes(BoundaryKind kind) const {
     return kind == BoundaryKind::DirichletFace ? m_ny - 1 : m_ny;
 }
@@ -130,8 +128,13 @@ void SpectralSolver::solve_in_place(BoundaryKind kind, double a, double b, doubl
     if (a == 0.0 && b == 0.0) {
         throw std::invalid_argument("SpectralSolver: a and b are both zero");
     }
-    const int s = shape(kind);
-    fftw_execute_dft_r2c(m_forward[s], buffer, reinterpret_cast<fftw_complex*>(buffer));
+    const int np = planes(kind);
+    const std::size_t plane = static_cast<std::size_t>(m_row) * m_nz;
+#pragma omp parallel for schedule(static) num_threads(m_threads)
+    for (int p = 0; p < np; ++p) {
+        double* x = buffer + p * plane;
+        fftw_execute_dft_r2c(m_forward, x, reinterpret_cast<fftw_complex*>(x));
+    }
     // Row p of mode (mx, mz): -c phi_{p-1} + (a - b (lx + lz) + 2c) phi_p - c phi_{p+1},
     // c = b / dx^2; the wall rows fold the boundary into the diagonal: Neumann ghost = first
     // (-c), Dirichlet ghost = 2 g - first (+c), Dirichlet face: the wall value is known (0).
@@ -144,7 +147,6 @@ void SpectralSolver::solve_in_place(BoundaryKind kind, double a, double b, doubl
     }
     // c2r(r2c(x)) = nx nz x: the normalisation goes into the forward sweep.
     const double scale = 1.0 / (static_cast<double>(m_nx) * m_nz);
-    const int np = planes(kind);
     const int row = m_row;
     const double* lambda_x = m_lambda_slot.data();
     // Thomas algorithm, one system per (mx, mz) and real or imaginary part, vectorised across
@@ -201,7 +203,11 @@ void SpectralSolver::solve_in_place(BoundaryKind kind, double a, double b, doubl
             }
         }
     }
-    fftw_execute_dft_c2r(m_backward[s], reinterpret_cast<fftw_complex*>(buffer), buffer);
+#pragma omp parallel for schedule(static) num_threads(m_threads)
+    for (int p = 0; p < np; ++p) {
+        double* x = buffer + p * plane;
+        fftw_execute_dft_c2r(m_backward, reinterpret_cast<fftw_complex*>(x), x);
+    }
 }
 
 } // namespace fibershear

@@ -83,8 +83,6 @@ class SpectralSolver {
     const std::vector<double>& eigenvalues_z() const { return m_lambda_z; }
 
   private:
-    int shape(BoundaryKind kind) const { return kind == BoundaryKind::DirichletFace ? 1 : 0; }
-
     int m_nx;
     int m_row; ///< 2 (nx/2 + 1)
     int m_ny;
@@ -92,8 +90,8 @@ class SpectralSolver {
     double m_dx;
     std::vector<double> m_lambda_x;
     std::vector<double> m_lambda_z;
-    fftw_plan m_forward[2]{nullptr, nullptr};
-    fftw_plan m_backward[2]{nullptr, nullptr};
+    fftw_plan m_forward = nullptr;     ///< r2c of one x-z plane, in place
+    fftw_plan m_backward = nullptr;    ///< c2r of one x-z plane, in place
     std::vector<double> m_lambda_slot; ///< lambda_x of each slot of a mode-space row
     int m_threads = 1;                 ///< omp_get_max_threads() at construction
     FftwBuffer m_pivots;               ///< per thread: ny x row_length() inverse pivots

@@ -1,8 +1,8 @@
-// Results independent of the thread count to round-off (STYLE: every hot loop is OpenMP, the
-// reductions are max or order-free sums of a few terms, and FFTW's threaded plans differ only
-// in the order of operations). A perturbed Couette flow on a non-cubic grid, 20 steps with 1
-// and with 2 threads: the fields must agree to 1e-12 of their size (round-off accumulated over
-// 20 steps of transforms of ~1e4 points is a few 1e-15).
+// Results independent of the thread count. The step splits work across threads only by
+// whole planes (transforms), whole rows of modes (tridiagonal sweeps) and points (stencils);
+// nothing is summed across threads, and each plane's transform is the same FFTW plan. So 1 and
+// 2 threads must give bit-for-bit the same fields, which is what a checkpoint resumed on a
+// different thread count needs. A perturbed Couette flow on a non-cubic grid, 20 steps.
 
 #include "fluid/NavierStokes.hpp"
 
@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 using namespace fibershear;
@@ -48,7 +49,7 @@ std::vector<double> run(int threads) {
 
 } // namespace
 
-TEST(NavierStokesThreads, OneAndTwoThreadsAgreeToRoundOff) {
+TEST(NavierStokesThreads, OneAndTwoThreadsAgreeBitForBit) {
     const int saved = omp_get_max_threads();
     const std::vector<double> one = run(1);
     const std::vector<double> two = run(2);
@@ -59,7 +60,8 @@ TEST(NavierStokesThreads, OneAndTwoThreadsAgreeToRoundOff) {
         diff = std::max(diff, std::abs(one[n] - two[n]));
         size = std::max(size, std::abs(one[n]));
     }
-    EXPECT_LT(diff, 1e-12 * size);
+    std::printf("1 vs 2 threads: max difference %.3e of %.3e\n", diff, size);
+    EXPECT_EQ(diff, 0.0);
 }
 
 TEST(NavierStokesRestart, CopiedStateAndHistoryContinueBitForBit) {
