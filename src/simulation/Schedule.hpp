@@ -24,8 +24,10 @@ class Schedule {
     enum class Kind { never, steps, strain, wall_seconds };
 
     static Schedule never() { return Schedule(Kind::never, 0.0); }
-    /// Every `n` >= 1 steps.
-    static Schedule every_steps(long n) { return Schedule(Kind::steps, static_cast<double>(n)); }
+    /// Every `n` steps (n below 1 counts as 1).
+    static Schedule every_steps(long n) {
+        return Schedule(Kind::steps, static_cast<double>(n < 1 ? 1 : n));
+    }
     /// At the first step at or past each multiple of `interval` > 0 (strain).
     static Schedule every_strain(double interval) { return Schedule(Kind::strain, interval); }
     /// At the first step at least `seconds` > 0 of wall time after the last firing.
