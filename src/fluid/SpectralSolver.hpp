@@ -34,8 +34,10 @@ void init_fftw_threads();
 /// then the y plane p), p = j for the centre kinds and p = j - 1 for DirichletFace; each x row
 /// is padded to row_length() = 2 (nx/2 + 1) doubles for the in-place real transform (physical
 /// values at i < nx; the padding is scratch).
-/// Plans and work space are made once in the constructor for omp_get_max_threads() threads
-/// (FFTW through fftw_plan_with_nthreads); solve_in_place() allocates nothing.
+/// One FFTW plan each way for a single x-z plane, made once in the constructor and executed
+/// plane by plane in the solver's own OpenMP loop over omp_get_max_threads() (at construction)
+/// threads, so results do not depend on the thread count; solve_in_place() allocates nothing.
+/// Not to be called from inside a parallel region.
 class SpectralSolver {
   public:
     /// grid: ny >= 2. fftw_flags: FFTW planner flags (FFTW_ESTIMATE gives deterministic plans).
