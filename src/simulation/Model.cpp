@@ -1,7 +1,6 @@
 #include "simulation/Model.hpp"
 
 #include "core/Error.hpp"
-#include "io/Config.hpp"
 
 #include <climits>
 #include <cmath>
@@ -70,25 +69,31 @@ std::string where(const StaggeredGrid& grid, Location loc, int i, int j, int k) 
 Model::Model(const Parameters& params)
     : m_params(params), m_grid(params.domain),
       m_flow(m_grid, params.flow.reynolds, params.time.dt) {
-    if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
-        throw InputError("fibers.volume_fraction = " +
-                         format_real(params.fibers.volume_fraction) + ", fibers.list of " +
-                         std::to_string(params.fibers.list.size()) +
-                         ": this build runs the flow only (fibers come with issue 3); set "
-                         "fibers.volume_fraction = 0 and no fibers.list");
-    }
     if (params.flow.initial == "rest") {
         m_flow.set_rest();
     } else {
         m_flow.set_couette();
     }
+    if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
+        m_suspension = std::make_unique<Suspension>(params, m_grid);
+        if (m_suspension->count() > 0) {
+            m_suspension->initialize(m_flow.velocity());
+        } else {
+            m_suspension.reset(); // a volume fraction that rounds to no fiber: flow only
+        }
+    }
 }
 
 void Model::step() {
-    // 1. Interactions (neighbour list, lubrication, contact, friction, walls): TODO(#4).
-    // 2. Coupled fiber sub-step (interpolate, coupling force, tension and position solves,
-    //    spreading onto the body force): TODO(#3). Until then the body force stays zero.
-    // 3. Fluid: AB2 convection, Crank-Nicolson Helmholtz solves, Poisson solve, projection.
+    if (m_suspension) {
+        // 1. Interactions at X^n: neighbour list, lubrication (implicit per pair), contact and
+        //    friction, walls, into the fibers' interaction force.
+        // 2. Coupled fiber sub-step: interpolate U_ib, coupling force, tension and position
+        //    solves, spreading onto the body force.
+        m_suspension->step(m_flow.velocity(), m_flow.body_force());
+    }
+    // 3. Fluid: AB2 convection, Crank-Nicolson Helmholtz solves, Poisson solve, projection,
+    //    with the fibers' body force.
     m_flow.step();
     // 4. Statistics are computed by observe(), only on steps where an output reads them.
 }
@@ -100,10 +105,18 @@ Observables Model::observe() const {
     o.set(Column::reynolds_stress, 0.0 - m_flow.reynolds_stress());
     o.set(Column::wall_shear_stress, m_flow.wall_shear_stress());
     o.set(Column::max_divergence, m_flow.max_divergence());
+    if (m_suspension) {
+        m_suspension->observe(o, 0.0 - m_flow.reynolds_stress());
+    }
     return o;
 }
 
-double Model::progress_viscosity() const { return m_flow.wall_shear_stress(); }
+double Model::progress_viscosity() const {
+    if (m_suspension) {
+        return 1.0 + m_suspension->stress().fiber_total()(0, 1);
+    }
+    return m_flow.wall_shear_stress();
+}
 
 void Model::check_stability(long step, double strain) const {
     std::ostringstream at;
@@ -149,14 +162,23 @@ void Model::check_stability(long step, double strain) const {
            << where(m_grid, loc[c], fi[c][0], fi[c][1], fi[c][2]);
         throw InstabilityError(os.str());
     }
+    if (m_suspension) {
+        m_suspension->check_stability(step, strain);
+    }
 }
 
 std::vector<std::pair<std::string, double>> Model::timings() const {
     const FluidTimers& t = m_flow.timers();
-    return {{"fluid: convection", t.convection},
-            {"fluid: helmholtz", t.helmholtz},
-            {"fluid: poisson", t.poisson},
-            {"fluid: projection", t.projection}};
+    std::vector<std::pair<std::string, double>> parts{{"fluid: convection", t.convection},
+                                                      {"fluid: helmholtz", t.helmholtz},
+                                                      {"fluid: poisson", t.poisson},
+                                                      {"fluid: projection", t.projection}};
+    if (m_suspension) {
+        for (auto& part : m_suspension->timings()) {
+            parts.push_back(std::move(part));
+        }
+    }
+    return parts;
 }
 
 } // namespace fibershear

@@ -8,7 +8,9 @@
 #include "fluid/NavierStokes.hpp"
 #include "grid/StaggeredGrid.hpp"
 #include "simulation/Observables.hpp"
+#include "simulation/Suspension.hpp"
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,8 +21,8 @@ namespace fibershear {
 /// constructor.
 class Model {
   public:
-    /// `params` validated (io/Config). Throws InputError for a case this build cannot run
-    /// (fibers requested before the fiber modules exist).
+    /// `params` validated (io/Config). Places the fibers (InputError when the volume fraction
+    /// cannot be placed) and starts them at the local fluid velocity.
     explicit Model(const Parameters& params);
 
     /// One time step of DESIGN.md section 3.
@@ -31,18 +33,25 @@ class Model {
     const NavierStokes& flow() const { return m_flow; }
     NavierStokes& flow() { return m_flow; }
 
-    long fiber_count() const { return 0; }              ///< fibers placed (realised)
-    double fiber_volume_fraction() const { return 0.0; } ///< realised phi
+    /// fibers placed (realised) and their volume fraction
+    long fiber_count() const { return m_suspension ? m_suspension->count() : 0; }
+    double fiber_volume_fraction() const {
+        return m_suspension ? m_suspension->volume_fraction() : 0.0;
+    }
+    /// The fibers and their interactions; nullptr for a flow-only run.
+    const Suspension* suspension() const { return m_suspension.get(); }
+    Suspension* suspension() { return m_suspension.get(); }
 
     /// The time-series quantities computable in this build at the current state; the strain
     /// column is left to the caller (the clock owns it).
     Observables observe() const;
-    /// The value shown as "eta_r" in the progress line: the wall shear stress until the fiber
-    /// stress exists.
+    /// The value shown as "eta_r" in the progress line: 1 + Sigma^f_xy with fibers, the wall
+    /// shear stress without.
     double progress_viscosity() const;
 
     /// Throws InstabilityError when the state is not finite or the CFL number exceeds
-    /// limits.cfl, naming the step, the strain, the quantity and the cell.
+    /// limits.cfl (naming the cell), or a fiber is stretched or overlaps beyond limits.*
+    /// (naming the fiber); always with the step, the strain and the quantity.
     void check_stability(long step, double strain) const;
 
     /// Accumulated wall seconds per part of the step (name, seconds).
@@ -52,6 +61,7 @@ class Model {
     Parameters m_params;
     StaggeredGrid m_grid;
     NavierStokes m_flow;
+    std::unique_ptr<Suspension> m_suspension;
 };
 
 } // namespace fibershear

@@ -1,0 +1,131 @@
+#include "simulation/Suspension.hpp"
+
+#include "core/Error.hpp"
+#include "fibers/Placement.hpp"
+#include "rheology/Observables.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace fibershear {
+
+namespace {
+
+Placement place(const Parameters& params) {
+    return place_fibers(params.fibers, params.domain, params.contact.roughness);
+}
+
+/// Relative length error of the worst segment of fiber f, and that segment.
+double fiber_stretch(const FiberSet& fibers, int f, int& worst_segment) {
+    const double ds = fibers.segment_length();
+    double worst = 0.0;
+    worst_segment = 0;
+    for (int p = 0; p + 1 < fibers.points_per_fiber(); ++p) {
+        const Vec3 d = fibers.position.get(fibers.index(f, p + 1)) -
+                       fibers.position.get(fibers.index(f, p));
+        const double e = std::abs(norm(d) / ds - 1.0);
+        if (!(e <= worst)) { // catches NaN
+            worst = e;
+            worst_segment = p;
+        }
+    }
+    return worst;
+}
+
+} // namespace
+
+Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid)
+    : Suspension(params, grid, place(params)) {}
+
+Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Placement placement)
+    : m_params(params), m_fibers(std::move(placement.fibers)),
+      m_volume_fraction(placement.volume_fraction),
+      // A Verlet skin of d/2: the neighbour list is rebuilt only when a point has moved by
+      // more than d/4 (docs/interactions.md), bitwise the same forces as a rebuild every step.
+      m_interactions(params, {grid.lx(), grid.ly(), grid.lz()}, 0.5 * params.fibers.diameter()),
+      m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt) {
+    m_scales.reynolds = params.flow.reynolds;
+    m_scales.section = params.fibers.section();
+    m_scales.volume = grid.volume();
+    m_scales.box_x = grid.lx();
+    m_scales.box_z = grid.lz();
+}
+
+void Suspension::initialize(const VectorField& u) { m_immersed.initialize(u); }
+
+void Suspension::step(const VectorField& u, VectorField& body_force) {
+    // 1. Interactions at X^n. The lubrication is implicit in the relative velocity at the new
+    //    level; the prediction is the fluid velocity at the points (fluid_velocity, interpolated
+    //    at the last sub-step): the coupling relaxes each point to it within the step.
+    const double start = omp_get_wtime();
+    m_fibers.interaction_force.fill(0.0);
+    m_interactions.compute(m_fibers, m_params.time.dt, &m_fibers.fluid_velocity);
+    m_timers.interactions += omp_get_wtime() - start;
+    // 2. Coupled sub-step: interpolate U_ib, coupling force, tension and position solves,
+    //    spreading onto the body force.
+    m_immersed.advance(u, body_force);
+}
+
+BulkStress Suspension::stress() const {
+    return bulk_stress(m_fibers, m_interactions.pairs(), m_scales);
+}
+
+void Suspension::observe(Observables& row, double reynolds_stress) const {
+    const StressSummary s = summarize_stress(stress(), reynolds_stress);
+    row.set(Column::eta_r, s.eta_r);
+    row.set(Column::eta_hydro, s.eta_hydro);
+    row.set(Column::eta_contact, s.eta_contact);
+    row.set(Column::N1, s.N1);
+    row.set(Column::N2, s.N2);
+    row.set(Column::N1_contact, s.N1_contact);
+    row.set(Column::N2_contact, s.N2_contact);
+    const InteractionDiagnostics d = m_interactions.diagnostics();
+    row.set(Column::mu_avg, d.mu_avg);
+    row.set(Column::friction_ratio, d.friction_ratio);
+    row.set(Column::contacts_per_fiber, d.contacts_per_fiber);
+    row.set(Column::max_overlap, d.max_overlap);
+    row.set(Column::end_to_end, mean_end_to_end(m_fibers));
+    row.set(Column::orbit_constant,
+            mean_orbit_constant(m_fibers, cox_equivalent_aspect_ratio(m_params.fibers.aspect_ratio)));
+}
+
+void Suspension::check_stability(long step, double strain) const {
+    std::ostringstream at;
+    at << "step " << step << ", strain " << strain << ": ";
+    const double limit = m_params.limits.max_stretch;
+    if (!(inextensibility_error() <= limit)) {
+        for (int f = 0; f < m_fibers.count(); ++f) {
+            int segment = 0;
+            const double e = fiber_stretch(m_fibers, f, segment);
+            if (!(e <= limit)) {
+                std::ostringstream os;
+                os << at.str() << "fiber " << f << " segment " << segment
+                   << " has a relative length error of " << e << ", above limits.max_stretch = "
+                   << limit;
+                throw InstabilityError(os.str());
+            }
+        }
+    }
+    const double overlap_limit = m_params.limits.max_overlap;
+    for (const PairForce& pair : m_interactions.pairs()) {
+        if (pair.in_contact && !(pair.overlap <= overlap_limit)) {
+            std::ostringstream os;
+            os << at.str() << "fibers " << pair.fiber_a << " and " << pair.fiber_b
+               << " overlap by " << pair.overlap << " d, above limits.max_overlap = "
+               << overlap_limit << " d";
+            throw InstabilityError(os.str());
+        }
+    }
+}
+
+std::vector<std::pair<std::string, double>> Suspension::timings() const {
+    const CouplingTimers& c = m_immersed.timers();
+    return {{"fibers: interactions", m_timers.interactions},
+            {"fibers: interpolation", c.interpolation},
+            {"fibers: spreading", c.spreading},
+            {"fibers: fiber solve", c.fiber_solve}};
+}
+
+} // namespace fibershear
