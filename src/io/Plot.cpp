@@ -294,8 +294,17 @@ std::vector<fs::path> plot_run(const fs::path& run_dir, const fs::path& out_dir_
     contacts.series.push_back(line_series(table, strain, "contacts_per_fiber", lines));
     figures.emplace_back(contacts, "contacts.png");
 
+    // Columns without a single number (a flow-only run has no N1 or mu_avg) would make
+    // gnuplot fail on "all points undefined": leave such series out, and such figures.
     std::vector<fs::path> written;
-    for (const auto& [figure, name] : figures) {
+    for (auto& [figure, name] : figures) {
+        std::erase_if(figure.series, [](const Series& series) {
+            return std::none_of(series.y.begin(), series.y.end(),
+                                [](double v) { return std::isfinite(v); });
+        });
+        if (figure.series.empty()) {
+            continue;
+        }
         draw(figure, out_dir / name, options);
         written.push_back(out_dir / name);
     }

@@ -9,8 +9,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <fstream>
 #include <mutex>
+#include <ostream>
 #include <sstream>
 #include <thread>
 
@@ -351,6 +354,10 @@ void validate_sweep_points(const SweepSpec& spec) {
 
 bool point_finished(const fs::path& point_dir) {
     const fs::path path = point_dir / "summary.json";
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+        return false;
+    }
     std::ifstream in(path);
     if (!in) {
         return false;
@@ -369,46 +376,96 @@ bool point_finished(const fs::path& point_dir) {
     return false;
 }
 
+std::string describe_point(const SweepPoint& point) {
+    std::string text;
+    for (std::size_t k = 0; k < point.overrides.size(); ++k) {
+        text += (k ? " " : "") + point.overrides[k].key + "=" + point.overrides[k].csv_text();
+    }
+    return text;
+}
+
 SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& sweep_dir, const RunPointFn& run,
                        int jobs) {
+    SweepRunOptions options;
+    options.jobs = jobs;
+    return run_sweep(spec, sweep_dir, run, options);
+}
+
+SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& sweep_dir, const RunPointFn& run,
+                       const SweepRunOptions& options) {
     std::error_code ec;
     fs::create_directories(sweep_dir, ec);
     if (ec) {
         throw IoError("cannot create " + sweep_dir.string() + ": " + ec.message());
     }
+    const std::size_t n = spec.points.size();
+    auto name = [&](const SweepPoint& point) {
+        return "point " + std::to_string(point.index + 1) + " of " + std::to_string(n) + " (" +
+               point.directory + ": " + describe_point(point) + ")";
+    };
+    std::mutex mutex;
+    auto say = [&](const std::string& line) {
+        if (options.progress != nullptr) {
+            std::lock_guard<std::mutex> lock(mutex);
+            *options.progress << "sweep: " << line << std::endl;
+        }
+    };
     SweepOutcome outcome;
     std::vector<std::size_t> todo;
     for (const SweepPoint& point : spec.points) {
-        if (point_finished(sweep_dir / point.directory)) {
+        if (!options.redo_finished && point_finished(sweep_dir / point.directory)) {
             outcome.skipped.push_back(point.index);
+            say(name(point) + ": finished before, skipped");
         } else {
             todo.push_back(point.index);
         }
     }
-    std::mutex mutex;
     std::atomic<std::size_t> next{0};
     auto worker = [&]() {
         for (std::size_t k = next++; k < todo.size(); k = next++) {
             const SweepPoint& point = spec.points[todo[k]];
+            if (options.stop_requested && options.stop_requested()) {
+                std::lock_guard<std::mutex> lock(mutex);
+                outcome.not_started.push_back(point.index);
+                continue;
+            }
             const fs::path dir = sweep_dir / point.directory;
             const PointState state = fs::exists(dir) ? PointState::partial : PointState::fresh;
+            say(name(point) + ": running" + (state == PointState::partial ? " (again)" : ""));
+            const auto start = std::chrono::steady_clock::now();
+            std::string failure;
             try {
                 run(point, point.case_table(spec.base), dir, state);
-                std::lock_guard<std::mutex> lock(mutex);
-                if (point_finished(dir)) {
-                    outcome.ran.push_back(point.index);
-                } else {
-                    outcome.failed.emplace_back(point.index,
-                                                "the run left no completed summary.json");
+                if (!point_finished(dir)) {
+                    failure = "the run left no completed summary.json";
                 }
             } catch (const std::exception& e) {
-                std::lock_guard<std::mutex> lock(mutex);
-                outcome.failed.emplace_back(point.index, e.what());
+                failure = e.what();
+                if (failure.empty()) {
+                    failure = "failed";
+                }
+            }
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            say(name(point) + (failure.empty() ? ": done in " : ": FAILED after ") +
+                format_number(std::round(seconds * 10.0) / 10.0) + " s" +
+                (failure.empty() ? "" : ": " + failure));
+            std::lock_guard<std::mutex> lock(mutex);
+            if (failure.empty()) {
+                outcome.ran.push_back(point.index);
+            } else {
+                outcome.failed.emplace_back(point.index, failure);
+            }
+            // The partial table of an interrupted sweep; a failure to write it here is
+            // reported by the final write below.
+            try {
+                write_sweep_csv(spec, sweep_dir);
+            } catch (const IoError&) {
             }
         }
     };
-    const std::size_t threads =
-        std::min<std::size_t>(static_cast<std::size_t>(std::max(1, jobs)), todo.size());
+    const std::size_t threads = std::min<std::size_t>(
+        static_cast<std::size_t>(std::max(1, options.jobs)), todo.size());
     if (threads <= 1) {
         worker();
     } else {
@@ -422,6 +479,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& sweep_dir, const R
     }
     std::sort(outcome.ran.begin(), outcome.ran.end());
     std::sort(outcome.failed.begin(), outcome.failed.end());
+    std::sort(outcome.not_started.begin(), outcome.not_started.end());
     outcome.csv = write_sweep_csv(spec, sweep_dir);
     return outcome;
 }

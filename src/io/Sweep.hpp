@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -96,13 +97,32 @@ struct SweepOutcome {
     std::vector<std::size_t> ran;     ///< indices of points run now and finished
     std::vector<std::size_t> skipped; ///< already finished before this call
     std::vector<std::pair<std::size_t, std::string>> failed; ///< index and error message
+    std::vector<std::size_t> not_started; ///< left out because a stop was requested
     std::filesystem::path csv;        ///< sweep.csv
 };
 
-/// Runs every unfinished point (up to `jobs` at a time, each in its own thread), then writes
-/// sweep.csv. Creates `sweep_dir`. IoError when a directory cannot be created.
+/// How run_sweep runs the points.
+struct SweepRunOptions {
+    int jobs = 1;                 ///< points run at once (each in its own thread)
+    bool redo_finished = false;   ///< run finished points again instead of skipping them
+    std::ostream* progress = nullptr; ///< one line per point started, skipped, done or failed
+    /// Polled before each point is started; true leaves the remaining points unstarted.
+    std::function<bool()> stop_requested;
+};
+
+/// Runs every unfinished point (up to options.jobs at a time, each in its own thread),
+/// rewriting sweep.csv (atomically) after each point and once at the end, so that an
+/// interrupted sweep keeps a partial table. Creates `sweep_dir`. IoError when a directory
+/// cannot be created. Progress lines name the point as "point I of N (DIR: key=value ...)".
+SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_dir,
+                       const RunPointFn& run, const SweepRunOptions& options);
+
+/// run_sweep with `jobs` at once, finished points skipped, no progress.
 SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_dir,
                        const RunPointFn& run, int jobs = 1);
+
+/// "key=value key=value" of a point's overrides (values as in sweep.csv), for messages.
+std::string describe_point(const SweepPoint& point);
 
 /// Writes `sweep_dir`/sweep.csv from the points' summary.json files, atomically: the swept
 /// keys, then NAME, NAME_stderr for every quantity under "averages" (in the order of the

@@ -120,15 +120,24 @@ LeastSquares least_squares(const FitData& data, const ModelFn& model, std::vecto
     const int status =
         gsl_multifit_nlinear_driver(500, 1e-10, 1e-10, 0.0, nullptr, nullptr, &info,
                                     workspace.get());
-    if (status != GSL_SUCCESS) {
-        throw InputError(what + ": the least-squares fit did not converge (" +
-                         gsl_strerror(status) + ")");
-    }
     LeastSquares out;
-    out.q = to_vector(gsl_multifit_nlinear_position(workspace.get()));
-    out.iterations = static_cast<int>(gsl_multifit_nlinear_niter(workspace.get()));
     const gsl_vector* f = gsl_multifit_nlinear_residual(workspace.get());
     gsl_blas_ddot(f, f, &out.chi2);
+    if (status != GSL_SUCCESS) {
+        // Data that lie on the law (residuals at round-off) stall the step tests: no step
+        // can lower chi2 any more. Such an optimum is exact, not a failure.
+        double scale = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double wy = data.y[i] * weight_of(data, i);
+            scale += wy * wy;
+        }
+        if (!(out.chi2 <= 1e-20 * std::max(1.0, scale))) {
+            throw InputError(what + ": the least-squares fit did not converge (" +
+                             gsl_strerror(status) + ")");
+        }
+    }
+    out.q = to_vector(gsl_multifit_nlinear_position(workspace.get()));
+    out.iterations = static_cast<int>(gsl_multifit_nlinear_niter(workspace.get()));
     auto covariance = std::unique_ptr<gsl_matrix, decltype(&gsl_matrix_free)>(
         gsl_matrix_alloc(p, p), &gsl_matrix_free);
     gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(workspace.get()), 0.0, covariance.get());

@@ -1,0 +1,133 @@
+// The study files of examples/studies (issue 5 item 8, docs/studies.md): every point of every
+// sweep parses and validates as `fibershear check` would (so a study file cannot drift from
+// the input keys), the full-scale ones are at the seed paper's scale, the reduced ones at its
+// resolution, every point respects the contact step limit and stays below the paper's jamming
+// fraction, and the reduced set fits its budget under the documented cost model.
+#include "core/Parameters.hpp"
+#include "io/Config.hpp"
+#include "io/Sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fibershear {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path k_studies = fs::path(FIBERSHEAR_SOURCE_DIR) / "examples" / "studies";
+
+std::vector<fs::path> sweep_files(const std::string& scale) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(k_studies / scale)) {
+        if (entry.path().extension() == ".toml" && entry.path().filename() != "base.toml") {
+            files.push_back(entry.path());
+        }
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+std::vector<Parameters> points_of(const fs::path& file) {
+    const SweepSpec spec = load_sweep(file);
+    validate_sweep_points(spec); // throws InputError naming the point
+    std::vector<Parameters> points;
+    for (const SweepPoint& point : spec.points) {
+        std::ostringstream text;
+        text << point.case_table(spec.base);
+        points.push_back(parse_config(text.str(), {}, file.string()));
+    }
+    return points;
+}
+
+/// The seed paper's jamming fractions (seed_jamming_aspect_ratio.csv): a point at or above
+/// phi_m does not flow.
+double paper_phi_m(double aspect_ratio) {
+    const std::map<int, double> phi_m{{10, 0.47}, {12, 0.42}, {14, 0.32}, {16, 0.22}};
+    return phi_m.at(static_cast<int>(std::lround(aspect_ratio)));
+}
+
+/// `fibershear check`'s contact step estimate (DESIGN.md section 4 point 5).
+double contact_dt_limit(const Parameters& p) {
+    return 1.5e-3 / std::sqrt(p.contact.stiffness) * std::sqrt(p.contact.roughness / 0.05);
+}
+
+/// Planning cost of one point in core-seconds (docs/studies.md): 70 ns per cell per step for
+/// the flow (measured, 32 x 48 x 32, one core) and 1 us per fiber point per step for the
+/// fibers, their coupling and interactions (the fiber benchmarks measured about 0.35 us for
+/// the solve, interpolation and spreading alone).
+double core_seconds(const Parameters& p) {
+    const double cells = static_cast<double>(p.domain.cells[0]) * p.domain.cells[1] *
+                         p.domain.cells[2];
+    const double fiber_points = static_cast<double>(requested_fiber_count(p)) * p.fibers.points;
+    const double steps = p.time.strain / p.time.dt;
+    return steps * (70e-9 * cells + 1e-6 * fiber_points);
+}
+
+void check_common(const fs::path& file, const Parameters& p) {
+    SCOPED_TRACE(file.string());
+    EXPECT_EQ(p.fibers.points, 17);
+    EXPECT_GT(p.fibers.volume_fraction, 0.0);
+    EXPECT_LT(p.fibers.volume_fraction, paper_phi_m(p.fibers.aspect_ratio));
+    EXPECT_LE(p.time.dt, contact_dt_limit(p)) << "roughness " << p.contact.roughness;
+    EXPECT_LT(p.time.averaging_start(), p.time.strain);
+    // The paper's resolution: dx = ds = L/16.
+    EXPECT_DOUBLE_EQ(p.domain.spacing(), 1.0 / 16.0);
+}
+
+TEST(StudyFiles, FullScaleStudiesAreAtThePapersScale) {
+    const std::vector<fs::path> files = sweep_files("full");
+    ASSERT_GE(files.size(), 5u);
+    for (const fs::path& file : files) {
+        const std::vector<Parameters> points = points_of(file);
+        EXPECT_GE(points.size(), 8u) << file;
+        for (const Parameters& p : points) {
+            check_common(file, p);
+            EXPECT_EQ(p.domain.size, (std::array<double, 3>{5.0, 8.0, 5.0})) << file;
+            EXPECT_EQ(p.domain.cells, (std::array<int, 3>{80, 128, 80})) << file;
+            EXPECT_LE(p.time.dt, 1e-4) << file;
+        }
+    }
+}
+
+TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
+    const std::vector<fs::path> files = sweep_files("reduced");
+    std::set<std::string> reduced_names;
+    std::size_t count = 0;
+    double total = 0.0;
+    for (const fs::path& file : files) {
+        reduced_names.insert(file.filename().string());
+        for (const Parameters& p : points_of(file)) {
+            check_common(file, p);
+            EXPECT_LT(p.domain.volume(), 200.0 / 4.0) << file; // smaller than the paper's box
+            EXPECT_GE(p.time.strain, 8.0) << file;
+            ++count;
+            total += core_seconds(p);
+        }
+    }
+    // Every study exists at both scales.
+    for (const fs::path& file : sweep_files("full")) {
+        if (file.filename() != "roughness_shear_rate.toml") {
+            EXPECT_TRUE(reduced_names.count(file.filename().string())) << file;
+        }
+    }
+    EXPECT_EQ(reduced_names.size(), 5u);
+    EXPECT_GE(count, 16u);
+    EXPECT_LE(count, 24u);
+    // Under 2.5 h on 2 cores (two points at a time, one thread each).
+    EXPECT_LT(total / 2.0, 2.5 * 3600.0) << "estimated " << total / 7200.0 << " h";
+    RecordProperty("reduced_points", static_cast<int>(count));
+    RecordProperty("reduced_estimate_hours_on_2_cores", std::to_string(total / 7200.0));
+}
+
+} // namespace
+} // namespace fibershear

@@ -1,0 +1,214 @@
+// `fibershear sweep` as users run it (issue 5 item 5): every point runs as a child process,
+// sweep.csv gets the swept column and the averaged quantities, a rerun skips finished points,
+// an interrupted sweep resumes without redoing them, bad input runs nothing, failures and
+// signals give the documented exit statuses.
+#include "io/CsvTable.hpp"
+#include "support/CommandRun.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+extern char** environ;
+
+namespace fibershear {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CommandResult;
+using testing::CommandTest;
+using testing::read_text;
+using testing::write_text;
+
+/// A flow-only sweep over two Reynolds numbers: 8^3 cells, 300 steps each (a fraction of a
+/// second). Couette flow started linear stays linear, so every point's wall shear stress is 1.
+const char* const k_sweep = R"([domain]
+size = [1.0, 1.0, 1.0]
+cells = [8, 8, 8]
+[time]
+dt = 0.002
+strain = 0.6
+[output]
+every = 0.02
+[fibers]
+volume_fraction = 0.0
+[sweep.values]
+"flow.reynolds" = [0.1, 1.0]
+)";
+
+const char* const k_point0 = "point_000_flow.reynolds=0.1";
+const char* const k_point1 = "point_001_flow.reynolds=1";
+
+using SweepCommand = CommandTest;
+
+TEST_F(SweepCommand, RunsEveryPointAndWritesTheTable) {
+    write_text(dir() / "re.toml", k_sweep);
+    const CommandResult r = run("sweep re.toml --out out --jobs 2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("point 1 of 2"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("point 2 of 2"), std::string::npos) << r.err;
+    for (const char* point : {k_point0, k_point1}) {
+        const fs::path p = dir() / "out" / point;
+        EXPECT_TRUE(fs::exists(p / "case.toml")) << point;
+        const auto summary = nlohmann::json::parse(read_text(p / "summary.json"));
+        EXPECT_EQ(summary["status"], "done");
+        // The child ran the resolved case of its point, not the base case.
+        EXPECT_DOUBLE_EQ(summary["parameters"]["flow"]["reynolds"].get<double>(),
+                         point == k_point0 ? 0.1 : 1.0);
+    }
+    const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+    ASSERT_EQ(table.rows(), 2u);
+    EXPECT_EQ(table.columns().front(), "flow.reynolds");
+    EXPECT_EQ(*table.number(0, 0), 0.1);
+    EXPECT_EQ(*table.number(1, 0), 1.0);
+    const std::size_t wall = table.column_index("wall_shear_stress");
+    ASSERT_TRUE(table.has_column("wall_shear_stress_stderr"));
+    for (std::size_t row = 0; row < 2; ++row) {
+        // The linear profile is an exact steady solution: round-off only.
+        EXPECT_NEAR(*table.number(row, wall), 1.0, 1e-10);
+    }
+}
+
+TEST_F(SweepCommand, RerunSkipsFinishedPoints) {
+    write_text(dir() / "re.toml", k_sweep);
+    ASSERT_EQ(run("sweep re.toml --out out").status, 0);
+    const fs::path summary = dir() / "out" / k_point0 / "summary.json";
+    const auto written = fs::last_write_time(summary);
+    const CommandResult again = run("sweep re.toml --out out");
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.out.find("0 run, 2 skipped"), std::string::npos) << again.out;
+    EXPECT_NE(again.err.find("point 1 of 2 (" + std::string(k_point0) +
+                             ": flow.reynolds=0.1): finished before, skipped"),
+              std::string::npos)
+        << again.err;
+    EXPECT_EQ(fs::last_write_time(summary), written);
+    EXPECT_EQ(CsvTable::read(dir() / "out" / "sweep.csv").rows(), 2u);
+}
+
+TEST_F(SweepCommand, FailedPointReportsItsStatusAndTheSweepResumes) {
+    write_text(dir() / "re.toml", k_sweep);
+    // Point 2 cannot write its summary.json (a directory stands in its way): an I/O failure
+    // of that run alone, exit status 4 for the sweep.
+    fs::create_directories(dir() / "out" / k_point1 / "summary.json" / "blocker");
+    const CommandResult first = run("sweep re.toml --out out");
+    EXPECT_EQ(first.status, 4) << first.err;
+    EXPECT_NE(first.err.find("point 2 of 2 (" + std::string(k_point1)), std::string::npos)
+        << first.err;
+    EXPECT_NE(first.err.find("failed"), std::string::npos) << first.err;
+    // The partial table: point 1's results, point 2's row empty.
+    {
+        const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+        ASSERT_EQ(table.rows(), 2u);
+        const std::size_t wall = table.column_index("wall_shear_stress");
+        EXPECT_TRUE(table.number(0, wall).has_value());
+        EXPECT_FALSE(table.number(1, wall).has_value());
+    }
+    const fs::path summary0 = dir() / "out" / k_point0 / "summary.json";
+    const auto written = fs::last_write_time(summary0);
+
+    fs::remove_all(dir() / "out" / k_point1 / "summary.json");
+    const CommandResult second = run("sweep re.toml --out out");
+    ASSERT_EQ(second.status, 0) << second.err;
+    EXPECT_NE(second.out.find("1 run, 1 skipped"), std::string::npos) << second.out;
+    EXPECT_EQ(fs::last_write_time(summary0), written); // point 1 not redone
+    const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+    const std::size_t wall = table.column_index("wall_shear_stress");
+    EXPECT_NEAR(*table.number(1, wall), 1.0, 1e-10);
+}
+
+TEST_F(SweepCommand, BadPointRunsNothing) {
+    // The second point's dt exceeds the flow solver's limit at its CFL number: an input error
+    // found before the first point starts.
+    std::string text = k_sweep;
+    text.replace(text.find("[sweep.values]"), std::string::npos,
+                 "[sweep]\nmode = \"zip\"\n[sweep.values]\n\"flow.reynolds\" = [0.1, 1.0]\n"
+                 "\"limits.cfl\" = [0.5, 0.001]\n");
+    write_text(dir() / "bad.toml", text);
+    const CommandResult r = run("sweep bad.toml --out out");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("point_001"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("time.dt"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir() / "out"));
+
+    write_text(dir() / "unknown.toml", "[sweep.values]\n\"flow.reynold\" = [1.0]\n");
+    const CommandResult u = run("sweep unknown.toml --out out");
+    EXPECT_EQ(u.status, 2);
+    EXPECT_NE(u.err.find("flow.reynolds"), std::string::npos) << u.err; // the hint
+}
+
+TEST_F(SweepCommand, ChangedCaseIsRefusedUnlessForced) {
+    write_text(dir() / "re.toml", k_sweep);
+    ASSERT_EQ(run("sweep re.toml --out out").status, 0);
+    std::string text = k_sweep;
+    text.replace(text.find("strain = 0.6"), 12, "strain = 0.4");
+    write_text(dir() / "re.toml", text);
+    const CommandResult refused = run("sweep re.toml --out out");
+    EXPECT_EQ(refused.status, 2);
+    EXPECT_NE(refused.err.find("different case"), std::string::npos) << refused.err;
+    const CommandResult forced = run("sweep re.toml --out out --force");
+    ASSERT_EQ(forced.status, 0) << forced.err;
+    EXPECT_NE(forced.out.find("2 run, 0 skipped"), std::string::npos) << forced.out;
+    const auto summary =
+        nlohmann::json::parse(read_text(dir() / "out" / k_point0 / "summary.json"));
+    EXPECT_NEAR(summary["strain"].get<double>(), 0.4, 1e-12);
+}
+
+TEST_F(SweepCommand, SignalStopsTheSweepWithStatus143) {
+    // One point long enough (16^3 cells, 40000 steps: tens of seconds) to be interrupted.
+    write_text(dir() / "long.toml", R"([domain]
+size = [1.0, 1.0, 1.0]
+cells = [16, 16, 16]
+[time]
+dt = 0.001
+strain = 40.0
+[output]
+every = 1.0
+[fibers]
+volume_fraction = 0.0
+[sweep.values]
+"flow.reynolds" = [0.1, 1.0]
+)");
+    const fs::path err = dir() / "sweep.err";
+    const std::string shell = "cd '" + dir().string() + "' && exec '" FIBERSHEAR_EXE
+                              "' sweep long.toml --out out --threads 1 2> '" +
+                              err.string() + "' > /dev/null";
+    std::vector<std::string> args{"/bin/sh", "-c", shell};
+    std::vector<char*> argv;
+    for (auto& a : args) {
+        argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+    // Wait until the first point's child is running.
+    const auto start = std::chrono::steady_clock::now();
+    while (read_text(err).find(": running") == std::string::npos &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::kill(pid, SIGTERM);
+    int raw = 0;
+    ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+    ASSERT_TRUE(WIFEXITED(raw)) << read_text(err);
+    EXPECT_EQ(WEXITSTATUS(raw), 143) << read_text(err);
+    const std::string text = read_text(err);
+    EXPECT_NE(text.find("interrupted by signal 15"), std::string::npos) << text;
+    // The first point was stopped, the second never started; the table is there, empty.
+    EXPECT_FALSE(fs::exists(dir() / "out" / "point_001_flow.reynolds=1"));
+    const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+    EXPECT_EQ(table.rows(), 2u);
+}
+
+} // namespace
+} // namespace fibershear
