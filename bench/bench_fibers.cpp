@@ -4,7 +4,9 @@
 // (4 per 5 L row, rows 0.15 L apart in y and 0.1 L in z), in a linear shear.
 //
 //   bench_fibers --benchmark_counters_tabular=true
-// The counter ns_per_point is the (real) time per step divided by the number of points.
+// The counter ns_per_point is the (real) time per step divided by the number of points;
+// BM_CouplingStep adds its parts (interp_ns, spread_ns, solve_ns, wall-clock, from
+// ImmersedFibers::timers()). On a loaded machine compare the CPU column too.
 #include "coupling/ImmersedBoundary.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fibers/FiberKernels.hpp"
@@ -120,12 +122,35 @@ void BM_Spread(benchmark::State& state) {
     force.fill(1.0);
     const std::vector<double> weight(c.fibers.total_points(), 1e-3);
     for (auto _ : state) {
-        // As in ImmersedFibers::advance: the field is cleared, then the points spread.
-        c.force.fill(0.0);
+        // As in ImmersedFibers::advance (spread overwrites the field: no separate clear).
         spreader.spread(c.fibers.position, force, weight, c.force);
         benchmark::ClobberMemory();
     }
     set_counter(state, c.fibers.total_points());
+}
+
+/// The whole coupled sub-step (ImmersedFibers::advance: wall check, interpolation, force,
+/// spreading, fiber solve) of the lattice in shear; the fibers move with the flow.
+void BM_CouplingStep(benchmark::State& state) {
+    const int n = static_cast<int>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    Case& c = get_case(n);
+    FiberParams params;
+    params.points = points;
+    params.bending_rigidity = 0.07;
+    ImmersedFibers immersed(c.grid, c.fibers, params, 0.1, 1e-4);
+    immersed.initialize(c.u);
+    for (auto _ : state) {
+        immersed.advance(c.u, c.force);
+        benchmark::ClobberMemory();
+    }
+    set_counter(state, c.fibers.total_points());
+    const CouplingTimers& t = immersed.timers();
+    const double per = 1e9 / (static_cast<double>(state.iterations()) *
+                              static_cast<double>(c.fibers.total_points()));
+    state.counters["interp_ns"] = t.interpolation * per;
+    state.counters["spread_ns"] = t.spreading * per;
+    state.counters["solve_ns"] = t.fiber_solve * per;
 }
 
 void fiber_args(benchmark::internal::Benchmark* b) {
@@ -142,5 +167,6 @@ void fiber_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_FiberSolve)->Apply(fiber_args);
 BENCHMARK(BM_Interpolate)->Apply(fiber_args);
 BENCHMARK(BM_Spread)->Apply(fiber_args);
+BENCHMARK(BM_CouplingStep)->Apply(fiber_args);
 
 BENCHMARK_MAIN();

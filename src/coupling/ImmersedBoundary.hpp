@@ -3,10 +3,11 @@
 /// Interpolation of the staggered velocity at Lagrangian points and spreading of point forces
 /// onto the staggered body-force field with the Roma et al. (1999) kernel (DeltaKernel.hpp),
 /// periodic in x and z. Each component uses its own location's offsets (StaggeredGrid::offset):
-/// u on FaceX, v on FaceY, w on FaceZ. Neither reads nor writes ghost cells, and both are exact
+/// u on FaceX, v on FaceY, w on FaceZ. Both are exact
 /// adjoints: with the grid inner product h^3 sum_faces and the point one sum_p weight_p,
 /// <S F, u> = <F, J u>.
 ///
+/// Interpolation never reads ghost cells; spreading uses the x and z ghosts as scratch.
 /// The kernels never reach through the walls: callers check first that every point is at least
 /// 1.5 h from both walls (check_wall_clearance).
 
@@ -28,17 +29,20 @@ void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers);
 void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
                  PointArrays& out);
 
-/// Adds sum_p weight[p] force[p] delta_h(x - X_p) to a body-force field (per unit volume).
+/// Sets a body-force field (per unit volume) to sum_p weight[p] force[p] delta_h(x - X_p).
 /// Threaded without races by two-colouring slabs of x-cells (each slab at least 3 cells wide,
 /// so slabs of one colour never touch the same faces): every face receives its contributions
 /// in an order fixed by the point positions and indices alone, so the result is bitwise
-/// independent of the thread count. Inside a slab the points are visited by (z, y) cell.
+/// independent of the thread count. Inside a slab the points are visited by z-cell, and each
+/// z-plane is cleared just before its first use (no separate pass over the field). The
+/// periodic wrap goes through the x and z ghost layers, which are folded onto their images
+/// and left at zero.
 class Spreader {
   public:
     explicit Spreader(const StaggeredGrid& grid);
 
-    /// body_force += S(weight * force) at `positions` ([3 x n]); weight[n] (e.g. the
-    /// (pi/4) r_p^2 w_p ds of the coupling). Additive: clear the field first if needed.
+    /// body_force = S(weight * force) at `positions` ([3 x n]); weight[n] (e.g. the
+    /// (pi/4) r_p^2 w_p ds of the coupling). Overwrites every value, ghosts (left zero) included.
     void spread(const PointArrays& positions, const PointArrays& force,
                 const std::vector<double>& weight, VectorField& body_force);
 
@@ -48,11 +52,13 @@ class Spreader {
     StaggeredGrid m_grid;
     std::vector<int> m_slab_first;   ///< first x-cell of each slab, plus nx at the end
     std::vector<int> m_cell_slab;    ///< slab of each x-cell
-    std::vector<std::size_t> m_start; ///< first entry of each (slab, z, y) bucket in m_order
+    std::vector<int> m_clear_begin;  ///< x-indices [begin, end) each slab clears
+    std::vector<int> m_clear_end;
+    std::vector<std::size_t> m_start; ///< first entry of each (slab, z) bucket in m_order
     std::vector<std::size_t> m_fill;
     std::vector<std::size_t> m_key;   ///< bucket of each point
     std::vector<std::size_t> m_order; ///< point indices sorted by bucket (stable)
-    PointArrays m_sorted_position;    ///< positions in bucket order
+    PointArrays m_sorted_position;    ///< positions / h in bucket order
     PointArrays m_sorted_force;       ///< weight * force / h^3 in bucket order
 };
 

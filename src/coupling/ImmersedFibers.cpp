@@ -68,7 +68,6 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
     double t1 = omp_get_wtime();
     m_timers.interpolation += t1 - t0;
 
-    body_force.fill(0.0);
     m_spreader.spread(f.position, f.coupling_force, m_weight, body_force);
     double t2 = omp_get_wtime();
     m_timers.spreading += t2 - t1;

@@ -7,7 +7,7 @@
 ///  1. check that no point is within 1.5 dx of a wall (InstabilityError otherwise);
 ///  2. U_ib^n = J u^n at X^n (previous_fluid_velocity keeps U_ib^(n-1));
 ///  3. F = (U^n - U_ib^n) / dt, the force of the fiber on the fluid (DESIGN.md section 4.2);
-///  4. body_force = S((pi/4) r_p^2 w_p ds F) at X^n (cleared first): the same F the fiber feels
+///  4. body_force = S((pi/4) r_p^2 w_p ds F) at X^n (overwritten): the same F the fiber feels
 ///     as -F, so the momentum given to the fluid is exactly the one taken from the fibers;
 ///  5. the fiber solve (FiberSolver): X^(n+1), U^(n+1).
 /// The caller then advances the fluid with that body force: u^(n+1).

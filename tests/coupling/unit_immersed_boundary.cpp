@@ -3,6 +3,7 @@
 // linear fields, thread-count independence, and the wall guard.
 #include "core/Error.hpp"
 #include "coupling/CouplingTestSupport.hpp"
+#include "coupling/DeltaKernel.hpp"
 #include "coupling/ImmersedBoundary.hpp"
 
 #include <gtest/gtest.h>
@@ -186,4 +187,71 @@ TEST(ImmersedBoundary, WallGuardNamesTheFiberAndPoint) {
     }
     fibers.position.y[fibers.index(2, 3)] = grid.ly() - 1.4 * grid.dx();
     EXPECT_THROW(check_wall_clearance(grid, fibers), InstabilityError);
+}
+
+TEST(ImmersedBoundary, SpreadingOverwritesTheFieldAndLeavesGhostsZero) {
+    // spread() clears each slab's columns plane by plane just ahead of its scatter and routes
+    // the periodic wrap through the ghosts: on a field full of stale values (ghosts included)
+    // it must give, bit for bit, what it gives on a fresh zero field, with every ghost zero.
+    // Points across the seams in x and z; 12 cells in x make 4 slabs (both colours, and the
+    // last slab's wrap onto the first).
+    const StaggeredGrid grid(12, 10, 8, 0.2);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 400;
+    const PointArrays x = random_points(grid, n, rng);
+    PointArrays force;
+    force.resize(n);
+    for (int q = 0; q < n; ++q) force.set(q, {r(rng), r(rng), r(rng)});
+    const std::vector<double> weight(n, 0.7);
+    Spreader spreader(grid);
+    EXPECT_EQ(spreader.slab_count(), 4);
+    VectorField stale(grid), fresh(grid);
+    stale.fill(7.0);
+    spreader.spread(x, force, weight, stale);
+    Spreader other(grid);
+    other.spread(x, force, weight, fresh);
+    for (std::size_t q = 0; q < stale.x.size(); ++q) ASSERT_EQ(stale.x.data()[q], fresh.x.data()[q]);
+    for (std::size_t q = 0; q < stale.y.size(); ++q) ASSERT_EQ(stale.y.data()[q], fresh.y.data()[q]);
+    for (std::size_t q = 0; q < stale.z.size(); ++q) ASSERT_EQ(stale.z.data()[q], fresh.z.data()[q]);
+    auto ghosts_zero = [](const auto& field) {
+        for (int k = -1; k <= field.nk(); ++k)
+            for (int j = -1; j <= field.nj(); ++j)
+                for (int i = -1; i <= field.ni(); ++i) {
+                    const bool ghost = i < 0 || j < 0 || k < 0 || i == field.ni() ||
+                                       j == field.nj() || k == field.nk();
+                    if (ghost && field(i, j, k) != 0.0) return false;
+                }
+        return true;
+    };
+    EXPECT_TRUE(ghosts_zero(stale.x) && ghosts_zero(stale.y) && ghosts_zero(stale.z));
+    // And both equal the definition, sum_p w_p F_p delta_h(x - X_p) with the periodic image
+    // nearest to each face, evaluated face by face with roma_kernel: the same products summed
+    // in another order (400 points of order-one forces / h^3 = 125), so 1e-12 relative.
+    const double h = grid.dx();
+    auto check = [&](const auto& field, Location loc, int a) {
+        double largest = 0.0, worst = 0.0;
+        for (int k = 0; k < field.nk(); ++k)
+            for (int j = 0; j < field.nj(); ++j)
+                for (int i = 0; i < field.ni(); ++i) {
+                    const Vec3 c{grid.coordinate(loc, 0, i), grid.coordinate(loc, 1, j),
+                                 grid.coordinate(loc, 2, k)};
+                    double expected = 0.0;
+                    for (int q = 0; q < n; ++q) {
+                        Vec3 d = c - x.get(static_cast<std::size_t>(q));
+                        d.x -= grid.lx() * std::round(d.x / grid.lx());
+                        d.z -= grid.lz() * std::round(d.z / grid.lz());
+                        expected += weight[q] * force.get(static_cast<std::size_t>(q))[a] *
+                                    roma_kernel(d.x / h) * roma_kernel(d.y / h) *
+                                    roma_kernel(d.z / h) / (h * h * h);
+                    }
+                    largest = std::max(largest, std::abs(expected));
+                    worst = std::max(worst, std::abs(field(i, j, k) - expected));
+                }
+        EXPECT_GT(largest, 1.0) << a;
+        EXPECT_LT(worst, 1e-12 * largest) << a;
+    };
+    check(fresh.x, Location::FaceX, 0);
+    check(fresh.y, Location::FaceY, 1);
+    check(fresh.z, Location::FaceZ, 2);
 }
