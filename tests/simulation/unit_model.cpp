@@ -63,10 +63,22 @@ TEST(Model, CflAboveTheLimitNamesTheFastestFace) {
     EXPECT_NE(message.find("(5, 6, 7)"), std::string::npos) << message;
 }
 
-TEST(Model, FibersAreRefusedUntilTheyExist) {
-    Parameters p = small_case();
-    p.fibers.volume_fraction = 0.01;
-    EXPECT_THROW(Model{p}, InputError);
+TEST(Model, FiberCaseBuildsAndPlacesTheRequestedCount) {
+    // Box 2 x 2 x 2 L, AR 16: one fiber occupies (pi/4) / 16^2 L^3, so phi = 0.01 asks for
+    // n = round(0.01 * 8 / 0.0030680) = round(26.07) = 26 fibers, realised phi = 26 * 0.0030680
+    // / 8 = 0.0099710.
+    Parameters p = parse_config("[domain]\nsize = [2, 2, 2]\ncells = [32, 32, 32]\n"
+                                "[time]\ndt = 1e-4\nstrain = 0.001\n"
+                                "[fibers]\nvolume_fraction = 0.01\n");
+    Model model(p);
+    ASSERT_NE(model.suspension(), nullptr);
+    EXPECT_EQ(model.fiber_count(), 26);
+    EXPECT_NEAR(model.fiber_volume_fraction(), 26.0 * 0.25 * std::acos(-1.0) / 256.0 / 8.0, 1e-15);
+    EXPECT_EQ(instability_of(model), "(stable)");
+    model.step();
+    EXPECT_EQ(instability_of(model), "(stable)");
+    // With fibers the fiber columns are computed.
+    EXPECT_TRUE(model.observe().get(Column::eta_r).has_value());
 }
 
 TEST(Config, DtLimitIsTheFlowSolversLimit) {
