@@ -56,10 +56,11 @@ long first_difference(const Field<Loc>& a, const Field<Loc>& b) {
 /// steps (strain 0.01) no pair comes within the lubrication range d/4. To exercise the
 /// interactions, every fiber is moved rigidly towards the mid-plane, its centre's distance
 /// from y = Ly/2 scaled by `squeeze`: the fibers then fill the middle 2/3 of the channel
-/// (locally phi ~ 0.22), hundreds of pairs are within d/4 and the closest come to about
-/// 0.06 d, just above the roughness h_r = 0.05 d. The fibers restart at the fluid velocity.
+/// (locally phi ~ 0.23), about 300 pairs are within d/4 and the closest start at about
+/// 0.04 d, inside the roughness h_r = 0.05 d (a Hertz overlap of 0.2 h_r): contact and
+/// friction run too. The fibers restart at the fluid velocity.
 void squeeze_to_mid_plane(Model& model) {
-    constexpr double squeeze = 0.67;
+    constexpr double squeeze = 0.655;
     FiberSet& fibers = model.suspension()->fibers();
     const double mid = 0.5 * model.grid().ly();
     const int np = fibers.points_per_fiber();
@@ -79,7 +80,7 @@ void squeeze_to_mid_plane(Model& model) {
                                             fibers, a, b, model.grid().lx(), model.grid().lz()));
         }
     }
-    ASSERT_GE(closest - d, h_r) << "the squeeze made an overlap";
+    ASSERT_GE(closest - d, 0.5 * h_r) << "the squeeze made a deep overlap";
     ASSERT_LT(closest - d, 0.25 * d) << "the squeeze brought no pair into lubrication range";
     model.suspension()->initialize(model.flow().velocity());
 }
@@ -112,6 +113,7 @@ TEST(ThreadCount, DenseSuspensionIsBitwiseIndependentOfThreads) {
     EXPECT_NEAR(one->fiber_volume_fraction(), 0.15, 0.005);
     // The run must exercise the interactions, or it proves nothing about their loops.
     EXPECT_GT(pairs1, 0);
+    EXPECT_GT(contacts1, 0);
     std::cout << "fibers " << one->fiber_count() << ", pair-steps " << pairs1
               << ", contact pair-steps " << contacts1 << "\n";
     EXPECT_EQ(pairs1, pairs2);
