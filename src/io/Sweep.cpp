@@ -91,7 +91,11 @@ std::string directory_label(const toml::node& node) {
     std::string text;
     if (const auto* a = node.as_array()) {
         for (std::size_t k = 0; k < a->size(); ++k) {
-            text += (k ? "x" : "") + directory_label(*a->get(k));
+            // Appended piecewise: `"x" + string` trips GCC 12's false -Wrestrict (PR 105329).
+            if (k) {
+                text += 'x';
+            }
+            text += directory_label(*a->get(k));
         }
         return text;
     }
@@ -517,19 +521,28 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
         text += (k ? "," : "") + csv_escape(spec.keys[k]);
     }
     for (const auto& name : names) {
-        text += "," + csv_escape(name) + "," + csv_escape(name + "_stderr");
+        text += ',';
+        text += csv_escape(name);
+        text += ',';
+        text += csv_escape(name + "_stderr");
     }
     text += "\n";
     for (const SweepPoint& point : spec.points) {
         for (std::size_t k = 0; k < point.overrides.size(); ++k) {
-            text += (k ? "," : "") + csv_escape(point.overrides[k].csv_text());
+            if (k) {
+                text += ',';
+            }
+            text += csv_escape(point.overrides[k].csv_text());
         }
         const auto& summary = summaries[point.index];
         for (const auto& name : names) {
             const bool has = summary.is_object() && summary["averages"].contains(name);
             const nlohmann::ordered_json entry = has ? summary["averages"][name]
                                                      : nlohmann::ordered_json();
-            text += "," + cell(entry, "mean") + "," + cell(entry, "stderr");
+            text += ',';
+            text += cell(entry, "mean");
+            text += ',';
+            text += cell(entry, "stderr");
         }
         text += "\n";
     }

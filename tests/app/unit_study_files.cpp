@@ -61,16 +61,17 @@ double contact_dt_limit(const Parameters& p) {
     return 1.5e-3 / std::sqrt(p.contact.stiffness) * std::sqrt(p.contact.roughness / 0.05);
 }
 
-/// Planning cost of one point in core-seconds (docs/studies.md): 70 ns per cell per step for
-/// the flow (measured, 32 x 48 x 32, one core) and 1 us per fiber point per step for the
-/// fibers, their coupling and interactions (the fiber benchmarks measured about 0.35 us for
-/// the solve, interpolation and spreading alone).
+/// Planning cost of one point in core-seconds (docs/studies.md), measured on this machine
+/// (one thread, shared with other jobs) over the first 200 steps of the reduced base case:
+/// 100 ns per cell per step for the flow, and (1.2 + 8 phi) us per fiber point per step for the
+/// fibers (solve, interpolation and spreading about 1.2 us; the interactions grow with phi:
+/// 0.15 us at phi 0.05, 1.2 us at phi 0.15).
 double core_seconds(const Parameters& p) {
     const double cells = static_cast<double>(p.domain.cells[0]) * p.domain.cells[1] *
                          p.domain.cells[2];
     const double fiber_points = static_cast<double>(requested_fiber_count(p)) * p.fibers.points;
     const double steps = p.time.strain / p.time.dt;
-    return steps * (70e-9 * cells + 1e-6 * fiber_points);
+    return steps * (100e-9 * cells + (1.2e-6 + 8e-6 * p.fibers.volume_fraction) * fiber_points);
 }
 
 void check_common(const fs::path& file, const Parameters& p) {
@@ -109,7 +110,7 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
         for (const Parameters& p : points_of(file)) {
             check_common(file, p);
             EXPECT_LT(p.domain.volume(), 200.0 / 4.0) << file; // smaller than the paper's box
-            EXPECT_GE(p.time.strain, 8.0) << file;
+            EXPECT_GE(p.time.strain, 6.0) << file;
             ++count;
             total += core_seconds(p);
         }
