@@ -1,0 +1,212 @@
+#include "simulation/ModelCheckpoint.hpp"
+
+#include "core/Error.hpp"
+#include "io/Config.hpp"
+
+#include <cstddef>
+#include <span>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+namespace fibershear {
+
+namespace {
+
+/// The FiberSet arrays the next step reads, with their dataset names.
+std::vector<std::pair<const char*, PointArrays FiberSet::*>> fiber_arrays() {
+    return {{"position", &FiberSet::position},
+            {"previous_position", &FiberSet::previous_position},
+            {"velocity", &FiberSet::velocity},
+            {"fluid_velocity", &FiberSet::fluid_velocity},
+            {"previous_fluid_velocity", &FiberSet::previous_fluid_velocity},
+            {"coupling_force", &FiberSet::coupling_force},
+            {"interaction_force", &FiberSet::interaction_force}};
+}
+
+template <Location Loc>
+std::span<const double> storage(const Field<Loc>& f) {
+    return {f.data(), f.size()};
+}
+
+template <Location Loc>
+std::span<double> storage(Field<Loc>& f) {
+    return {f.data(), f.size()};
+}
+
+/// Line `n` (from 1) of the first difference between two texts, as "line N: 'a' here, 'b' in
+/// the checkpoint".
+std::string first_difference(const std::string& here, const std::string& stored) {
+    std::istringstream a(here);
+    std::istringstream b(stored);
+    std::string la;
+    std::string lb;
+    for (int line = 1;; ++line) {
+        const bool more_a = static_cast<bool>(std::getline(a, la));
+        const bool more_b = static_cast<bool>(std::getline(b, lb));
+        if (!more_a && !more_b) {
+            return "the same text with another hash (damaged)";
+        }
+        if (!more_a) {
+            la = "(end)";
+        }
+        if (!more_b) {
+            lb = "(end)";
+        }
+        if (la != lb) {
+            std::ostringstream os;
+            os << "line " << line << " of the resolved config is '" << la
+               << "' here and '" << lb << "' in the checkpoint";
+            return os.str();
+        }
+    }
+}
+
+void expect_equal(std::int64_t here, std::int64_t stored, const std::string& what,
+                  const CheckpointReader& in) {
+    if (here != stored) {
+        std::ostringstream os;
+        os << "checkpoint " << in.path().string() << " does not belong to this case: " << what
+           << " is " << here << " here and " << stored << " in the checkpoint";
+        throw InputError(os.str());
+    }
+}
+
+} // namespace
+
+std::string case_config_text(const Parameters& params) {
+    Parameters p = params;
+    p.output = OutputParams{};
+    p.limits = LimitParams{};
+    p.time.strain = TimeParams{}.strain;
+    p.time.average_from.reset();
+    return to_toml(p);
+}
+
+std::uint64_t case_config_hash(const Parameters& params) {
+    const std::string text = case_config_text(params);
+    return fnv1a64(std::as_bytes(std::span<const char>(text.data(), text.size())));
+}
+
+void save_model(const Model& model, const Clock& clock, CheckpointWriter& out) {
+    const std::string config = case_config_text(model.parameters());
+    out.put("case/config", std::string_view(config));
+    out.put("case/hash", case_config_hash(model.parameters()));
+    out.put("clock/step", static_cast<std::int64_t>(clock.step));
+    out.put("clock/dt", clock.dt);
+
+    const NavierStokes& flow = model.flow();
+    out.put("fluid/u", storage(flow.velocity().x));
+    out.put("fluid/v", storage(flow.velocity().y));
+    out.put("fluid/w", storage(flow.velocity().z));
+    out.put("fluid/p", storage(flow.pressure()));
+    out.put("fluid/time", flow.time());
+    out.put("fluid/steps", static_cast<std::int64_t>(flow.step_count()));
+    out.put("fluid/has_history", static_cast<std::int64_t>(flow.has_history() ? 1 : 0));
+    const char* history[3] = {"fluid/convection_u", "fluid/convection_v", "fluid/convection_w"};
+    for (int c = 0; c < 3; ++c) {
+        out.put(history[c], std::span<const double>(flow.convection_history(c)));
+    }
+
+    const Suspension* suspension = model.suspension();
+    out.put("fibers/count", static_cast<std::int64_t>(suspension ? suspension->count() : 0));
+    out.put("fibers/points", static_cast<std::int64_t>(model.parameters().fibers.points));
+    if (!suspension) {
+        return;
+    }
+    const FiberSet& fibers = suspension->fibers();
+    for (const auto& [name, member] : fiber_arrays()) {
+        const PointArrays& a = fibers.*member;
+        const std::string base = std::string("fibers/") + name;
+        out.put(base + "/x", std::span<const double>(a.x));
+        out.put(base + "/y", std::span<const double>(a.y));
+        out.put(base + "/z", std::span<const double>(a.z));
+    }
+    out.put("fibers/tension", std::span<const double>(fibers.tension));
+
+    const std::vector<ContactRecord>& springs = suspension->interactions().contact_history();
+    std::vector<std::int64_t> pair_ids;
+    std::vector<double> values;
+    pair_ids.reserve(2 * springs.size());
+    values.reserve(5 * springs.size());
+    for (const ContactRecord& r : springs) {
+        pair_ids.push_back(r.fiber_a);
+        pair_ids.push_back(r.fiber_b);
+        values.insert(values.end(),
+                      {r.location_a, r.location_b, r.spring.x, r.spring.y, r.spring.z});
+    }
+    out.put("contacts/fibers", std::span<const std::int64_t>(pair_ids));
+    out.put("contacts/values", std::span<const double>(values));
+}
+
+void load_model(Model& model, Clock& clock, const CheckpointReader& in) {
+    const Parameters& params = model.parameters();
+    const std::string config = case_config_text(params);
+    if (in.get_uint64("case/hash") != case_config_hash(params)) {
+        throw InputError("checkpoint " + in.path().string() + " is of another case: " +
+                         first_difference(config, in.get_string("case/config")));
+    }
+    const Suspension* suspension = model.suspension();
+    expect_equal(suspension ? suspension->count() : 0, in.get_int64("fibers/count"),
+                 "the fiber count", in);
+    expect_equal(params.fibers.points, in.get_int64("fibers/points"), "fibers.points", in);
+    const double dt = in.get_double("clock/dt");
+    if (dt != params.time.dt) {
+        std::ostringstream os;
+        os << "checkpoint " << in.path().string() << " has dt = " << dt << ", the case "
+           << params.time.dt;
+        throw InputError(os.str());
+    }
+
+    NavierStokes& flow = model.flow();
+    in.read("fluid/u", storage(flow.velocity().x));
+    in.read("fluid/v", storage(flow.velocity().y));
+    in.read("fluid/w", storage(flow.velocity().z));
+    in.read("fluid/p", storage(flow.pressure()));
+    const char* history[3] = {"fluid/convection_u", "fluid/convection_v", "fluid/convection_w"};
+    for (int c = 0; c < 3; ++c) {
+        in.read(history[c], std::span<double>(flow.convection_history(c)));
+    }
+    flow.restore_clock(in.get_double("fluid/time"), static_cast<long>(in.get_int64("fluid/steps")),
+                       in.get_int64("fluid/has_history") != 0);
+
+    if (Suspension* s = model.suspension()) {
+        FiberSet& fibers = s->fibers();
+        for (const auto& [name, member] : fiber_arrays()) {
+            PointArrays& a = fibers.*member;
+            const std::string base = std::string("fibers/") + name;
+            in.read(base + "/x", std::span<double>(a.x));
+            in.read(base + "/y", std::span<double>(a.y));
+            in.read(base + "/z", std::span<double>(a.z));
+        }
+        in.read("fibers/tension", std::span<double>(fibers.tension));
+
+        const std::vector<std::int64_t> pair_ids = in.get_int64s("contacts/fibers");
+        const std::vector<double> values = in.get_doubles("contacts/values");
+        const std::size_t n = pair_ids.size() / 2;
+        if (pair_ids.size() != 2 * n || values.size() != 5 * n) {
+            throw InputError("checkpoint " + in.path().string() +
+                             ": contacts/fibers and contacts/values do not match in size");
+        }
+        std::vector<ContactRecord> springs(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::int64_t a = pair_ids[2 * k];
+            const std::int64_t b = pair_ids[2 * k + 1];
+            if (a < 0 || b < a || b >= s->count()) {
+                throw InputError("checkpoint " + in.path().string() +
+                                 ": a friction spring names a fiber that does not exist");
+            }
+            ContactRecord& r = springs[k];
+            r.fiber_a = static_cast<int>(a);
+            r.fiber_b = static_cast<int>(b);
+            r.location_a = values[5 * k];
+            r.location_b = values[5 * k + 1];
+            r.spring = Vec3{values[5 * k + 2], values[5 * k + 3], values[5 * k + 4]};
+        }
+        s->interactions().set_contact_history(std::move(springs));
+    }
+    clock.step = static_cast<long>(in.get_int64("clock/step"));
+    clock.dt = dt;
+}
+
+} // namespace fibershear

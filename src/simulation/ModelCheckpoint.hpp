@@ -1,0 +1,53 @@
+#pragma once
+/// \file ModelCheckpoint.hpp
+/// The whole state of a Model in a checkpoint (issue 6 items 1 and 2), so that a run resumed
+/// from it continues bit-for-bit as if it had never stopped.
+///
+/// Datasets (io/Checkpoint.hpp names; all 1-D):
+///   case/config          string: the resolved config of the case (case_config_text)
+///   case/hash            uint64: FNV-1a 64 of case/config
+///   clock/step, clock/dt int64, double
+///   fluid/u, fluid/v, fluid/w, fluid/p     double: the whole field storage, ghosts included
+///   fluid/time, fluid/steps, fluid/has_history          double, int64, int64 (0 or 1)
+///   fluid/convection_u, _v, _w             double: the AB2 history (NavierStokes)
+///   fibers/count, fibers/points            int64 (checked on load)
+///   fibers/<array>/x, /y, /z               double, one per FiberSet PointArrays member
+///   fibers/tension                         double
+///   contacts/fibers      int64 [2 n]: fiber_a, fiber_b of each friction spring
+///   contacts/values      double [5 n]: location_a, location_b, spring x, y, z
+///
+/// Not stored, because the next step does not read it: the neighbour list (Interactions
+/// rebuilds it at the first step; with the Verlet skin that gives bitwise the same pairs and
+/// forces), the body force (the fiber sub-step overwrites it before the fluid reads it; zero in
+/// a flow-only run), and the diagnostics of the last step (the interacting pairs, the fiber
+/// solver's length error, the net coupling force): they are recomputed by the next step, so an
+/// observe() called after load_model and before the next step() sees no pairs.
+
+#include "io/Checkpoint.hpp"
+#include "simulation/Model.hpp"
+#include "simulation/Schedule.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace fibershear {
+
+/// The part of the resolved configuration (io/Config to_toml) that defines the case: every
+/// section except [output] and [limits], and [time] without strain and average_from, so that a
+/// resume may extend the run, change its outputs or its stability limits, but not its physics.
+std::string case_config_text(const Parameters& params);
+
+/// FNV-1a 64 of case_config_text(params).
+std::uint64_t case_config_hash(const Parameters& params);
+
+/// Writes everything needed to continue bit-for-bit (see the file comment) with `out.put`;
+/// the caller commits. IoError from the writer on failure.
+void save_model(const Model& model, const Clock& clock, CheckpointWriter& out);
+
+/// Restores a state written by save_model into a Model built from the same Parameters (the
+/// fibers' initial placement is overwritten). InputError, naming the difference, when the
+/// checkpoint is of another case (config hash, first differing line of the config), another
+/// fiber count or points per fiber, or a size differs. Sets clock.step and clock.dt.
+void load_model(Model& model, Clock& clock, const CheckpointReader& in);
+
+} // namespace fibershear
