@@ -34,7 +34,7 @@ std::span<double> storage(Field<Loc>& f) {
     return {f.data(), f.size()};
 }
 
-/// Line `n` (from 1) of the first difference between two texts, as "line N: 'a' here, 'b' in
+/// The first line that differs between two texts, as "line N of ... is 'a' here and 'b' in
 /// the checkpoint".
 std::string first_difference(const std::string& here, const std::string& stored) {
     std::istringstream a(here);
@@ -55,7 +55,7 @@ std::string first_difference(const std::string& here, const std::string& stored)
         }
         if (la != lb) {
             std::ostringstream os;
-            os << "line " << line << " of the resolved config is '" << la
+            os << "line " << line << " of the case's resolved config is '" << la
                << "' here and '" << lb << "' in the checkpoint";
             return os.str();
         }
@@ -80,7 +80,30 @@ std::string case_config_text(const Parameters& params) {
     p.limits = LimitParams{};
     p.time.strain = TimeParams{}.strain;
     p.time.average_from.reset();
-    return to_toml(p);
+    // Without to_toml's comments and blank lines: a reworded comment must not make the
+    // checkpoints of earlier builds look like another case.
+    std::istringstream lines(to_toml(p));
+    std::string text;
+    std::string line;
+    while (std::getline(lines, line)) {
+        bool quoted = false;
+        std::size_t end = line.size();
+        for (std::size_t i = 0; i < line.size(); ++i) {
+            if (line[i] == '"' && (i == 0 || line[i - 1] != '\\')) {
+                quoted = !quoted;
+            } else if (line[i] == '#' && !quoted) {
+                end = i;
+                break;
+            }
+        }
+        while (end > 0 && (line[end - 1] == ' ' || line[end - 1] == '\t')) {
+            --end;
+        }
+        if (end > 0) {
+            text.append(line, 0, end).push_back('\n');
+        }
+    }
+    return text;
 }
 
 std::uint64_t case_config_hash(const Parameters& params) {

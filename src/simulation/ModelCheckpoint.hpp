@@ -32,9 +32,10 @@
 
 namespace fibershear {
 
-/// The part of the resolved configuration (io/Config to_toml) that defines the case: every
-/// section except [output] and [limits], and [time] without strain and average_from, so that a
-/// resume may extend the run, change its outputs or its stability limits, but not its physics.
+/// The resolved configuration that defines the case: io/Config to_toml without its comments
+/// and blank lines, with [output], [limits], time.strain and time.average_from set to their
+/// defaults, so that a resume may extend the run, change its outputs or its stability limits,
+/// but not its physics.
 std::string case_config_text(const Parameters& params);
 
 /// FNV-1a 64 of case_config_text(params).
