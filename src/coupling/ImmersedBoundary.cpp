@@ -135,14 +135,14 @@ inline void scatter(Field<Loc>& field, const PointStencil& s, double value) {
 
 /// Adds the x and z ghost layers written by scatter onto their periodic images and zeroes
 /// them: x first over every z-plane (ghost planes included, so the corners travel on), then z.
-/// Each stored face receives its ghost's sum once, in a fixed order.
+/// Each stored face receives its ghost's sum once, in a fixed order. Serial: it is O(n^2)
+/// work (50 us at 80 x 128 x 80), less than what a parallel region costs on a loaded machine.
 template <Location Loc>
 void fold_ghosts(Field<Loc>& field) {
     const int ni = field.ni();
     const int nj = field.nj();
     const int nk = field.nk();
     const long count = static_cast<long>(nk + 2) * nj;
-#pragma omp parallel for schedule(static)
     for (long q = 0; q < count; ++q) {
         const int k = static_cast<int>(q / nj) - 1;
         const int j = static_cast<int>(q % nj);
@@ -153,7 +153,6 @@ void fold_ghosts(Field<Loc>& field) {
         row[ni] = 0.0;
     }
     const long plane = static_cast<long>(nj) * ni;
-#pragma omp parallel for schedule(static)
     for (long q = 0; q < plane; ++q) {
         const int j = static_cast<int>(q / ni);
         const int i = static_cast<int>(q % ni);
