@@ -358,8 +358,8 @@ int command_fit(const FitCommand& command, std::ostream& out) {
         return 0;
     }
 
-    out << "fit " << command.model << ": " << law_text(command.model) << ", x = "
-        << setup.x_column << ", y = " << setup.y_column << ", "
+    out << "fit " << command.model << ": " << law_text(command.model) << ", x = " << setup.x_column
+        << ", y = " << setup.y_column << ", "
         << (setup.stderr_column.empty() ? std::string("unweighted")
                                         : "weighted by " + setup.stderr_column)
         << " (" << command.file << ")\n";
@@ -399,8 +399,8 @@ int command_plot(const PlotCommand& command, std::ostream& out) {
         if (spec.x_column.empty()) {
             spec.x_column = table.columns().front();
         }
-        const FitSetup setup = fit_setup(table, command.fit, spec.x_column, spec.y_column,
-                                         command.group_by, false);
+        const FitSetup setup =
+            fit_setup(table, command.fit, spec.x_column, spec.y_column, command.group_by, false);
         const std::vector<GroupFit> fits = run_fits(setup, command.fit, command.beta);
         for (const GroupFit& g : fits) {
             const auto [lo, hi] = std::minmax_element(g.fit.x.begin(), g.fit.x.end());
@@ -433,7 +433,8 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     const SweepSpec spec = load_sweep(file);
     validate_sweep_points(spec);
     const std::vector<std::string> cases = resolved_cases(spec);
-    const fs::path dir = command.out.empty() ? fs::path("runs") / file.stem() : fs::path(command.out);
+    const fs::path dir =
+        command.out.empty() ? fs::path("runs") / file.stem() : fs::path(command.out);
     if (command.dry_run) {
         out << spec.source << ": " << spec.points.size() << " valid points (" << spec.mode
             << "), into " << dir.string() << "\n";
@@ -488,10 +489,10 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         write_file_atomic(point_dir / "case.toml", cases[point.index]);
         const fs::path stdout_file = point_dir / "run.stdout";
         const fs::path stderr_file = point_dir / "run.stderr";
-        const int raw = spawn_and_wait({exe.string(), "run", (point_dir / "case.toml").string(),
-                                        "--out", point_dir.string(), "--force", "--threads",
-                                        std::to_string(threads)},
-                                       stdout_file, stderr_file);
+        const int raw =
+            spawn_and_wait({exe.string(), "run", (point_dir / "case.toml").string(), "--out",
+                            point_dir.string(), "--force", "--threads", std::to_string(threads)},
+                           stdout_file, stderr_file);
         int status = 1;
         if (WIFEXITED(raw)) {
             status = WEXITSTATUS(raw);
@@ -506,8 +507,8 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             statuses[point.index] = status;
         }
         std::string why = last_line(stderr_file);
-        why = "exit status " + std::to_string(status) + (why.empty() ? "" : ": " + why) +
-              " (" + stderr_file.string() + ")";
+        why = "exit status " + std::to_string(status) + (why.empty() ? "" : ": " + why) + " (" +
+              stderr_file.string() + ")";
         switch (status) {
         case 2:
             throw InputError(why);
@@ -537,13 +538,13 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     }
 
     out << "fibershear sweep: " << dir.string() << ": " << spec.points.size() << " points, "
-        << outcome.ran.size() << " run, " << outcome.skipped.size() << " skipped (finished before), "
-        << outcome.failed.size() << " failed, " << outcome.not_started.size() << " not started\n"
+        << outcome.ran.size() << " run, " << outcome.skipped.size()
+        << " skipped (finished before), " << outcome.failed.size() << " failed, "
+        << outcome.not_started.size() << " not started\n"
         << "table: " << outcome.csv.string() << "\n";
     int status = 0;
     for (const auto& [index, message] : outcome.failed) {
-        err << "error: " << point_name(spec, spec.points[index]) << " failed: " << message
-            << "\n";
+        err << "error: " << point_name(spec, spec.points[index]) << " failed: " << message << "\n";
         if (status == 0) {
             const auto it = statuses.find(index);
             const int code = it == statuses.end() ? 1 : it->second;
@@ -598,7 +599,8 @@ void register_analysis_commands(CLI::App& app, int* exit_status) {
     plot->add_option("--x", state->plot.x_column, "sweep.csv: x column (default: the first)");
     plot->add_option("--y", state->plot.y_column, "sweep.csv: y column (default eta_r)");
     plot->add_option("--group-by", state->plot.group_by, "sweep.csv: one series per value");
-    plot->add_option("--fit", state->plot.fit, "sweep.csv: overlay a fitted power-law or maron-pierce")
+    plot->add_option("--fit", state->plot.fit,
+                     "sweep.csv: overlay a fitted power-law or maron-pierce")
         ->check(CLI::IsMember({"power-law", "maron-pierce"}));
     state->plot_beta_option =
         plot->add_option("--beta", state->plot_beta, "with --fit maron-pierce: fixed exponent");
@@ -620,8 +622,9 @@ void register_analysis_commands(CLI::App& app, int* exit_status) {
     sweep->add_flag("--force", state->sweep.force, "rerun finished points too");
     sweep->add_flag("--dry-run", state->sweep.dry_run,
                     "validate and list the points (fibers, cells, steps); run nothing");
-    sweep->add_option("--threads", state->sweep.threads,
-                      "OpenMP threads per point (default: all threads / jobs)")
+    sweep
+        ->add_option("--threads", state->sweep.threads,
+                     "OpenMP threads per point (default: all threads / jobs)")
         ->check(CLI::PositiveNumber);
     sweep->callback([state, exit_status] {
         finish(exit_status,

@@ -36,13 +36,13 @@ int report_exception(const std::exception_ptr& error, std::ostream& err);
 /// [--group-by C] [--json] [--unweighted]`.
 struct FitCommand {
     std::string file;
-    std::string model;        ///< "power-law" or "maron-pierce"
-    std::string x_column;     ///< empty: contact.shear_rate (power law), fibers.volume_fraction
+    std::string model;    ///< "power-law" or "maron-pierce"
+    std::string x_column; ///< empty: contact.shear_rate (power law), fibers.volume_fraction
     std::string y_column = "eta_r";
     std::optional<double> beta; ///< Maron-Pierce: fixed exponent
-    std::string group_by;     ///< one fit per distinct value of this column
+    std::string group_by;       ///< one fit per distinct value of this column
     bool json = false;
-    bool unweighted = false;  ///< ignore the <y>_stderr column
+    bool unweighted = false; ///< ignore the <y>_stderr column
 };
 
 /// Runs the fit and prints it on `out` (text or JSON). Throws InputError for a missing file
@@ -52,13 +52,13 @@ int command_fit(const FitCommand& command, std::ostream& out);
 /// `fibershear plot DIR|FILE.csv [--x C] [--y C] [--group-by C] [--fit MODEL] [--beta B]
 /// [--out PATH]`.
 struct PlotCommand {
-    std::string target;       ///< a run directory, its timeseries.csv, or a sweep.csv
-    std::string x_column;     ///< sweep.csv: empty for its first column
+    std::string target;   ///< a run directory, its timeseries.csv, or a sweep.csv
+    std::string x_column; ///< sweep.csv: empty for its first column
     std::string y_column = "eta_r";
     std::string group_by;
-    std::string fit;          ///< empty, "power-law" or "maron-pierce": overlay the fitted curve
+    std::string fit; ///< empty, "power-law" or "maron-pierce": overlay the fitted curve
     std::optional<double> beta;
-    std::string out;          ///< run directory: folder for the PNGs; sweep.csv: the PNG path
+    std::string out; ///< run directory: folder for the PNGs; sweep.csv: the PNG path
 };
 
 /// Draws the figures and prints one line per PNG written on `out`; returns 0.
@@ -67,11 +67,11 @@ int command_plot(const PlotCommand& command, std::ostream& out);
 /// `fibershear sweep SWEEP.toml [--jobs N] [--out DIR] [--force] [--threads T] [--dry-run]`.
 struct SweepCommand {
     std::string file;
-    std::string out;          ///< empty: runs/<sweep file stem>
-    int jobs = 1;             ///< points run at once, each a child process
-    int threads = 0;          ///< OpenMP threads per point; 0: max(1, omp_get_max_threads()/jobs)
-    bool force = false;       ///< rerun finished points too (and accept a changed case)
-    bool dry_run = false;     ///< validate and list the points on stdout, run nothing
+    std::string out;      ///< empty: runs/<sweep file stem>
+    int jobs = 1;         ///< points run at once, each a child process
+    int threads = 0;      ///< OpenMP threads per point; 0: max(1, omp_get_max_threads()/jobs)
+    bool force = false;   ///< rerun finished points too (and accept a changed case)
+    bool dry_run = false; ///< validate and list the points on stdout, run nothing
 };
 
 /// Expands and validates every point (InputError, nothing run), then runs each unfinished one

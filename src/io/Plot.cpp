@@ -60,9 +60,8 @@ fs::path temporary_beside(const fs::path& path, const std::string& suffix) {
     static int counter = 0;
     static std::mutex mutex;
     std::lock_guard<std::mutex> lock(mutex);
-    return path.parent_path() / ("." + path.filename().string() + "." +
-                                 std::to_string(::getpid()) + "." + std::to_string(++counter) +
-                                 suffix);
+    return path.parent_path() / ("." + path.filename().string() + "." + std::to_string(::getpid()) +
+                                 "." + std::to_string(++counter) + suffix);
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -181,10 +180,9 @@ void draw(const Figure& figure, const fs::path& png, const PlotOptions& options)
     const std::string terminal = png_terminal(options);
     const fs::path tmp_png = temporary_beside(png, ".png");
     const fs::path tmp_script = temporary_beside(png, ".gp");
-    const std::string header = "set terminal " + terminal + " size " +
-                               std::to_string(options.width) + "," +
-                               std::to_string(options.height) + "\nset output " +
-                               gnuplot_quote(tmp_png.string()) + "\n";
+    const std::string header =
+        "set terminal " + terminal + " size " + std::to_string(options.width) + "," +
+        std::to_string(options.height) + "\nset output " + gnuplot_quote(tmp_png.string()) + "\n";
     write_text(tmp_script, header + body);
     std::string errors;
     const int status = run_gnuplot(options, tmp_script, errors);
@@ -248,8 +246,8 @@ std::vector<fs::path> plot_run(const fs::path& run_dir, const fs::path& out_dir_
         throw InputError(table.source() + ": no rows to plot");
     }
     // Every figure's required columns first, so that a missing one fails before any drawing.
-    for (const char* column : {"strain", "eta_r", "eta_hydro", "eta_contact", "N1", "N2",
-                               "mu_avg", "contacts_per_fiber"}) {
+    for (const char* column : {"strain", "eta_r", "eta_hydro", "eta_contact", "N1", "N2", "mu_avg",
+                               "contacts_per_fiber"}) {
         table.column_index(column);
     }
     const fs::path out_dir = out_dir_arg.empty() ? run_dir : out_dir_arg;
@@ -322,8 +320,8 @@ fs::path plot_sweep(const fs::path& csv, const SweepPlotSpec& spec, const fs::pa
     const std::vector<double> y = table.numbers(spec.y_column);
     const std::string error_column = spec.y_column + "_stderr";
     const bool has_error = table.has_column(error_column);
-    const std::vector<double> error = has_error ? table.numbers(error_column)
-                                                : std::vector<double>{};
+    const std::vector<double> error =
+        has_error ? table.numbers(error_column) : std::vector<double>{};
     std::vector<std::string> groups(table.rows());
     if (!spec.group_column.empty()) {
         groups = table.texts(spec.group_column);

@@ -46,7 +46,7 @@ struct PlotCurve {
 
 /// What a sweep figure shows.
 struct SweepPlotSpec {
-    std::string x_column;          ///< empty: the first column of sweep.csv (the first swept key)
+    std::string x_column; ///< empty: the first column of sweep.csv (the first swept key)
     std::string y_column = "eta_r";
     std::string group_column;      ///< optional: one series per distinct value (e.g. aspect ratio)
     std::optional<bool> log_x;     ///< default: log when all x > 0 and max/min >= 20
@@ -57,8 +57,7 @@ struct SweepPlotSpec {
 /// eta_r (or spec.y_column) against the swept parameter from a sweep.csv, with error bars from
 /// the `<y>_stderr` column when present; rows with an empty y are skipped. Writes `png`
 /// (default: `<y>_vs_<x>.png` next to the csv) and returns its path.
-std::filesystem::path plot_sweep(const std::filesystem::path& csv,
-                                 const SweepPlotSpec& spec = {},
+std::filesystem::path plot_sweep(const std::filesystem::path& csv, const SweepPlotSpec& spec = {},
                                  const std::filesystem::path& png = {},
                                  const PlotOptions& options = {});
 

@@ -61,8 +61,7 @@ std::string value_text(const toml::node& node, bool top_level_raw_string) {
     if (const auto* f = node.as_floating_point()) {
         std::string text = format_number(f->get());
         // Keep it a TOML float so that a round trip preserves the type.
-        if (!top_level_raw_string &&
-            text.find_first_of(".eEn") == std::string::npos) {
+        if (!top_level_raw_string && text.find_first_of(".eEn") == std::string::npos) {
             text += ".0";
         }
         return text;
@@ -185,9 +184,13 @@ std::string padded(std::size_t index, std::size_t width) {
 
 } // namespace
 
-std::string SweepOverride::toml_text() const { return value_text(*value, false); }
+std::string SweepOverride::toml_text() const {
+    return value_text(*value, false);
+}
 
-std::string SweepOverride::csv_text() const { return value_text(*value, true); }
+std::string SweepOverride::csv_text() const {
+    return value_text(*value, true);
+}
 
 toml::table SweepPoint::case_table(const toml::table& base) const {
     toml::table out = base;
@@ -468,8 +471,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& sweep_dir, const R
             }
         }
     };
-    const std::size_t threads = std::min<std::size_t>(
-        static_cast<std::size_t>(std::max(1, options.jobs)), todo.size());
+    const std::size_t threads =
+        std::min<std::size_t>(static_cast<std::size_t>(std::max(1, options.jobs)), todo.size());
     if (threads <= 1) {
         worker();
     } else {
@@ -537,8 +540,8 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
         const auto& summary = summaries[point.index];
         for (const auto& name : names) {
             const bool has = summary.is_object() && summary["averages"].contains(name);
-            const nlohmann::ordered_json entry = has ? summary["averages"][name]
-                                                     : nlohmann::ordered_json();
+            const nlohmann::ordered_json entry =
+                has ? summary["averages"][name] : nlohmann::ordered_json();
             text += ',';
             text += cell(entry, "mean");
             text += ',';

@@ -98,13 +98,13 @@ struct SweepOutcome {
     std::vector<std::size_t> skipped; ///< already finished before this call
     std::vector<std::pair<std::size_t, std::string>> failed; ///< index and error message
     std::vector<std::size_t> not_started; ///< left out because a stop was requested
-    std::filesystem::path csv;        ///< sweep.csv
+    std::filesystem::path csv;            ///< sweep.csv
 };
 
 /// How run_sweep runs the points.
 struct SweepRunOptions {
-    int jobs = 1;                 ///< points run at once (each in its own thread)
-    bool redo_finished = false;   ///< run finished points again instead of skipping them
+    int jobs = 1;                     ///< points run at once (each in its own thread)
+    bool redo_finished = false;       ///< run finished points again instead of skipping them
     std::ostream* progress = nullptr; ///< one line per point started, skipped, done or failed
     /// Polled before each point is started; true leaves the remaining points unstarted.
     std::function<bool()> stop_requested;

@@ -103,10 +103,10 @@ LeastSquares least_squares(const FitData& data, const ModelFn& model, std::vecto
     fdf.p = p;
     fdf.params = &problem;
     gsl_multifit_nlinear_parameters settings = gsl_multifit_nlinear_default_parameters();
-    auto workspace = std::unique_ptr<gsl_multifit_nlinear_workspace,
-                                     decltype(&gsl_multifit_nlinear_free)>(
-        gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &settings, n, p),
-        &gsl_multifit_nlinear_free);
+    auto workspace =
+        std::unique_ptr<gsl_multifit_nlinear_workspace, decltype(&gsl_multifit_nlinear_free)>(
+            gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &settings, n, p),
+            &gsl_multifit_nlinear_free);
     auto q0 = std::unique_ptr<gsl_vector, decltype(&gsl_vector_free)>(gsl_vector_alloc(p),
                                                                       &gsl_vector_free);
     for (std::size_t j = 0; j < p; ++j) {
@@ -117,9 +117,8 @@ LeastSquares least_squares(const FitData& data, const ModelFn& model, std::vecto
     }
     int info = 0;
     // Tolerances: relative step 1e-10, gradient 1e-10 (GSL's recommended range is 1e-8..1e-12).
-    const int status =
-        gsl_multifit_nlinear_driver(500, 1e-10, 1e-10, 0.0, nullptr, nullptr, &info,
-                                    workspace.get());
+    const int status = gsl_multifit_nlinear_driver(500, 1e-10, 1e-10, 0.0, nullptr, nullptr, &info,
+                                                   workspace.get());
     LeastSquares out;
     const gsl_vector* f = gsl_multifit_nlinear_residual(workspace.get());
     gsl_blas_ddot(f, f, &out.chi2);
@@ -189,8 +188,7 @@ void finish(FitResult& result, const FitData& data, const LeastSquares& ls,
         free_parameters += parameter.fixed ? 0 : 1;
     }
     result.dof = static_cast<int>(data.x.size() - free_parameters);
-    const double scale =
-        result.weighted ? 1.0 : (result.dof > 0 ? result.chi2 / result.dof : 0.0);
+    const double scale = result.weighted ? 1.0 : (result.dof > 0 ? result.chi2 / result.dof : 0.0);
     std::size_t k = 0;
     for (auto& parameter : result.parameters) {
         if (!parameter.fixed) {
@@ -207,7 +205,9 @@ void finish(FitResult& result, const FitData& data, const LeastSquares& ls,
 
 } // namespace
 
-double power_law(double gamma, double k, double m) { return k * std::pow(gamma, -m); }
+double power_law(double gamma, double k, double m) {
+    return k * std::pow(gamma, -m);
+}
 
 double maron_pierce(double phi, double alpha, double phi_m, double beta) {
     return alpha * std::pow(1.0 - phi / phi_m, -beta);
@@ -251,8 +251,7 @@ FitData clean_fit_data(const FitData& data) {
             if (!std::isfinite(s) || !(s > 0.0)) {
                 throw InputError("fit: row " + std::to_string(i + 1) +
                                  " has no positive finite standard error of y (" +
-                                 std::to_string(s) +
-                                 "); a weighted fit needs one for every point");
+                                 std::to_string(s) + "); a weighted fit needs one for every point");
             }
             out.y_stderr.push_back(s);
         }
@@ -302,8 +301,8 @@ FitResult fit_maron_pierce(const FitData& raw, const MaronPierceOptions& options
     double phi_max = 0.0;
     for (std::size_t i = 0; i < data.x.size(); ++i) {
         if (!(data.x[i] >= 0.0) || !(data.y[i] > 0.0)) {
-            throw InputError(what + ": needs phi >= 0 and eta > 0, row " +
-                             std::to_string(i + 1) + " has phi = " + std::to_string(data.x[i]) +
+            throw InputError(what + ": needs phi >= 0 and eta > 0, row " + std::to_string(i + 1) +
+                             " has phi = " + std::to_string(data.x[i]) +
                              ", eta = " + std::to_string(data.y[i]));
         }
         phi_max = std::max(phi_max, data.x[i]);

@@ -32,16 +32,14 @@ std::string num(double v) {
 std::string power_law_table(bool noisy) {
     const double gammas[] = {1, 3, 10, 30, 100, 300, 1000};
     const double signs[] = {1, -1, -1, 1, 1, -1, 1};
-    const struct {
-        double phi, k, m;
-    } laws[] = {{0.05, 2.86, 0.156}, {0.15, 26.47, 0.381}};
+    const struct { double phi, k, m; } laws[] = {{0.05, 2.86, 0.156}, {0.15, 26.47, 0.381}};
     std::string text = "fibers.volume_fraction,contact.shear_rate,eta_r,eta_r_stderr\n";
     for (const auto& law : laws) {
         for (int i = 0; i < 7; ++i) {
             const double exact = law.k * std::pow(gammas[i], -law.m);
             const double y = noisy ? exact * (1.0 + 0.02 * signs[i]) : exact;
-            text += num(law.phi) + "," + num(gammas[i]) + "," + num(y) + "," +
-                    num(0.02 * exact) + "\n";
+            text +=
+                num(law.phi) + "," + num(gammas[i]) + "," + num(y) + "," + num(0.02 * exact) + "\n";
         }
     }
     return text;
@@ -100,7 +98,8 @@ TEST_F(FitCommand, NoisyPowerLawWithinItsErrorBars) {
 
 TEST_F(FitCommand, TextOutputHasValuesErrorsAndResiduals) {
     write_text(dir() / "sweep.csv", power_law_table(true));
-    const CommandResult r = run("fit sweep.csv --model power-law --group-by fibers.volume_fraction");
+    const CommandResult r =
+        run("fit sweep.csv --model power-law --group-by fibers.volume_fraction");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("weighted by eta_r_stderr"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("fibers.volume_fraction = 0.15:"), std::string::npos) << r.out;

@@ -67,8 +67,8 @@ double contact_dt_limit(const Parameters& p) {
 /// fibers (solve, interpolation and spreading about 1.2 us; the interactions grow with phi:
 /// 0.15 us at phi 0.05, 1.2 us at phi 0.15).
 double core_seconds(const Parameters& p) {
-    const double cells = static_cast<double>(p.domain.cells[0]) * p.domain.cells[1] *
-                         p.domain.cells[2];
+    const double cells =
+        static_cast<double>(p.domain.cells[0]) * p.domain.cells[1] * p.domain.cells[2];
     const double fiber_points = static_cast<double>(requested_fiber_count(p)) * p.fibers.points;
     const double steps = p.time.strain / p.time.dt;
     return steps * (100e-9 * cells + (1.2e-6 + 8e-6 * p.fibers.volume_fraction) * fiber_points);

@@ -179,7 +179,8 @@ volume_fraction = 0.0
 "flow.reynolds" = [0.1, 1.0]
 )");
     const fs::path err = dir() / "sweep.err";
-    const std::string shell = "cd '" + dir().string() + "' && exec '" FIBERSHEAR_EXE
+    const std::string shell = "cd '" + dir().string() +
+                              "' && exec '" FIBERSHEAR_EXE
                               "' sweep long.toml --out out --threads 1 2> '" +
                               err.string() + "' > /dev/null";
     std::vector<std::string> args{"/bin/sh", "-c", shell};

@@ -52,8 +52,8 @@ class CommandTest : public ::testing::Test {
         const std::filesystem::path out = m_dir / ".stdout";
         const std::filesystem::path err = m_dir / ".stderr";
         const std::string command = "cd '" + m_dir.string() + "' && OMP_NUM_THREADS=1 '" +
-                                    FIBERSHEAR_EXE "' " + args + " > '" + out.string() +
-                                    "' 2> '" + err.string() + "'";
+                                    FIBERSHEAR_EXE "' " + args + " > '" + out.string() + "' 2> '" +
+                                    err.string() + "'";
         const int raw = std::system(command.c_str());
         CommandResult r;
         r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
