@@ -1,8 +1,10 @@
-// The `fibershear` command (DESIGN.md section 6): `run` and `check`. The commands of later
-// issues (resume, sweep, fit, plot) are registered when they exist.
+// The `fibershear` command (DESIGN.md section 6): `run`, `resume`, `check`, and the analysis
+// commands `fit`, `plot`, `sweep` (app/AnalysisCommands).
 //
 // Exit statuses: 0 done; 2 bad input or a refused run directory (nothing written); 3 an
-// instability; 4 an I/O failure.
+// instability; 4 an I/O failure; 128 + N when signal N (SIGINT 130, SIGTERM 143) stopped a run
+// after its checkpoint.
+#include "AnalysisCommands.hpp"
 #include "core/Error.hpp"
 #include "io/Config.hpp"
 #include "simulation/Run.hpp"
@@ -11,6 +13,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -42,6 +45,18 @@ std::string joined(int argc, char** argv) {
     return line;
 }
 
+/// Prints the summary of a finished (or interrupted) run; the exit status.
+int report(const RunResult& result, const char* command, const std::filesystem::path& dir) {
+    std::cout << "fibershear " << command << ": " << dir.string() << "\n"
+              << summary_text(result.summary);
+    if (result.signal != 0) {
+        std::cerr << "interrupted by signal " << result.signal << ": checkpoint written; "
+                  << "continue with `fibershear resume " << dir.string() << "`\n";
+        return 128 + result.signal;
+    }
+    return 0;
+}
+
 int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
     const Parameters params = load_config(std::filesystem::path(case_file), sets);
     std::cout << case_file << ": valid\n";
@@ -71,10 +86,35 @@ int command_run(const std::string& case_file, const std::vector<std::string>& se
     options.force = force;
     options.command_line = line;
     options.progress = &std::cerr;
+    install_stop_signals();
     const RunResult result = run_case(params, options);
-    std::cout << "fibershear run: " << options.directory.string() << "\n"
-              << summary_text(result.summary);
-    return 0;
+    return report(result, "run", options.directory);
+}
+
+int command_resume(const std::string& directory, std::optional<double> strain, int threads,
+                   const std::string& line) {
+    if (threads > 0) {
+        omp_set_num_threads(threads);
+    }
+    const std::filesystem::path dir(directory);
+    if (!std::filesystem::is_regular_file(dir / "config.toml")) {
+        throw InputError("cannot resume " + directory + ": no config.toml there");
+    }
+    std::vector<std::string> sets;
+    if (strain) {
+        char value[64];
+        std::snprintf(value, sizeof value, "time.strain=%.17g", *strain);
+        sets.emplace_back(value);
+    }
+    const Parameters params = load_config(dir / "config.toml", sets);
+    RunOptions options;
+    options.directory = dir;
+    options.resume = true;
+    options.command_line = line;
+    options.progress = &std::cerr;
+    install_stop_signals();
+    const RunResult result = run_case(params, options);
+    return report(result, "resume", dir);
 }
 
 } // namespace
@@ -106,6 +146,20 @@ int main(int argc, char** argv) {
     check->add_option("--set", check_sets, "override one key: --set section.key=value")
         ->allow_extra_args(false);
 
+    std::string resume_dir;
+    std::optional<double> resume_strain;
+    int resume_threads = 0;
+    CLI::App* resume =
+        app.add_subcommand("resume", "continue a run from its newest checkpoint");
+    resume->add_option("dir", resume_dir, "run directory")->required();
+    resume->add_option("--strain", resume_strain, "new final strain (extends time.strain)")
+        ->check(CLI::PositiveNumber);
+    resume->add_option("--threads", resume_threads, "OpenMP threads")
+        ->check(CLI::PositiveNumber);
+
+    int analysis_status = 0;
+    register_analysis_commands(app, &analysis_status);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -117,10 +171,13 @@ int main(int argc, char** argv) {
         if (run->parsed()) {
             return command_run(case_file, sets, out, force, threads, joined(argc, argv));
         }
+        if (resume->parsed()) {
+            return command_resume(resume_dir, resume_strain, resume_threads, joined(argc, argv));
+        }
         if (check->parsed()) {
             return command_check(check_file, check_sets);
         }
-        return 0;
+        return analysis_status;
     } catch (const InputError& e) {
         std::cerr << "error: " << e.what() << "\n";
         return static_cast<int>(ExitStatus::bad_input);

@@ -96,10 +96,15 @@ std::string format_number(double value) {
     return std::string(buf, result.ptr);
 }
 
-CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns)
-    : m_path(path), m_columns(std::move(columns)), m_out(path, std::ios::trunc) {
+CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns,
+                     bool append)
+    : m_path(path), m_columns(std::move(columns)),
+      m_out(path, append ? std::ios::app : std::ios::trunc) {
     if (!m_out) {
         throw IoError("cannot create " + m_path.string());
+    }
+    if (append) {
+        return;
     }
     for (std::size_t c = 0; c < m_columns.size(); ++c) {
         m_out << (c == 0 ? "" : ",") << m_columns[c];
@@ -149,7 +154,8 @@ void write_csv_atomic(const std::filesystem::path& path, const std::vector<std::
     write_file_atomic(path, text);
 }
 
-LogFile::LogFile(const std::filesystem::path& path) : m_path(path), m_out(path, std::ios::trunc) {
+LogFile::LogFile(const std::filesystem::path& path, bool append)
+    : m_path(path), m_out(path, append ? std::ios::app : std::ios::trunc) {
     if (!m_out) {
         throw IoError("cannot create " + m_path.string());
     }

@@ -37,8 +37,10 @@ std::string format_number(double value);
 /// that an interrupted run keeps every row it reported. Empty cells for values not computed.
 class CsvWriter {
   public:
-    /// Creates (truncates) `path` and writes the header line.
-    CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns);
+    /// Creates (truncates) `path` and writes the header line; with `append`, continues an
+    /// existing file (a resumed run, header already there) and writes nothing now.
+    CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns,
+              bool append = false);
     /// One row, one value per column (std::nullopt: an empty cell). IoError on a write failure
     /// or a row of the wrong length (a logic error of the caller, reported loudly).
     void write_row(const std::vector<std::optional<double>>& values);
@@ -57,7 +59,8 @@ void write_csv_atomic(const std::filesystem::path& path, const std::vector<std::
 /// The run's log.txt: timestamped lines, flushed each line.
 class LogFile {
   public:
-    explicit LogFile(const std::filesystem::path& path);
+    /// Creates (truncates) `path`; with `append`, continues it (a resumed run).
+    explicit LogFile(const std::filesystem::path& path, bool append = false);
     void line(std::string_view text);
     void warning(std::string_view text); ///< a line starting "warning: "
 

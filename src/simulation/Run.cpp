@@ -3,18 +3,34 @@
 #include "core/Error.hpp"
 #include "io/Config.hpp"
 #include "io/Output.hpp"
-#include "simulation/Averages.hpp"
+#include "io/Checkpoint.hpp"
+#include "io/FlowSnapshot.hpp"
+#include "io/Trajectories.hpp"
+#include "io/VtkWriter.hpp"
+#include "rheology/Averaging.hpp"
 #include "simulation/Model.hpp"
+#include "simulation/ModelCheckpoint.hpp"
 #include "simulation/Observables.hpp"
 #include "simulation/Simulation.hpp"
 
 #include <omp.h>
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 namespace fibershear {
 
@@ -22,44 +38,163 @@ namespace {
 
 constexpr const char* k_version = "0.1.0";
 
+/// The signal that asked the run to stop (0: none); set only by on_stop_signal.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+    if (g_stop_signal != 0) {
+        _exit(128 + sig); // a second signal: the user insists, stop without cleaning up
+    }
+    g_stop_signal = sig;
+}
+
+/// The strain of a clock as written in the outputs: step dt rounded to 12 significant digits,
+/// so that 6 steps of 0.01 read "0.06" and not "0.060000000000000005" (step dt is exact to a
+/// few ulps, far below the 12 digits).
+double output_strain(const Clock& clock) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.12g", clock.strain());
+    return std::strtod(buf, nullptr);
+}
+
+/// Whether a CSV row's strain (its first field) lies at or before `strain` (to round-off).
+bool row_at_or_before(const std::string& row, double strain) {
+    return std::strtod(row.c_str(), nullptr) <= strain + 1e-9 * std::max(1.0, std::abs(strain));
+}
+
+/// Keeps the header and the rows of `path` at or before `strain` (a resumed run continues after
+/// its checkpoint); returns the kept data rows. IoError when the file cannot be read.
+std::vector<std::string> truncate_rows_after(const std::filesystem::path& path, double strain) {
+    std::ifstream in(path);
+    if (!in) {
+        throw IoError("cannot read " + path.string() + " to resume");
+    }
+    std::string header;
+    std::getline(in, header);
+    std::vector<std::string> kept;
+    std::string text = header + "\n";
+    for (std::string row; std::getline(in, row);) {
+        if (!row.empty() && row_at_or_before(row, strain)) {
+            kept.push_back(row);
+            text += row + "\n";
+        }
+    }
+    write_file_atomic(path, text);
+    return kept;
+}
+
+/// A time-series row read back from timeseries.csv (empty cells absent).
+Observables parse_row(const std::string& row) {
+    Observables o;
+    std::size_t c = 0;
+    std::size_t begin = 0;
+    while (c < column_count && begin <= row.size()) {
+        const std::size_t comma = std::min(row.find(',', begin), row.size());
+        if (comma > begin) {
+            o.values[c] = std::strtod(row.c_str() + begin, nullptr);
+        }
+        ++c;
+        begin = comma + 1;
+    }
+    return o;
+}
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
 /// The time-series observer: computes the observables, appends a flushed CSV row, and keeps
 /// the rows for the averages.
 class TimeSeries {
   public:
-    TimeSeries(const Model& model, const std::filesystem::path& path)
+    /// `rows`: the rows already in the file of a resumed run (appended to), else none (a new
+    /// file).
+    TimeSeries(const Model& model, const std::filesystem::path& path, bool append,
+               std::vector<Observables> rows)
         : m_model(model),
-          m_csv(path, std::vector<std::string>(column_names.begin(), column_names.end())) {}
+          m_csv(path, std::vector<std::string>(column_names.begin(), column_names.end()), append),
+          m_rows(std::move(rows)) {}
 
-    void write(const Clock& clock) {
+    /// Writes the row of this step (once) and returns it.
+    const Observables& write(const Clock& clock) {
         if (!m_rows.empty() && m_last_step == clock.step) {
-            return;
+            return m_rows.back();
         }
         Observables o = m_model.observe();
-        o.set(Column::strain, clock.strain());
+        o.set(Column::strain, output_strain(clock));
         m_csv.write_row(std::vector<std::optional<double>>(o.values.begin(), o.values.end()));
         m_rows.push_back(o);
         m_last_step = clock.step;
+        return m_rows.back();
     }
 
-    /// Mean and error of each column over the rows at strain >= from.
-    nlohmann::json averages(double from, long& samples) const {
+    /// Block average (rheology/Averaging) of column `c` over the rows at strain >= from, or of
+    /// `f(row)` when given; nullopt when no row of the window has the value.
+    std::optional<WindowAverage>
+    average(double from, std::size_t c,
+            const std::function<std::optional<double>(const Observables&)>& f = {}) const {
+        std::vector<double> strain;
+        std::vector<double> values;
+        for (const Observables& row : m_rows) {
+            const std::optional<double> v = f ? f(row) : row.values[c];
+            const double s = *row.get(Column::strain);
+            if (v && s >= from - 1e-9 * std::max(1.0, std::abs(from))) {
+                strain.push_back(s);
+                values.push_back(*v);
+            }
+        }
+        if (values.empty()) {
+            return std::nullopt;
+        }
+        return average_window(strain, values, strain.front());
+    }
+
+    /// summary.json "averages" (and the warnings of each column, prefixed by its name).
+    nlohmann::json averages(double from, long& samples, std::vector<std::string>& warnings) const {
         nlohmann::json out = nlohmann::json::object();
         samples = 0;
         for (std::size_t c = 1; c < column_count; ++c) {
-            std::vector<double> x;
-            for (const Observables& row : m_rows) {
-                const auto value = row.values[c];
-                if (*row.get(Column::strain) >= from - 1e-12 && value) {
-                    x.push_back(*value);
-                }
+            const std::string name(column_names[c]);
+            const std::optional<WindowAverage> a = average(from, c);
+            if (!a) {
+                out[name] = {{"mean", nullptr}, {"stderr", nullptr}, {"block_length", 0},
+                             {"blocks", 0}};
+                continue;
             }
-            const Average a = naive_average(x);
-            samples = std::max(samples, a.samples);
-            auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-            out[std::string(column_names[c])] = {{"mean", number(a.mean)},
-                                                 {"stderr", number(a.stderr_of_mean)}};
+            samples = std::max(samples, static_cast<long>(a->samples));
+            out[name] = {{"mean", number(a->mean)},
+                         {"stderr", a->samples > 1 ? number(a->stderr_mean) : nlohmann::json()},
+                         {"block_length", a->block_length},
+                         {"blocks", a->blocks},
+                         {"too_short", a->too_short},
+                         {"drifting", a->drifting}};
+            for (const std::string& w : a->warnings) {
+                warnings.push_back(name + ": " + w);
+            }
         }
         return out;
+    }
+
+    /// DESIGN.md section 4.3: on average the wall shear stress is the bulk stress eta_r plus the
+    /// Reynolds stress, so eta_r and wall_shear_stress - reynolds_stress must agree within
+    /// their errors. Null without fibers (no eta_r column).
+    nlohmann::json wall_stress_check(double from) const {
+        const auto eta = average(from, static_cast<std::size_t>(Column::eta_r));
+        const auto wall = average(from, 0, [](const Observables& row) -> std::optional<double> {
+            const auto w = row.get(Column::wall_shear_stress);
+            const auto r = row.get(Column::reynolds_stress);
+            if (!w || !r) {
+                return std::nullopt;
+            }
+            return *w - *r;
+        });
+        if (!eta || !wall) {
+            return nullptr;
+        }
+        return {{"eta_r", {{"mean", number(eta->mean)}, {"stderr", number(eta->stderr_mean)}}},
+                {"wall_minus_reynolds",
+                 {{"mean", number(wall->mean)}, {"stderr", number(wall->stderr_mean)}}},
+                {"difference", number(eta->mean - wall->mean)},
+                {"difference_stderr",
+                 number(std::hypot(eta->stderr_mean, wall->stderr_mean))}};
     }
 
   private:
@@ -68,6 +203,35 @@ class TimeSeries {
     std::vector<Observables> m_rows;
     long m_last_step = -1;
 };
+
+/// Snapshot entries stored in a checkpoint under `prefix` (index int64, strain double).
+void put_entries(CheckpointWriter& out, const std::string& prefix,
+                 const std::vector<SnapshotEntry>& entries) {
+    std::vector<std::int64_t> index;
+    std::vector<double> strain;
+    for (const SnapshotEntry& e : entries) {
+        index.push_back(e.index);
+        strain.push_back(e.strain);
+    }
+    out.put(prefix + "/count", static_cast<std::int64_t>(entries.size()));
+    if (!entries.empty()) {
+        out.put(prefix + "/index", std::span<const std::int64_t>(index));
+        out.put(prefix + "/strain", std::span<const double>(strain));
+    }
+}
+
+std::vector<SnapshotEntry> get_entries(const CheckpointReader& in, const std::string& prefix) {
+    std::vector<SnapshotEntry> entries;
+    if (!in.contains(prefix + "/count") || in.get_int64(prefix + "/count") == 0) {
+        return entries;
+    }
+    const std::vector<std::int64_t> index = in.get_int64s(prefix + "/index");
+    const std::vector<double> strain = in.get_doubles(prefix + "/strain");
+    for (std::size_t e = 0; e < index.size() && e < strain.size(); ++e) {
+        entries.push_back({static_cast<int>(index[e]), strain[e]});
+    }
+    return entries;
+}
 
 void write_profile(const Model& model, const std::filesystem::path& path) {
     const std::vector<double> u = model.flow().mean_profile();
@@ -87,17 +251,48 @@ std::string format_seconds(double s) {
 
 } // namespace
 
+void install_stop_signals() {
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = 0;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+}
+
+int stop_signal() { return static_cast<int>(g_stop_signal); }
+
 RunResult run_case(const Parameters& params, const RunOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
-    // Nothing is written before the directory is accepted and the model is built: a refused
-    // directory or a case this build cannot run leaves the disk as it was.
-    check_run_directory(options.directory, options.force);
-    Model model(params);
-    create_run_directory(options.directory, options.force);
     const std::filesystem::path& dir = options.directory;
+    // Nothing is written before the directory is accepted and the model is built (and, for a
+    // resume, the checkpoint loaded): a refused directory, a case this build cannot run or a
+    // checkpoint of another case leaves the disk as it was.
+    if (!options.resume) {
+        check_run_directory(dir, options.force);
+    }
+    Model model(params);
+    Clock resumed_clock;
+    resumed_clock.dt = params.time.dt;
+    std::vector<SnapshotEntry> fiber_entries;
+    std::vector<SnapshotEntry> flow_entries;
+    std::string resumed_from;
+    if (options.resume) {
+        if (list_checkpoints(dir / "checkpoint").empty()) {
+            throw InputError("cannot resume " + dir.string() + ": no checkpoint in " +
+                             (dir / "checkpoint").string());
+        }
+        const CheckpointReader in(dir / "checkpoint");
+        load_model(model, resumed_clock, in);
+        fiber_entries = get_entries(in, "run/fiber_snapshots");
+        flow_entries = get_entries(in, "run/flow_snapshots");
+        resumed_from = in.path().string();
+    } else {
+        create_run_directory(dir, options.force);
+    }
 
     write_file_atomic(dir / "config.toml", to_toml(params));
-    LogFile log(dir / "log.txt");
+    LogFile log(dir / "log.txt", options.resume);
     log.line(std::string("fibershear ") + k_version);
     if (!options.command_line.empty()) {
         log.line("command: " + options.command_line);
@@ -113,28 +308,127 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
             log.line("  " + text.substr(0, text.find("  #")));
         }
     }
-    if (params.output.snapshot_every > 0.0 || params.output.flow_snapshot_every > 0.0 ||
-        params.output.checkpoint_every > 0.0 || params.output.trajectories) {
-        log.warning("snapshots, trajectories and checkpoints are not written by this build "
-                    "(issues 5 and 6); their output keys are ignored");
-    }
     if (params.output.every < params.time.dt) {
         log.warning("output.every is below time.dt: one time-series row per step");
+    }
+    log.line("fibers: " + std::to_string(model.fiber_count()) + " placed, volume fraction " +
+             format_real(model.fiber_volume_fraction()));
+
+    // A resumed run drops the rows written after its checkpoint (the run that wrote them went
+    // on past it) and continues the files from there, so that its rows are those of a run that
+    // never stopped.
+    std::vector<Observables> rows;
+    const double resumed_strain = output_strain(resumed_clock);
+    if (options.resume) {
+        for (const std::string& row : truncate_rows_after(dir / "timeseries.csv", resumed_strain)) {
+            rows.push_back(parse_row(row));
+        }
+        if (params.output.trajectories && std::filesystem::exists(dir / "trajectories.csv")) {
+            truncate_rows_after(dir / "trajectories.csv", resumed_strain);
+        }
+        log.line("resumed from " + resumed_from + " at step " +
+                 std::to_string(resumed_clock.step) + ", strain " + format_number(resumed_strain) +
+                 " (" + std::to_string(rows.size()) + " time-series rows kept)");
     }
 
     const long steps = Simulation::steps_for(params.time.strain, params.time.dt);
     Simulation sim(model, steps);
+    if (options.resume) {
+        sim.set_clock(resumed_clock);
+    }
     sim.set_progress(options.progress, options.progress_interval);
-    auto series = std::make_unique<TimeSeries>(model, dir / "timeseries.csv");
-    TimeSeries& ts = *series;
+    sim.set_stop_request([] { return g_stop_signal != 0; });
+    TimeSeries ts(model, dir / "timeseries.csv", options.resume, std::move(rows));
+    Suspension* fibers = model.suspension();
     // The row comes before the check, so that the state that stopped the run is on record.
     sim.add_output({"timeseries.csv", Schedule::every_strain(params.output.every), true, true,
-                    [&ts](const Clock& c) { ts.write(c); }});
+                    [&](const Clock& c) {
+                        const Observables& row = ts.write(c);
+                        if (fibers != nullptr) {
+                            std::ostringstream os;
+                            os << "strain " << format_number(output_strain(c))
+                               << ": contacts per fiber "
+                               << row.get(Column::contacts_per_fiber).value_or(0.0)
+                               << ", max overlap " << row.get(Column::max_overlap).value_or(0.0)
+                               << " d, inextensibility error "
+                               << fibers->inextensibility_error();
+                            log.line(os.str());
+                        }
+                    }});
     sim.add_output({"stability check", Schedule::every_strain(params.output.every), false, true,
                     [&model](const Clock& c) { model.check_stability(c.step, c.strain()); }});
+
+    std::unique_ptr<FiberSnapshotWriter> fiber_snapshots;
+    std::unique_ptr<FlowSnapshotWriter> flow_snapshots;
+    std::unique_ptr<TrajectoryWriter> trajectories;
+    long fiber_snapshot_step = -1;
+    long flow_snapshot_step = -1;
+    auto write_fiber_snapshot = [&](const Clock& c) {
+        if (fiber_snapshots && fiber_snapshot_step != c.step) {
+            fiber_snapshots->write(fibers->fibers(), output_strain(c));
+            fiber_snapshot_step = c.step;
+        }
+    };
+    auto write_flow_snapshot = [&](const Clock& c) {
+        if (flow_snapshots && flow_snapshot_step != c.step) {
+            const VectorField& u = model.flow().velocity();
+            flow_snapshots->write(u.x, u.y, u.z, model.flow().pressure(), output_strain(c));
+            flow_snapshot_step = c.step;
+        }
+    };
+    if (fibers != nullptr && params.output.snapshot_every > 0.0) {
+        fiber_snapshots = std::make_unique<FiberSnapshotWriter>(
+            dir / "snapshots", VtkEncoding::binary, fiber_entries);
+        sim.add_output({"fiber snapshots", Schedule::every_strain(params.output.snapshot_every),
+                        true, true, write_fiber_snapshot});
+    }
+    if (params.output.flow_snapshot_every > 0.0) {
+        flow_snapshots =
+            std::make_unique<FlowSnapshotWriter>(dir / "snapshots", model.grid(), flow_entries);
+        sim.add_output({"flow snapshots",
+                        Schedule::every_strain(params.output.flow_snapshot_every), true, true,
+                        write_flow_snapshot});
+    }
+    if (fibers != nullptr && params.output.trajectories) {
+        trajectories = std::make_unique<TrajectoryWriter>(dir / "trajectories.csv", options.resume);
+        sim.add_output({"trajectories.csv", Schedule::every_strain(params.output.every), true,
+                        true, [&](const Clock& c) {
+                            trajectories->write(fibers->fibers(), output_strain(c));
+                        }});
+    }
+
+    long checkpoint_step = options.resume ? resumed_clock.step : -1;
+    auto write_checkpoint = [&](const Clock& c) {
+        if (checkpoint_step == c.step) {
+            return;
+        }
+        CheckpointWriter out(dir / "checkpoint", c.step);
+        save_model(model, c, out);
+        put_entries(out, "run/fiber_snapshots",
+                    fiber_snapshots ? fiber_snapshots->entries() : fiber_entries);
+        put_entries(out, "run/flow_snapshots",
+                    flow_snapshots ? flow_snapshots->entries() : flow_entries);
+        const std::filesystem::path path = out.commit();
+        checkpoint_step = c.step;
+        log.line("checkpoint " + path.string() + " at step " + std::to_string(c.step) +
+                 ", strain " + format_number(output_strain(c)));
+    };
+    // Checkpoints come after the stability check (never one of a blown-up state) and always at
+    // the end, so that a finished run can be extended with `fibershear resume --strain`.
+    if (params.output.checkpoint_every > 0.0) {
+        sim.add_output({"checkpoint", Schedule::every_strain(params.output.checkpoint_every),
+                        false, true, write_checkpoint});
+    } else {
+        sim.add_output({"checkpoint", Schedule::never(), false, true, write_checkpoint});
+    }
+    if (params.output.checkpoint_wall > 0.0) {
+        sim.add_output({"checkpoint (wall clock)",
+                        Schedule::every_wall_seconds(60.0 * params.output.checkpoint_wall), false,
+                        false, write_checkpoint});
+    }
     sim.add_output({"profile.csv", Schedule::never(), false, true,
                     [&model, &dir](const Clock&) { write_profile(model, dir / "profile.csv"); }});
-    log.line("running " + std::to_string(steps) + " steps of dt = " +
+    log.line("running " + std::to_string(steps - sim.clock().step) + " steps of dt = " +
              format_real(params.time.dt) + " to strain " +
              format_real(static_cast<double>(steps) * params.time.dt));
 
@@ -143,24 +437,29 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     summary["parameters"] = to_json(params);
     summary["fibers"] = {{"count", model.fiber_count()},
                          {"volume_fraction", model.fiber_volume_fraction()}};
+    std::vector<std::string> warnings;
     auto finish_summary = [&](const std::string& status) {
         long samples = 0;
+        warnings.clear();
+        const double from = params.time.averaging_start();
         summary["status"] = status;
         summary["steps"] = sim.clock().step;
-        summary["strain"] = sim.clock().strain();
+        summary["strain"] = output_strain(sim.clock());
         summary["wall_seconds"] = sim.wall_seconds();
-        summary["averages"] = ts.averages(params.time.averaging_start(), samples);
+        summary["averages"] = ts.averages(from, samples, warnings);
+        summary["wall_stress_check"] = ts.wall_stress_check(from);
         summary["averaging"] = {
-            {"from", params.time.averaging_start()},
+            {"from", from},
             {"samples", samples},
-            {"method", "plain mean, naive stderr s/sqrt(n) (placeholder until block averaging, "
-                       "issue 5)"}};
+            {"method", "block averaging (Flyvbjerg-Petersen), block length by the criterion of "
+                       "Lee, Kusnetsov and Needs (rheology/Averaging)"},
+            {"warnings", warnings}};
         nlohmann::json timings = nlohmann::json::object();
         for (const auto& [name, seconds] : model.timings()) {
             timings[name] = seconds;
         }
         for (const Simulation::Output& o : sim.outputs()) {
-            timings["output: " + o.name] = o.seconds;
+            timings["output: " + o.name] = timings.value("output: " + o.name, 0.0) + o.seconds;
         }
         summary["timings"] = timings;
         write_json_atomic(dir / "summary.json", summary);
@@ -170,13 +469,37 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         sim.run();
     } catch (const InstabilityError& e) {
         log.line(std::string("stopped by an instability: ") + e.what());
+        // The state that stopped the run, for a look in ParaView.
+        try {
+            write_fiber_snapshot(sim.clock());
+            write_flow_snapshot(sim.clock());
+        } catch (const IoError& io) {
+            log.warning(std::string("the last snapshot was not written: ") + io.what());
+        }
         finish_summary("instability");
         throw;
     }
-    finish_summary("done");
+    RunResult result;
+    if (sim.stopped_early()) {
+        result.signal = stop_signal();
+        log.line("stopped by signal " + std::to_string(result.signal) + " at step " +
+                 std::to_string(sim.clock().step) + "; resume with `fibershear resume " +
+                 dir.string() + "`");
+        write_checkpoint(sim.clock());
+        write_profile(model, dir / "profile.csv");
+        finish_summary("interrupted");
+    } else {
+        finish_summary("done");
+    }
     if (summary["averaging"]["samples"].get<long>() < 10) {
-        log.warning("the averaging window holds fewer than 10 time-series rows: the error "
-                    "bars are not trustworthy");
+        warnings.push_back("the averaging window holds fewer than 10 time-series rows: the "
+                           "error bars are not trustworthy");
+    }
+    for (const std::string& w : warnings) {
+        log.warning(w);
+        if (options.progress != nullptr) {
+            *options.progress << "warning: " << w << "\n";
+        }
     }
 
     double accounted = 0.0;
@@ -189,12 +512,12 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     log.line("  time loop: " + format_seconds(sim.wall_seconds()));
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    log.line("done: " + std::to_string(sim.clock().step) + " steps, strain " +
-             format_real(sim.clock().strain()) + ", " + format_seconds(total) + " in all");
+    log.line(std::string(sim.stopped_early() ? "interrupted" : "done") + ": " +
+             std::to_string(sim.clock().step) + " steps, strain " +
+             format_number(output_strain(sim.clock())) + ", " + format_seconds(total) + " in all");
 
-    RunResult result;
     result.steps = sim.clock().step;
-    result.strain = sim.clock().strain();
+    result.strain = output_strain(sim.clock());
     result.wall_seconds = sim.wall_seconds();
     result.summary = summary;
     return result;
@@ -213,7 +536,7 @@ std::string summary_text(const nlohmann::json& summary) {
        << summary["fibers"].value("volume_fraction", 0.0) << "\n";
     const auto& averaging = summary["averaging"];
     os << "averages from strain " << averaging.value("from", 0.0) << " ("
-       << averaging.value("samples", 0L) << " rows; naive error bars):\n";
+       << averaging.value("samples", 0L) << " rows; block-averaged error bars):\n";
     for (std::string_view name : column_names) {
         if (name == "strain" || !summary["averages"].contains(std::string(name))) {
             continue;
@@ -230,6 +553,17 @@ std::string summary_text(const nlohmann::json& summary) {
                           std::string(name).c_str(), a["mean"].get<double>(),
                           a["stderr"].get<double>());
         }
+        os << line;
+    }
+    const auto& check = summary.value("wall_stress_check", nlohmann::json());
+    if (check.is_object() && check["eta_r"]["mean"].is_number() &&
+        check["wall_minus_reynolds"]["mean"].is_number()) {
+        std::snprintf(line, sizeof line,
+                      "wall stress check: eta_r %.6g vs wall - Reynolds stress %.6g "
+                      "(difference %.2g +- %.2g)\n",
+                      check["eta_r"]["mean"].get<double>(),
+                      check["wall_minus_reynolds"]["mean"].get<double>(),
+                      check.value("difference", 0.0), check.value("difference_stderr", 0.0));
         os << line;
     }
     return os.str();

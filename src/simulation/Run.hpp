@@ -23,6 +23,10 @@ struct RunOptions {
     std::string command_line;         ///< recorded in log.txt
     std::ostream* progress = nullptr; ///< progress lines (stderr), nullptr for none
     double progress_interval = 2.0;   ///< wall seconds between progress lines
+    /// Continue the run in `directory` from its newest checkpoint (`fibershear resume`):
+    /// timeseries.csv and trajectories.csv keep their rows up to the checkpoint's strain and
+    /// are appended to, log.txt is appended to, config.toml rewritten (a longer time.strain).
+    bool resume = false;
 };
 
 /// What a finished run reports; `summary` is what summary.json holds.
@@ -31,11 +35,26 @@ struct RunResult {
     double strain = 0.0;
     double wall_seconds = 0.0;
     nlohmann::json summary;
+    /// The signal (SIGINT, SIGTERM) that stopped the run after a checkpoint; 0: it finished.
+    int signal = 0;
 };
+
+/// Installs the SIGINT/SIGTERM handler (sigaction) of a run: the first signal sets a flag that
+/// run_case reads after each step (it finishes the step, writes a checkpoint and summary.json
+/// with "status": "interrupted" and returns with RunResult::signal set); a second signal ends
+/// the process at once with _exit(128 + signal).
+void install_stop_signals();
+/// The signal received since install_stop_signals, 0 for none.
+int stop_signal();
 
 /// Runs `params` (validated) into options.directory. Throws InputError (a refused directory,
 /// a case this build cannot run) before writing anything; InstabilityError after logging the
-/// diagnosis in log.txt and writing summary.json with "status": "instability"; IoError.
+/// diagnosis in log.txt, writing a last fiber and flow snapshot and summary.json with
+/// "status": "instability"; IoError. summary.json "averages" are block averages
+/// (rheology/Averaging) from time.average_from, with their warnings (also in log.txt and on
+/// `progress`), and "wall_stress_check" compares eta_r with wall_shear_stress - reynolds_stress
+/// (DESIGN.md 4.3). A checkpoint goes to RUN/checkpoint every output.checkpoint_every strain,
+/// every output.checkpoint_wall minutes and at the end.
 RunResult run_case(const Parameters& params, const RunOptions& options);
 
 /// The summary printed on stdout: steps, wall time, and every averaged quantity with its

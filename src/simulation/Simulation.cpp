@@ -63,12 +63,14 @@ void Simulation::report_progress(bool final_line) {
     const double total = static_cast<double>(m_stop_step) * m_clock.dt;
     char line[200];
     std::snprintf(line, sizeof line,
-                  "strain %.4g / %.4g (%3.0f%%)  %.1f steps/s  ETA %s  eta_r %.6g (wall)\n",
+                  "strain %.4g / %.4g (%3.0f%%)  %.1f steps/s  ETA %s  eta_r %.6g%s\n",
                   m_clock.strain(), total,
                   m_stop_step > 0 ? 100.0 * static_cast<double>(m_clock.step) /
                                         static_cast<double>(m_stop_step)
                                   : 100.0,
-                  rate, clock_text(eta).c_str(), m_model.progress_viscosity());
+                  rate, clock_text(eta).c_str(), m_model.progress_viscosity(),
+                  // Flow-only runs show the wall shear stress; with fibers it is 1 + Sigma^f_xy.
+                  m_model.suspension() != nullptr ? "" : " (wall)");
     *m_progress << line << std::flush;
 }
 
@@ -76,9 +78,16 @@ void Simulation::run() {
     m_start = std::chrono::steady_clock::now();
     m_start_step = m_clock.step;
     m_last_progress = 0.0;
+    m_stopped_early = false;
     for (Output& output : m_outputs) {
-        if (output.at_start) {
-            fire(output);
+        if (m_clock.step == 0) {
+            if (output.at_start) {
+                fire(output);
+            }
+        } else {
+            // A resumed run: the next firing is the one after the clock's strain, as in the run
+            // that wrote the checkpoint.
+            output.schedule.fired(m_clock, 0.0);
         }
     }
     while (m_clock.step < m_stop_step) {
@@ -92,6 +101,10 @@ void Simulation::run() {
             }
         }
         m_wall = seconds_since(m_start);
+        if (!last && m_stop_request && m_stop_request()) {
+            m_stopped_early = true;
+            break;
+        }
         if (!last) {
             report_progress(false);
         }

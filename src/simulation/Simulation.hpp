@@ -36,8 +36,15 @@ class Simulation {
     void add_output(Output output);
     /// Progress lines on `stream` (nullptr: none), at most every `interval` wall seconds.
     void set_progress(std::ostream* stream, double interval = 2.0);
+    /// Continues from `clock` (a resumed run): at_start outputs do not fire again and every
+    /// schedule counts on from the clock's strain, as if the run had never stopped.
+    void set_clock(const Clock& clock) { m_clock = clock; }
+    /// Asked after each step and its outputs: true stops run() there (a signal).
+    void set_stop_request(std::function<bool()> stop) { m_stop_request = std::move(stop); }
+    /// Whether run() returned before the stop step because of the stop request.
+    bool stopped_early() const { return m_stopped_early; }
 
-    /// Steps until the stop step, firing the outputs. Exceptions from the model or an output
+    /// Steps until the stop step (or the stop request), firing the outputs. Exceptions from the model or an output
     /// (InstabilityError, IoError) propagate after the clock shows the step reached.
     void run();
 
@@ -65,6 +72,8 @@ class Simulation {
     std::chrono::steady_clock::time_point m_start;
     long m_start_step = 0;
     double m_wall = 0.0;
+    std::function<bool()> m_stop_request;
+    bool m_stopped_early = false;
 };
 
 } // namespace fibershear

@@ -112,8 +112,6 @@ TEST_F(Command, EveryConfigErrorClassExitsTwoBeforeWriting) {
          "--set 'fibers.list=[{center=[1,1,1],direction=[1,0,0]}]'",
          "exclusive"},
         {"no-such-case.toml", "cannot read the case file 'no-such-case.toml'"},
-        // Valid input that this build cannot run yet is refused before writing too.
-        {"--set fibers.volume_fraction=0.01", "runs the flow only"},
     };
     for (const auto& [args, expected] : cases) {
         const Result r = run("run " + args + " --out out");

@@ -1,5 +1,4 @@
 // Schedules, the step count of a run, and the placeholder averages (simulation module).
-#include "simulation/Averages.hpp"
 #include "simulation/Schedule.hpp"
 #include "simulation/Simulation.hpp"
 
@@ -56,16 +55,6 @@ TEST(Simulation, StepsReachTheStrain) {
     EXPECT_EQ(Simulation::steps_for(1.0, 1e-4), 10000);
     EXPECT_EQ(Simulation::steps_for(0.3, 0.1), 3);   // 0.3/0.1 = 2.9999999999999996
     EXPECT_EQ(Simulation::steps_for(1.0, 0.3), 4);   // past the end, never short of it
-}
-
-TEST(Averages, NaiveMeanAndStandardError) {
-    // 1..5: mean 3, sample variance 2.5, stderr sqrt(2.5 / 5).
-    const Average a = naive_average({1, 2, 3, 4, 5});
-    EXPECT_DOUBLE_EQ(a.mean, 3.0);
-    EXPECT_DOUBLE_EQ(a.stderr_of_mean, std::sqrt(0.5));
-    EXPECT_EQ(a.samples, 5);
-    EXPECT_TRUE(std::isnan(naive_average({2.0}).stderr_of_mean));
-    EXPECT_TRUE(std::isnan(naive_average({}).mean));
 }
 
 } // namespace
