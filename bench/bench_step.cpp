@@ -6,6 +6,9 @@
 // fibers), threads.
 // Counters (per step unless stated):
 //   s_per_strain        wall seconds per unit strain (dt = 1e-4: 1e4 steps)
+//   cpu_s_per_strain    process CPU seconds (all threads) per unit strain: on a loaded machine
+//                       the one-thread value is the work itself; with more threads it also
+//                       counts the OpenMP threads' spin-waiting
 //   ns_per_cell         step time / fluid cells
 //   ns_per_point        step time / fiber points
 //   share_<part>        fraction of the step in each part of Model::timings(); share_other is
@@ -20,6 +23,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <ctime>
 #include <map>
 #include <memory>
 #include <string>
@@ -59,6 +63,12 @@ Model& model_for(int scale) {
     return *it->second;
 }
 
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 /// "fluid: helmholtz" -> "share_fluid_helmholtz"
 std::string counter_name(const std::string& part) {
     std::string name = "share_";
@@ -82,12 +92,14 @@ void BM_ModelStep(benchmark::State& state) {
     model.step(); // a step at this thread count before the timing (thread pool warm)
     const auto before = model.timings();
     long steps = 0;
+    const double cpu0 = process_cpu_seconds();
     const double t0 = omp_get_wtime();
     for (auto _ : state) {
         model.step();
         ++steps;
     }
     const double per_step = (omp_get_wtime() - t0) / static_cast<double>(steps);
+    const double cpu_per_step = (process_cpu_seconds() - cpu0) / static_cast<double>(steps);
     const auto after = model.timings();
 
     const double cells = static_cast<double>(model.grid().cell_count());
@@ -95,6 +107,7 @@ void BM_ModelStep(benchmark::State& state) {
     const double points =
         static_cast<double>(fibers) * model.parameters().fibers.points;
     state.counters["s_per_strain"] = per_step / model.parameters().time.dt;
+    state.counters["cpu_s_per_strain"] = cpu_per_step / model.parameters().time.dt;
     state.counters["ns_per_cell"] = 1e9 * per_step / cells;
     state.counters["ns_per_point"] = points > 0.0 ? 1e9 * per_step / points : 0.0;
     double timed = 0.0;
