@@ -246,6 +246,25 @@ void read_parameters(const toml::table& root, Parameters& p) {
     for (const auto& [name, node] : root) {
         const std::string_view s = name.str();
         if (std::find(k_sections.begin(), k_sections.end(), s) == k_sections.end()) {
+            if (!node.is_table() && !node.is_array_of_tables()) {
+                // A key above every section: name the section it belongs to.
+                std::string message = "key '" + std::string(s) + "' outside any section";
+                for (const KeyInfo& k : config_keys()) {
+                    const std::string_view full = k.name;
+                    if (full.size() > s.size() && full.substr(full.size() - s.size()) == s &&
+                        full[full.size() - s.size() - 1] == '.') {
+                        const std::string_view sec = full.substr(0, full.size() - s.size() - 1);
+                        message += " (did you mean '" + std::string(full) + "', that is `" +
+                                   std::string(s) + "` under [" + std::string(sec) + "]?)";
+                        throw InputError(message);
+                    }
+                }
+                const std::string hint = closest_key(s);
+                if (!hint.empty()) {
+                    message += " (did you mean '" + hint + "'?)";
+                }
+                throw InputError(message);
+            }
             std::string message = "unknown section '" + std::string(s) + "'";
             const std::string hint = closest_key(s);
             if (!hint.empty()) {
@@ -346,9 +365,90 @@ void read_parameters(const toml::table& root, Parameters& p) {
     }
 }
 
+/// Refuses a byte outside 7-bit ASCII anywhere but in a comment, before toml++ sees the text:
+/// toml++ 3.3.0 has undefined behaviour on some code points (upstream issues 190 and 295), and
+/// no key or value of a case needs anything but ASCII. Strings ("...", '...', and the
+/// multi-line forms) are tracked so that a '#' inside one does not start a comment.
+void require_ascii(std::string_view text, std::string_view source) {
+    enum class State { normal, basic, literal, multi_basic, multi_literal, comment };
+    State state = State::normal;
+    long line = 1;
+    long column = 0;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        ++column;
+        const auto next = [&](std::string_view s) { return text.substr(i, s.size()) == s; };
+        if (static_cast<unsigned char>(c) > 0x7f && state != State::comment) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+            std::ostringstream os;
+            os << source << ":" << line << ":" << column << ": invalid TOML: non-ASCII byte "
+               << hex << " outside a comment (a case file is ASCII except in its comments)";
+            throw InputError(os.str());
+        }
+        if (c == '\n') {
+            ++line;
+            column = 0;
+            if (state == State::comment || state == State::basic || state == State::literal) {
+                state = State::normal; // a one-line string cannot span lines: toml++ reports it
+            }
+            continue;
+        }
+        switch (state) {
+        case State::normal:
+            if (c == '#') {
+                state = State::comment;
+            } else if (next("\"\"\"")) {
+                state = State::multi_basic;
+                i += 2;
+                column += 2;
+            } else if (next("'''")) {
+                state = State::multi_literal;
+                i += 2;
+                column += 2;
+            } else if (c == '"') {
+                state = State::basic;
+            } else if (c == '\'') {
+                state = State::literal;
+            }
+            break;
+        case State::basic:
+        case State::multi_basic:
+            if (c == '\\') {
+                if (i + 1 < text.size() && text[i + 1] != '\n') {
+                    ++i;
+                    ++column;
+                }
+            } else if (state == State::basic && c == '"') {
+                state = State::normal;
+            } else if (state == State::multi_basic && next("\"\"\"")) {
+                state = State::normal;
+                i += 2;
+                column += 2;
+            }
+            break;
+        case State::literal:
+            if (c == '\'') {
+                state = State::normal;
+            }
+            break;
+        case State::multi_literal:
+            if (next("'''")) {
+                state = State::normal;
+                i += 2;
+                column += 2;
+            }
+            break;
+        case State::comment:
+            break;
+        }
+    }
+}
+
 /// Parses an override's value as a TOML value; anything that is not one (a bare word such as
 /// `constant` or `load-dependent`) is taken as a string.
 toml::table parse_override_value(const std::string& value) {
+    require_ascii(value, "--set");
     try {
         toml::table t = toml::parse("value = " + value);
         if (t.size() == 1 && t.contains("value")) {
@@ -487,7 +587,7 @@ const std::vector<KeyInfo>& config_keys() {
         {"lubrication.enabled", "-", "true or false", "lubrication correction on or off"},
         {"lubrication.prefactors", "-", "\"paper\" or \"theory\"",
          "the seed paper's lubrication prefactors, or the theoretical ones"},
-        {"walls.strength", "eta gamma_dot L^2", ">= 0", "Morse wall repulsion strength D_e"},
+        {"walls.strength", "eta gamma_dot L^3", ">= 0", "Morse wall repulsion strength D_e"},
         {"walls.range", "L", "> 0", "Morse wall repulsion range 1/beta"},
         {"walls.cutoff", "L", "> 0 and < Ly/2", "distance from a wall beyond which it does not push"},
         {"output.every", "strain", "> 0", "interval of timeseries.csv rows"},
@@ -550,6 +650,7 @@ Override parse_override(std::string_view text) {
 
 Parameters parse_config(std::string_view toml_text, const std::vector<std::string>& overrides,
                         std::string_view source) {
+    require_ascii(toml_text, source);
     toml::table root;
     try {
         root = toml::parse(toml_text, source);
@@ -604,9 +705,13 @@ void validate(const Parameters& p) {
     if (!std::all_of(cells.begin(), cells.end(), [](int n) { return n >= 2; })) {
         out_of_range("domain.cells", show(cells));
     }
-    if (static_cast<double>(cells[0]) * cells[1] * cells[2] > static_cast<double>(INT_MAX)) {
-        throw InputError("domain.cells = " + show(cells) + ": at most " +
-                         std::to_string(INT_MAX) + " cells in all");
+    // 1e9 cells is 8 GB per field, beyond any machine this runs on; the bound also keeps every
+    // cell index within int.
+    if (static_cast<double>(cells[0]) * cells[1] * cells[2] > 1e9) {
+        throw InputError("domain.cells = " + show(cells) + ": at most 1e9 cells in all");
+    }
+    if (!std::isfinite(size[0] * size[1] * size[2])) {
+        throw InputError("domain.size = " + show(size) + ": the box volume is not finite");
     }
     const std::array<double, 3> spacing{size[0] / cells[0], size[1] / cells[1],
                                         size[2] / cells[2]};
@@ -647,6 +752,13 @@ void validate(const Parameters& p) {
         out_of_range("fibers.points", std::to_string(f.points));
     }
     require(finite_positive(f.bending_rigidity), "fibers.bending_rigidity", f.bending_rigidity);
+    // n = phi V / ((pi/4) r_p^2), bounded before anything rounds it to an integer.
+    const double requested = f.volume_fraction * p.domain.volume() / f.section();
+    if (!(requested <= 1e7)) {
+        throw InputError("fibers.volume_fraction = " + format_real(f.volume_fraction) +
+                         " in a box of " + format_real(p.domain.volume()) + " L^3 asks for " +
+                         format_real(requested) + " fibers: at most 1e7");
+    }
     if (!f.list.empty() && f.volume_fraction > 0.0) {
         throw InputError("fibers.list (" + std::to_string(f.list.size()) +
                          " fibers) and fibers.volume_fraction = " +

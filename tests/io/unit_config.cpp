@@ -145,7 +145,7 @@ TEST(Config, MalformedValuesGiveInputErrorsNotCrashes) {
         {"flow.reynolds=1e400", "flow.reynolds must be a number"},
         {"domain.cells=[8,8,8.0]", "domain.cells must be an array of 3 integers"},
         {"domain.cells=[8,8,99999999999]", "domain.cells"},
-        {"domain.cells=[2000,2000,2000]", "at most 2147483647 cells"},
+        {"domain.cells=[2000,2000,2000]", "at most 1e9 cells"},
         {"domain.size=[1,1,\"a\"]", "domain.size must be an array of 3 numbers"},
         {"flow.initial=[1]", "flow.initial must be a string"},
         {"fibers.seed=1.5", "fibers.seed must be an integer"},

@@ -53,15 +53,24 @@ std::vector<Case> malformed_cases() {
         // Unicode garbage: invalid UTF-8 anywhere, and valid but wrong text in a string.
         {"invalid utf-8", "[flow]\ninitial = \"\xc3\x28\"\n", {"case.toml:2:", "invalid TOML"}},
         {"stray bytes", "\xff\xfe[flow]\n", {"case.toml:1:", "invalid TOML"}},
+        // Outside comments only ASCII reaches toml++ (3.3.0 has UB on some code points).
         {"non-ascii choice", "[flow]\ninitial = \"couett\xc3\xa9\"\n",
-         {"flow.initial = \"couett\xc3\xa9\": must be \"couette\" or \"rest\""}},
+         {"case.toml:2:18: invalid TOML: non-ASCII byte 0xc3 outside a comment"}},
+        {"non-ascii key", "[flow]\nr\xc3\xa9ynolds = 0.1\n",
+         {"case.toml:2:2: invalid TOML: non-ASCII byte 0xc3"}},
+        {"non-ascii after a hash in a string", "[flow]\ninitial = \"#\xc3\xa9\"\n",
+         {"case.toml:2:13: invalid TOML: non-ASCII byte 0xc3"}},
+        {"non-ascii in --set", "", {"--set:1:2: invalid TOML: non-ASCII byte 0xc3"},
+         {"flow.initial=\"\xc3\xa9\""}},
         // Unknown names, with a hint for a near miss.
         {"misspelt key", "[flow]\nreynold = 0.1\n",
          {"unknown key 'flow.reynold'", "did you mean 'flow.reynolds'?"}},
         {"misspelt section", "[fiber]\npoints = 17\n",
          {"unknown section 'fiber'", "did you mean 'fibers'?"}},
         {"transposed section", "[flwo]\nreynolds = 0.1\n", {"unknown section 'flwo'"}},
-        {"key outside a section", "reynolds = 0.1\n", {"unknown section 'reynolds'"}},
+        {"key outside a section", "reynolds = 0.1\n",
+         {"key 'reynolds' outside any section", "did you mean 'flow.reynolds'",
+          "under [flow]"}},
         {"misspelt list key",
          k_small_box + "[[fibers.list]]\ncentre = [1.0, 1.0, 1.0]\ndirection = [1.0, 0.0, 0.0]\n",
          {"unknown key 'fibers.list[0].centre'", "did you mean 'fibers.list.center'?"}},
@@ -142,7 +151,13 @@ std::vector<Case> malformed_cases() {
          {"fibers.points = 9223372036854775807: must be an integer in [3, 10000]"}},
         {"too many cells",
          "[domain]\nsize = [2.0, 2.0, 2.0]\ncells = [100000, 100000, 100000]\n",
-         {"domain.cells = [100000, 100000, 100000]: at most 2147483647 cells in all"}},
+         {"domain.cells = [100000, 100000, 100000]: at most 1e9 cells in all"}},
+        {"infinite box volume", "[domain]\nsize = [1e200, 1e200, 1e200]\ncells = [2, 2, 2]\n",
+         {"the box volume is not finite"}},
+        // phi 0.5 in a 1e6^3 box with 2 cells: 1.6e20 fibers requested.
+        {"absurd fiber count",
+         "[domain]\nsize = [1e6, 1e6, 1e6]\ncells = [2, 2, 2]\n[fibers]\nvolume_fraction = 0.5\n",
+         {"fibers: at most 1e7"}},
         {"real overflow", "[flow]\nreynolds = 1e400\n", {"case.toml:2:", "invalid TOML", "1e400"}},
         // nan and inf.
         {"nan", "[flow]\nreynolds = nan\n", {"flow.reynolds = nan: must be > 0"}},
@@ -190,4 +205,7 @@ TEST(MalformedInput, ValidCasesAreAccepted) {
     EXPECT_NO_THROW((void)parse_config("", {"flow.reynolds=0.2", "contact.friction=none"}));
     EXPECT_NO_THROW((void)parse_config(
         k_small_box + "[[fibers.list]]\ncenter = [1.0, 1.0, 1.0]\ndirection = [1.0, 0.0, 0.0]\n"));
+    // Non-ASCII in comments is fine, also after a '#' that a string did not hide.
+    EXPECT_NO_THROW((void)parse_config("# r\xc3\xa9sum\xc3\xa9\n[flow]\nreynolds = 0.1 # \xce\xb7\n"
+                                       "initial = \"rest\" # '\xc3\xa9'\n"));
 }
