@@ -71,6 +71,8 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
     double worst_momentum = 0.0; // largest residual relative to sum |w F|
     double largest_net = 0.0;
     long forced_steps = 0;
+    long largest_net_step = 0;
+    double largest_scale = 0.0;
     for (long s = 1; s <= steps; ++s) {
         model.step();
         ASSERT_NO_THROW(model.check_stability(s, static_cast<double>(s) * dt)) << "step " << s;
@@ -100,14 +102,20 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
                                << ", " << net.z;
         ASSERT_LE(r_fibers, tol) << "step " << s;
         worst_momentum = std::max(worst_momentum, std::max(r_grid, r_fibers) / scale);
-        largest_net = std::max(largest_net, norm(net));
+        if (norm(net) > largest_net) {
+            largest_net = norm(net);
+            largest_net_step = s;
+        }
+        largest_scale = std::max(largest_scale, scale);
     }
     // The momentum check must have seen coupling forces (all steps after the first).
     EXPECT_GE(forced_steps, steps - 1);
     const Observables o = model.observe();
     std::cout << "steps " << steps << ", worst stretch " << worst_stretch
               << ", worst momentum residual / sum|wF| " << worst_momentum
-              << ", largest |net coupling force| " << largest_net << ", eta_r "
+              << ", largest |net coupling force| " << largest_net << " at step "
+              << largest_net_step << " (largest sum |w F| " << largest_scale << "), last |net| "
+              << norm(suspension.immersed().net_coupling_force()) << ", eta_r "
               << *o.get(Column::eta_r) << "\n";
 }
 
