@@ -284,6 +284,12 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         }
         const CheckpointReader in(dir / "checkpoint");
         load_model(model, resumed_clock, in);
+        if (resumed_clock.step > Simulation::steps_for(params.time.strain, params.time.dt)) {
+            throw InputError("cannot resume " + dir.string() + " to time.strain = " +
+                             format_real(params.time.strain) + ": its checkpoint is at strain " +
+                             format_number(output_strain(resumed_clock)) +
+                             ", past it (give --strain S with a larger S)");
+        }
         fiber_entries = get_entries(in, "run/fiber_snapshots");
         flow_entries = get_entries(in, "run/flow_snapshots");
         resumed_from = in.path().string();

@@ -86,6 +86,11 @@ TEST_F(Resume, FlowOnlyRunStoppedHalfWayGivesTheSameRows) {
     EXPECT_NE(summary.find("\"status\": \"done\""), std::string::npos) << summary;
     EXPECT_NE(summary.find("\"steps\": 30"), std::string::npos) << summary;
     EXPECT_NE(read_text(dir() / "half" / "log.txt").find("resumed from"), std::string::npos);
+    // Back to a strain the checkpoint is already past: refused, the files untouched.
+    const CommandResult back = run("resume half --strain 0.2");
+    EXPECT_EQ(back.status, 2);
+    EXPECT_NE(back.err.find("past it"), std::string::npos) << back.err;
+    EXPECT_EQ(read_text(dir() / "half" / "timeseries.csv"), expected);
 }
 
 TEST_F(Resume, FiberRunStoppedHalfWayGivesTheSameRowsAndTrajectories) {
