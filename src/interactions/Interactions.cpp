@@ -141,9 +141,13 @@ void Interactions::select_contacts() {
         if (a.segment_a != b.segment_a) return a.segment_a < b.segment_a;
         return a.segment_b < b.segment_b;
     });
-    // Merge minima found twice (a minimum at a node seen from both of its segments within the
-    // rounding tolerance above): same fiber pair, same place on both fibers.
-    constexpr double same_place = 1e-6; // in segments
+    // Merge minima that are one contact: a minimum at a node seen from both of its segments,
+    // and the two minima a slight kink at a node splits one contact into (a point off a kinked
+    // node has a minimum on each segment, about half the kink angle in segments from the node;
+    // found in the crossing-fiber test). Two distinct contacts between the same two fibers are
+    // at least about d (one segment at AR 16) apart on both, so minima closer than half a
+    // segment on both fibers are one contact: keep the deeper.
+    constexpr double same_place = 0.5; // in segments
     std::size_t out = 0;
     std::size_t group = 0;
     for (std::size_t k = 0; k < m_selected.size(); ++k) {
@@ -159,6 +163,9 @@ void Interactions::select_contacts() {
             const Candidate& o = m_candidates[m_selected[q]];
             duplicate = std::abs(o.segment_a + o.s - c.segment_a - c.s) < same_place &&
                         std::abs(o.segment_b + o.t - c.segment_b - c.t) < same_place;
+            if (duplicate && c.distance < o.distance) {
+                m_selected[q] = m_selected[k];
+            }
         }
         if (!duplicate) {
             m_selected[out++] = m_selected[k];

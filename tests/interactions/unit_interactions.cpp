@@ -77,6 +77,36 @@ TEST(Interactions, NodeContactCountedOnce) {
     }
 }
 
+TEST(Interactions, EndAgainstKinkedNodeCountedOnce) {
+    // Fiber a's free end presses on fiber b at b's middle node, where b is kinked away from a
+    // by 2 theta (as a fiber bends in flow): the distance has a local minimum on each of b's
+    // two segments, about theta * |r| / ds = 1e-3 segments from the node. One contact, the
+    // deeper minimum (equal here), with the Hertz force of that depth; found in the crossing
+    // test of tests/simulation, where two records each carried the full force.
+    const double theta = 1e-3;
+    const double delta = -0.3 * hr;
+    const double axis = d + hr + delta; // end of a to b's node
+    Parameters p = no_walls();
+    Interactions inter(p, box);
+    FiberSet f(2, 17);
+    test::place_straight(f, 0, {1.0 - 0.5, 1.0 + axis, 2.0}, {1, 0, 0}); // end at (1, 1 + axis, 2)
+    for (int k = 0; k < 17; ++k) {
+        // b along z through (1, 1, 2), its halves tilted by theta towards a (+y): the node is
+        // the farthest point of its neighbourhood, a minimum lies on each side.
+        const double z = (k - 8) * ds;
+        const Vec3 x{1.0, 1.0 + std::abs(z) * std::sin(theta), 2.0 + z * std::cos(theta)};
+        f.position.set(f.index(1, k), x);
+        f.previous_position.set(f.index(1, k), x);
+    }
+    inter.compute(f, 1e-4);
+    ASSERT_EQ(inter.pairs().size(), 1u);
+    const PairForce& pf = inter.pairs()[0];
+    EXPECT_TRUE(pf.in_contact);
+    // The minima lie theta * axis / ds segments off the node, axis cos(theta) from a's end:
+    // 3.3e-8 L deeper than delta = -9.4e-4 L, a relative change of 5e-5 in the force.
+    EXPECT_NEAR(pf.normal_force, hertz(delta), 1e-4 * hertz(delta));
+}
+
 TEST(Interactions, ParallelFibersOneContactPerSegmentPair) {
     // Aligned or antiparallel or shifted by half a segment: the flat minimum of parallel
     // fibers is shared so that the lubricated length is the overlap length, 1 L here minus
