@@ -1,6 +1,8 @@
 // Fiber-fiber interactions in real flow (issue 4, "What it must show"): two fibers crossing at
-// right angles that the shear drives together do not pass through each other, and their one
-// contact is one pair record.
+// right angles that the shear drives together do not pass through each other at K = 100 (one
+// pair record for their one contact) and do with the paper's literal stiffness; a dense
+// phi = 0.15 run stays stable and off the walls; two parallel fibers squeezed by the shear
+// approach more slowly once inside the lubrication range, smoothly, and separate.
 #include "io/Config.hpp"
 #include "simulation/Model.hpp"
 
@@ -9,6 +11,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
+#include <cmath>
 
 namespace fibershear {
 namespace {
@@ -75,6 +79,132 @@ TEST(Interactions, CrossedFibersDrivenTogetherDoNotPassThrough) {
     EXPECT_GT(end_x - cross_x, d);
     EXPECT_LT(max_overlap, 1e-2);
     EXPECT_GT(f.center(0)[1], f.center(1)[1]);
+}
+
+TEST(Interactions, CrossedFibersPassThroughWithThePapersLiteralStiffness) {
+    // The evidence for the default contact.stiffness (DESIGN.md 4.5): the same collision with
+    // the literal Hertz law F_n = F0 (|delta|/L)^1.5, F0 = 24/(Gamma Re) = 24 fiber force units
+    // at Gamma = 10. K = 100 needs |delta| = 9e-4 d for the ~57 units the collision brings;
+    // the literal law needs |delta| of order L: nothing stops the fibers.
+    Parameters p = parse_config(std::string(crossing_case) +
+                                "[contact]\nstiffness = \"paper\"\n[limits]\nmax_overlap = 100\n");
+    Model model(p);
+    const Suspension& s = *model.suspension();
+    double max_overlap = 0.0;
+    for (long n = 1; n <= 15000; ++n) {
+        model.step();
+        for (const PairForce& pair : s.interactions().pairs()) {
+            max_overlap = std::max(max_overlap, pair.overlap);
+        }
+    }
+    model.check_stability(15000, 1.5);
+    const FiberSet& f = s.fibers();
+    std::printf("crossing, literal stiffness: max overlap %.3f d, centre y offset %.4f d\n",
+                max_overlap, (f.center(0)[1] - f.center(1)[1]) * 16.0);
+    // Fiber 0's end meets fiber 1 0.8 d above its axis: an overlap of 0.2 d + h_r = 0.25 d
+    // means the end has sunk to the height of fiber 1's axis. Measured 0.218 d (K = 100:
+    // 9e-4 d); 0.15 d, 170 times the K = 100 overlap, says the end went most of the way in.
+    EXPECT_GT(max_overlap, 0.15);
+}
+
+TEST(Interactions, DenseLatticeRunStaysStable) {
+    // phi = 0.15, AR = 16, 2 x 2 x 2 L at 32^3, dt = 1e-4, strain 0.2 (the lattice start of
+    // Placement: nearly flow-aligned rows, which the shear does not bring into contact in this
+    // strain). Stable, overlaps within limits.max_overlap, no point within 1.5 dx of a wall.
+    Model model(parse_config("[domain]\nsize = [2.0, 2.0, 2.0]\ncells = [32, 32, 32]\n"
+                             "[time]\ndt = 1e-4\nstrain = 0.2\n"
+                             "[fibers]\nvolume_fraction = 0.15\n"));
+    const Suspension& s = *model.suspension();
+    EXPECT_NEAR(model.fiber_volume_fraction(), 0.15, 1e-3);
+    const double dx = 1.0 / 16.0;
+    double max_overlap = 0.0;
+    double min_wall = 1e300;
+    double contacts = 0.0;
+    for (long n = 1; n <= 2000; ++n) {
+        model.step();
+        const InteractionDiagnostics d = s.interactions().diagnostics();
+        max_overlap = std::max(max_overlap, d.max_overlap);
+        min_wall = std::min(min_wall, d.min_wall_distance);
+        contacts = std::max(contacts, d.contacts_per_fiber);
+        if (n % 500 == 0) {
+            EXPECT_NO_THROW(model.check_stability(n, 1e-4 * static_cast<double>(n)));
+        }
+    }
+    std::printf("dense lattice: %ld fibers, max overlap %.2e d, max contacts per fiber %.3f, "
+                "min wall distance %.4f L\n",
+                model.fiber_count(), max_overlap, contacts, min_wall);
+    EXPECT_LT(max_overlap, 0.5);
+    EXPECT_GT(min_wall, 1.5 * dx);
+}
+
+} // namespace
+} // namespace fibershear
+
+namespace fibershear {
+namespace {
+
+/// Surface gap h of two fibers along z (axis distance of their centres minus d), in d, with
+/// lubrication on or off, every 500 steps up to strain 1. The shear squeezes them: fiber 0
+/// upstream-above, fiber 1 downstream-below, on the compressional axis (45 degrees).
+std::vector<double> squeeze_gaps(bool lubrication) {
+    const double d = 1.0 / 16.0;
+    const double cx = 0.6 * d;  // half the centre offset along x
+    const double cy = 0.55 * d; // half the offset along y: kinematically the gap closes to 0.1 d
+    char text[600];
+    std::snprintf(text, sizeof text,
+                  "[domain]\nsize = [1.5, 1.0, 1.5]\ncells = [24, 16, 24]\n"
+                  "[time]\ndt = 1e-4\nstrain = 1.0\n[lubrication]\nenabled = %s\n"
+                  "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n"
+                  "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n",
+                  lubrication ? "true" : "false", 0.75 - cx, 0.5 + cy, 0.75 + cx, 0.5 - cy);
+    Model model(parse_config(text));
+    const FiberSet& f = model.suspension()->fibers();
+    std::vector<double> gaps;
+    for (long n = 1; n <= 14000; ++n) {
+        model.step();
+        if (n % 500 == 0) {
+            const Vec3 r = f.center(0) - f.center(1);
+            gaps.push_back((std::sqrt(r[0] * r[0] + r[1] * r[1]) - d) / d);
+        }
+    }
+    return gaps;
+}
+
+TEST(Interactions, FlowSqueezedParallelFibersApproachSlowerWithLubrication) {
+    // Two fibers along z, offset 1.2 d in x and 1.1 d in y (gap 0.63 d): the shear brings them
+    // together and past each other; without any interaction force the gap would close to
+    // 0.1 d. The lubrication correction acts only below h = d/4; the IBM's own resistance acts
+    // at every gap. Measured (strain 1.4): identical runs until the gap reaches d/4 (strain
+    // 0.55), then a minimum gap of 0.146 d with lubrication against 0.100 d without.
+    const std::vector<double> with = squeeze_gaps(true);
+    const std::vector<double> without = squeeze_gaps(false);
+    std::size_t closest = 0;
+    for (std::size_t k = 0; k < with.size(); ++k) {
+        std::printf("strain %.2f gap/d with %.4f without %.4f\n", 0.05 * static_cast<double>(k + 1),
+                    with[k], without[k]);
+        if (with[k] < with[closest]) {
+            closest = k;
+        }
+        // Beyond the lubrication range the two runs are the same run (to round-off).
+        if (without[k] > 0.26 && (k == 0 || without[k - 1] > 0.26)) {
+            EXPECT_NEAR(with[k], without[k], 1e-9) << k;
+        }
+    }
+    const double min_without = *std::min_element(without.begin(), without.end());
+    // Inside it, lubrication slows the approach: a minimum gap larger by 0.046 d (0.02 d
+    // required), still above the roughness (no contact), ...
+    EXPECT_GT(with[closest], min_without + 0.02);
+    EXPECT_GT(with[closest], 0.05);
+    // ... smoothly (the gap falls monotonically to its minimum and grows after it: no bounce),
+    // and the fibers separate afterwards.
+    for (std::size_t k = 1; k < with.size(); ++k) {
+        if (k <= closest) {
+            EXPECT_LT(with[k], with[k - 1]) << k;
+        } else {
+            EXPECT_GT(with[k], with[k - 1]) << k;
+        }
+    }
+    EXPECT_GT(with.back(), with[closest] + 0.03);
 }
 
 } // namespace
