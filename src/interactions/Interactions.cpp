@@ -47,7 +47,9 @@ Interactions::Interactions(const Parameters& params, std::array<double, 3> box, 
               skin) {}
 
 void Interactions::set_contact_history(std::vector<ContactRecord> history) {
-    std::sort(history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
+    // Stable: springs of one fiber pair keep their stored order, so a restart matches them
+    // exactly as the uninterrupted run does.
+    std::stable_sort(history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
         return p.fiber_a != q.fiber_a ? p.fiber_a < q.fiber_a : p.fiber_b < q.fiber_b;
     });
     m_history = std::move(history);
