@@ -672,10 +672,30 @@ Parameters parse_config(std::string_view toml_text, const std::vector<std::strin
     return p;
 }
 
+std::string_view default_case_toml() {
+    return R"(# The built-in default case: a small sheared suspension.
+[domain]
+size = [2.0, 2.0, 2.0]
+cells = [32, 32, 32]
+
+[time]
+dt = 1e-4
+strain = 3.0
+average_from = 1.5
+
+[fibers]
+volume_fraction = 0.05
+aspect_ratio = 16
+
+[output]
+every = 0.05
+)";
+}
+
 Parameters load_config(const std::optional<std::filesystem::path>& file,
                        const std::vector<std::string>& overrides) {
     if (!file) {
-        return parse_config("", overrides, "built-in default case");
+        return parse_config(default_case_toml(), overrides, "built-in default case");
     }
     std::ifstream in(*file, std::ios::binary);
     if (!in) {

@@ -49,8 +49,13 @@ Override parse_override(std::string_view text);
 Parameters parse_config(std::string_view toml_text, const std::vector<std::string>& overrides = {},
                         std::string_view source = "input");
 
-/// parse_config on the contents of `file`, or on nothing (the built-in default case) when
-/// `file` is empty. A file that cannot be read is an InputError (bad input, exit status 2).
+/// The built-in default case of `fibershear run` without a case file, as TOML: a small sheared
+/// suspension (phi = 0.05, AR 16, 2 x 2 x 2 L on 32^3 cells, strain 3) that runs in a couple
+/// of minutes on 2 cores. Keys it does not set keep their defaults (Parameters.hpp).
+std::string_view default_case_toml();
+
+/// parse_config on the contents of `file`, or on default_case_toml() when `file` is empty.
+/// A file that cannot be read is an InputError (bad input, exit status 2).
 Parameters load_config(const std::optional<std::filesystem::path>& file,
                        const std::vector<std::string>& overrides = {});
 

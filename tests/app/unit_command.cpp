@@ -86,8 +86,9 @@ class Command : public ::testing::Test {
     fs::path m_dir;
 };
 
-/// A flow-only case that runs in a fraction of a second: 8^3 cells, 300 steps.
-const std::string k_tiny = "--set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
+/// A flow-only case that runs in a fraction of a second: 8^3 cells, 300 steps (the built-in
+/// default case with its fibers taken out).
+const std::string k_tiny = "--set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
                            "--set time.strain=0.3 --set output.every=0.05 "
                            "--set time.average_from=0.2 --set flow.initial=rest";
 
@@ -217,7 +218,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     EXPECT_TRUE(s["averages"]["eta_r"]["mean"].is_null());
 
     // config.toml is the resolved input: reading it back gives the same parameters.
-    const std::vector<std::string> sets{"domain.cells=[8,8,8]", "time.dt=0.001",
+    const std::vector<std::string> sets{"fibers.volume_fraction=0", "domain.cells=[8,8,8]", "time.dt=0.001",
                                         "time.strain=0.3",      "output.every=0.05",
                                         "time.average_from=0.2", "flow.initial=rest"};
     EXPECT_EQ(load_config(out / "config.toml"), load_config(std::nullopt, sets));
@@ -234,7 +235,8 @@ TEST_F(Command, InstabilityExitsThreeWithTheDiagnosisInTheLog) {
     // (Re = 1e-4, dx = 1/4, dt = 1/8, the largest dt the CFL limit allows) its stiff modes
     // flip sign instead of decaying, the cell next to a wall overshoots the wall speed
     // (|u| = 1.75 U) and the CFL number 0.5 |u| / U exceeds limits.cfl = 0.5 after one step.
-    const Result r = run("run --set 'domain.cells=[8,8,8]' --set flow.reynolds=1e-4 "
+    const Result r = run("run --set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' "
+                         "--set flow.reynolds=1e-4 "
                          "--set flow.initial=rest --set time.dt=0.125 --set time.strain=2 "
                          "--set output.every=0.125 --out out");
     EXPECT_EQ(r.status, 3) << r.err;
