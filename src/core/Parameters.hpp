@@ -62,6 +62,11 @@ struct FiberParams {
     int points = 17;                 ///< N_p Lagrangian points per fiber, >= 3
     double bending_rigidity = 0.07;  ///< B~ = EI / (eta gamma_dot L^4)
     std::uint64_t seed = 1;          ///< random placement seed
+    /// beta in [0, 0.75]: each segment's rotation is coupled to the fluid's local rotation
+    /// (1/2) curl u as well as its points' velocities (rotlets; docs/fibers.md), the couple
+    /// removing the share beta of the rotational slip per step. It gives the fiber a finite
+    /// hydrodynamic thickness, so that it flips in Jeffery orbits; 0: a material line.
+    double rotational_coupling = 0.5;
     std::vector<FiberSpec> list;     ///< explicit fibers; replaces random placement
 
     double slenderness() const { return 1.0 / aspect_ratio; } ///< r_p = d/L

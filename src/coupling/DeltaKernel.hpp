@@ -48,6 +48,21 @@ inline KernelStencil roma_stencil(double r) {
     return s;
 }
 
+/// d/dr of the three weights of roma_stencil(r), the derivative with respect to the point's
+/// position r (grid spacings). With a = r - c in [-1/2, 1/2) and root = sqrt(1 - 3 a^2) >= 1/2
+/// (never singular): (a/root - 1)/2, -a/root, (a/root + 1)/2. They sum to zero and their
+/// first moment sum_g (g - r) dw_g/dr is one, so sum_g u_g dw_g/dr / h is the exact gradient
+/// of a linear field (the kernel is C1: phi' is continuous at |r| = 1/2 and vanishes at 3/2).
+struct KernelDerivative {
+    double weight[3];
+};
+
+inline KernelDerivative roma_stencil_derivative(double r) {
+    const double a = r - std::floor(r + 0.5);
+    const double ratio = a / std::sqrt(1.0 - 3.0 * a * a);
+    return {{0.5 * (ratio - 1.0), -ratio, 0.5 * (ratio + 1.0)}};
+}
+
 /// Wraps a periodic index into [0, n).
 inline int wrap_index(int i, int n) {
     const int r = i % n;

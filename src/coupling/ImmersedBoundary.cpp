@@ -55,6 +55,25 @@ inline PointStencil point_stencil(const double coord[3], const int n[3], const d
     return s;
 }
 
+/// The derivatives d(weight)/dr of a PointStencil's weights (roma_stencil_derivative), same
+/// layout: the gradient of the kernel with respect to the point's position, in grid units.
+struct StencilDerivative {
+    double weight[3][2][3];
+};
+
+inline StencilDerivative stencil_derivative(const double coord[3]) {
+    StencilDerivative s;
+    for (int d = 0; d < 3; ++d) {
+        for (int o = 0; o < 2; ++o) {
+            const KernelDerivative k = roma_stencil_derivative(coord[d] - 0.5 * o);
+            s.weight[d][o][0] = k.weight[0];
+            s.weight[d][o][1] = k.weight[1];
+            s.weight[d][o][2] = k.weight[2];
+        }
+    }
+    return s;
+}
+
 /// The three periodic indices of a stencil whose first index is in [-1, n - 2].
 struct Triple {
     int i0, i1, i2;
@@ -98,6 +117,85 @@ inline double gather(const Field<Loc>& field, const PointStencil& s) {
         sum += wz[c] * sum_y;
     }
     return sum;
+}
+
+/// The gradient of the interpolant of one component with respect to the point's position, in
+/// grid units: (sum dw_x w_y w_z u, sum w_x dw_y w_z u, sum w_x w_y dw_z u).
+template <Location Loc>
+inline Vec3 gather_gradient(const Field<Loc>& field, const PointStencil& s,
+                            const StencilDerivative& ds) {
+    constexpr int ox = offset_choice<Loc>(0);
+    constexpr int oy = offset_choice<Loc>(1);
+    constexpr int oz = offset_choice<Loc>(2);
+    const Triple ix = wrapped(s.first[0][ox], field.ni());
+    const Triple iz = wrapped(s.first[2][oz], field.nk());
+    const int kk[3] = {iz.i0, iz.i1, iz.i2};
+    const int j0 = s.first[1][oy];
+    const double* wx = s.weight[0][ox];
+    const double* wy = s.weight[1][oy];
+    const double* wz = s.weight[2][oz];
+    const double* dx = ds.weight[0][ox];
+    const double* dy = ds.weight[1][oy];
+    const double* dz = ds.weight[2][oz];
+    const double* data = field.data();
+    const long sj = field.stride_j();
+    Vec3 g{};
+    for (int c = 0; c < 3; ++c) {
+        const double* plane = data + field.index(0, j0, kk[c]);
+        double ax = 0.0, ay = 0.0, az = 0.0;
+        for (int b = 0; b < 3; ++b) {
+            const double* row = plane + b * sj;
+            const double u0 = row[ix.i0], u1 = row[ix.i1], u2 = row[ix.i2];
+            const double along = wx[0] * u0 + wx[1] * u1 + wx[2] * u2;
+            ax += wy[b] * (dx[0] * u0 + dx[1] * u1 + dx[2] * u2);
+            ay += dy[b] * along;
+            az += wy[b] * along;
+        }
+        g.x += wz[c] * ax;
+        g.y += wz[c] * ay;
+        g.z += dz[c] * az;
+    }
+    return g;
+}
+
+/// Adds value w_x w_y w_z + gx dw_x w_y w_z + gy w_x dw_y w_z + gz w_x w_y dw_z into the
+/// 3 x 3 x 3 faces of a point (the force and rotlet of one point on one component), ghosts
+/// included as in scatter.
+template <Location Loc>
+inline void scatter_with_gradient(Field<Loc>& field, const PointStencil& s,
+                                  const StencilDerivative& ds, double value, double gx,
+                                  double gy, double gz) {
+    constexpr int ox = offset_choice<Loc>(0);
+    constexpr int oy = offset_choice<Loc>(1);
+    constexpr int oz = offset_choice<Loc>(2);
+    double wx[3], wy[3], dx[3], dy[3];
+    for (int a = 0; a < 3; ++a) {
+        wx[a] = s.weight[0][ox][a];
+        wy[a] = s.weight[1][oy][a];
+        dx[a] = ds.weight[0][ox][a];
+        dy[a] = ds.weight[1][oy][a];
+    }
+    const long sj = field.stride_j();
+    const long sk = field.stride_k();
+    double* __restrict base =
+        field.data() + field.index(s.first[0][ox], s.first[1][oy], s.first[2][oz]);
+    for (int c = 0; c < 3; ++c) {
+        const double wz = s.weight[2][oz][c];
+        const double dz = ds.weight[2][oz][c];
+        // value w_z + gz dw_z multiplies w_x w_y; gx w_z multiplies dw_x w_y; gy w_z, w_x dw_y.
+        const double plain = value * wz + gz * dz;
+        const double cx = gx * wz;
+        const double cy = gy * wz;
+        for (int b = 0; b < 3; ++b) {
+            double* __restrict row = base + c * sk + b * sj;
+            const double p = plain * wy[b];
+            const double qx = cx * wy[b];
+            const double qy = cy * dy[b];
+            for (int a = 0; a < 3; ++a) {
+                row[a] += (p + qy) * wx[a] + qx * dx[a];
+            }
+        }
+    }
 }
 
 /// Adds value * weights into the 3 x 3 x 3 faces of a point, ghosts included (x and z
@@ -223,6 +321,33 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
     }
 }
 
+void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
+                          const PointArrays& positions, PointArrays& out) {
+    const std::size_t n = positions.x.size();
+    if (out.x.size() != n) {
+        out.resize(n);
+    }
+    const double inv_h = 1.0 / grid.dx();
+    const int cells[3] = {grid.nx(), grid.ny(), grid.nz()};
+    const double inv_cells[3] = {1.0 / grid.nx(), 1.0 / grid.ny(), 1.0 / grid.nz()};
+    const double half_inv_h = 0.5 * inv_h;
+    const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        const double coord[3] = {positions.x[p] * inv_h, positions.y[p] * inv_h,
+                                 positions.z[p] * inv_h};
+        const PointStencil s = point_stencil(coord, cells, inv_cells);
+        const StencilDerivative d = stencil_derivative(coord);
+        const Vec3 gu = gather_gradient(u.x, s, d);
+        const Vec3 gv = gather_gradient(u.y, s, d);
+        const Vec3 gw = gather_gradient(u.z, s, d);
+        out.x[p] = half_inv_h * (gw.y - gv.z);
+        out.y[p] = half_inv_h * (gu.z - gw.x);
+        out.z[p] = half_inv_h * (gv.x - gu.y);
+    }
+}
+
 Spreader::Spreader(const StaggeredGrid& grid) : m_grid(grid) {
     const int nx = grid.nx();
     // A point in x-cell i touches x-indices i-1 .. i+2 (both offsets), so a slab touches one
@@ -273,7 +398,8 @@ Spreader::Spreader(const StaggeredGrid& grid) : m_grid(grid) {
 }
 
 void Spreader::spread(const PointArrays& positions, const PointArrays& force,
-                      const std::vector<double>& weight, VectorField& body_force) {
+                      const std::vector<double>& weight, VectorField& body_force,
+                      const PointArrays* torque) {
     const std::size_t n = positions.x.size();
     const int slabs = slab_count();
     const int nx = m_grid.nx();
@@ -284,6 +410,9 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
         m_key.resize(n);
         m_sorted_position.resize(n);
         m_sorted_force.resize(n);
+    }
+    if (torque != nullptr && m_sorted_torque.x.size() != n) {
+        m_sorted_torque.resize(n);
     }
     // Stable counting sort of the points by (slab, z-cell): slabs for the colouring, and inside
     // a slab by z-plane, so that the faces one bucket touches (3 z-planes of the slab, ~0.15 MB
@@ -329,6 +458,20 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
         m_sorted_force.y[e] = scale * force.y[p];
         m_sorted_force.z[e] = scale * force.z[p];
     }
+    if (torque != nullptr) {
+        // f = (1/2) curl(N delta) = (1/2) N x grad_X delta: per unit volume and per grid
+        // spacing of the derivative weights, hence 1 / (2 h^4).
+        const double rotlet = 0.5 * inv_volume * inv_h;
+#pragma omp parallel for schedule(static)
+        for (long q = 0; q < count; ++q) {
+            const std::size_t e = static_cast<std::size_t>(q);
+            const std::size_t p = m_order[e];
+            m_sorted_torque.x[e] = rotlet * torque->x[p];
+            m_sorted_torque.y[e] = rotlet * torque->y[p];
+            m_sorted_torque.z[e] = rotlet * torque->z[p];
+        }
+    }
+    const PointArrays& st = m_sorted_torque;
     const PointArrays& sp = m_sorted_position;
     const PointArrays& sf = m_sorted_force;
     const int cells[3] = {nx, m_grid.ny(), nz};
@@ -360,10 +503,19 @@ void Spreader::spread(const PointArrays& positions, const PointArrays& force,
                 const std::size_t last = m_start[bucket0 + static_cast<std::size_t>(k) + 1];
                 for (std::size_t e = first; e < last; ++e) {
                     const double coord[3] = {sp.x[e], sp.y[e], sp.z[e]};
-                    const PointStencil st = point_stencil(coord, cells, inv_cells);
-                    scatter(body_force.x, st, sf.x[e]);
-                    scatter(body_force.y, st, sf.y[e]);
-                    scatter(body_force.z, st, sf.z[e]);
+                    const PointStencil ps = point_stencil(coord, cells, inv_cells);
+                    if (torque == nullptr) {
+                        scatter(body_force.x, ps, sf.x[e]);
+                        scatter(body_force.y, ps, sf.y[e]);
+                        scatter(body_force.z, ps, sf.z[e]);
+                    } else {
+                        // (N x D)_x = N_y D_z - N_z D_y, and cyclically.
+                        const StencilDerivative d = stencil_derivative(coord);
+                        const double nx_ = st.x[e], ny_ = st.y[e], nz_ = st.z[e];
+                        scatter_with_gradient(body_force.x, ps, d, sf.x[e], 0.0, -nz_, ny_);
+                        scatter_with_gradient(body_force.y, ps, d, sf.y[e], nz_, 0.0, -nx_);
+                        scatter_with_gradient(body_force.z, ps, d, sf.z[e], -ny_, nx_, 0.0);
+                    }
                 }
             }
         }

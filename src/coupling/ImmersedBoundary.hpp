@@ -29,6 +29,12 @@ void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers);
 void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
                  PointArrays& out);
 
+/// Omega = (1/2) curl u at each point, interpolated with the kernel's gradient:
+/// out[p] = (1/2) sum_faces grad_X delta_h(x - X_p) x ... (exact for linear fields; the adjoint
+/// of the rotlet spreading of Spreader::spread's torques). out is resized to n if needed.
+void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
+                          const PointArrays& positions, PointArrays& out);
+
 /// Sets a body-force field (per unit volume) to sum_p weight[p] force[p] delta_h(x - X_p).
 /// Threaded without races by two-colouring slabs of x-cells (each slab at least 3 cells wide,
 /// so slabs of one colour never touch the same faces): every face receives its contributions
@@ -43,8 +49,12 @@ class Spreader {
 
     /// body_force = S(weight * force) at `positions` ([3 x n]); weight[n] (e.g. the
     /// (pi/4) r_p^2 w_p ds of the coupling). Overwrites every value, ghosts (left zero) included.
+    /// With `torque` (a torque per point, not weighted), each point also spreads the rotlet
+    /// (1/2) curl(N delta_h(x - X_p)), whose total torque is N and whose net force is zero:
+    /// the adjoint of interpolate_rotation (<S_r N, u> = sum_p N_p . Omega_p).
     void spread(const PointArrays& positions, const PointArrays& force,
-                const std::vector<double>& weight, VectorField& body_force);
+                const std::vector<double>& weight, VectorField& body_force,
+                const PointArrays* torque = nullptr);
 
     int slab_count() const { return static_cast<int>(m_slab_first.size()) - 1; }
 
@@ -60,6 +70,7 @@ class Spreader {
     std::vector<std::size_t> m_order; ///< point indices sorted by bucket (stable)
     PointArrays m_sorted_position;    ///< positions / h in bucket order
     PointArrays m_sorted_force;       ///< weight * force / h^3 in bucket order
+    PointArrays m_sorted_torque;      ///< torque / (2 h^4) in bucket order (rotlets only)
 };
 
 } // namespace fibershear

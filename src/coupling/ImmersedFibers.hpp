@@ -58,12 +58,19 @@ class ImmersedFibers {
     const FiberSet& fibers() const { return m_fibers; }
 
   private:
+    /// Fills fibers.coupling_torque (the rotlets for the fluid) and fibers.rotation_force (the couples the
+    /// fibers feel) from the rotational slip of every segment.
+    void rotational_coupling(const VectorField& u);
+
     StaggeredGrid m_grid;
     FiberSet& m_fibers;
     double m_dt;
     FiberSolver m_solver;
     Spreader m_spreader;
     std::vector<double> m_weight;
+    bool m_rotational = false;
+    double m_relaxation = 0.0; ///< beta: share of a segment's rotational slip removed per step
+    PointArrays m_fluid_rotation; ///< (1/2) curl u at the points
     Vec3 m_net_force;
     CouplingTimers m_timers;
 };

@@ -69,6 +69,13 @@ class FiberSet {
     PointArrays previous_fluid_velocity; ///< U_ib^(n-1), for the fluid acceleration term
     PointArrays coupling_force;    ///< F = (U - U_ib) / dt: force of the fiber on the fluid
     PointArrays interaction_force; ///< F^f: lubrication + contact + wall, per unit length
+    /// Torque of the fiber on the fluid at each point through the rotational coupling (the
+    /// strength of the point's rotlet), in the fluid's unit rho gamma_dot^2 L^5; zero when off.
+    PointArrays coupling_torque;
+    /// Force per unit length of the rotational coupling as the fiber feels it (couples on the
+    /// two points of each segment; zero when fibers.rotational_coupling is off). Recomputed
+    /// every step before the fiber solve reads it, so not part of a checkpoint.
+    PointArrays rotation_force;
     std::vector<double> tension;   ///< T on the half-points, (N_p - 1) per fiber
 
   private:

@@ -96,6 +96,8 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
     const std::vector<double>* interaction[3] = {&fibers.interaction_force.x,
                                                  &fibers.interaction_force.y,
                                                  &fibers.interaction_force.z};
+    const std::vector<double>* rotation[3] = {&fibers.rotation_force.x, &fibers.rotation_force.y,
+                                              &fibers.rotation_force.z};
     const std::vector<double>* ub[3] = {&fibers.fluid_velocity.x, &fibers.fluid_velocity.y,
                                         &fibers.fluid_velocity.z};
     const std::vector<double>* ub_prev[3] = {&fibers.previous_fluid_velocity.x,
@@ -111,7 +113,7 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
             const std::size_t q = base + static_cast<std::size_t>(i);
             star[i] = 2.0 * (*pos[c])[q] - (*prev[c])[q];
             g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) * inv_dt - (*coupling[c])[q] +
-                   (*interaction[c])[q];
+                   (*interaction[c])[q] + (*rotation[c])[q];
         }
         bending_times(n, stiffness, star, pred);
         for (int i = 0; i < n; ++i) {

@@ -297,6 +297,7 @@ void read_parameters(const toml::table& root, Parameters& p) {
         r.real("aspect_ratio", p.fibers.aspect_ratio);
         r.integer("points", p.fibers.points);
         r.real("bending_rigidity", p.fibers.bending_rigidity);
+        r.real("rotational_coupling", p.fibers.rotational_coupling);
         if (const toml::node* n = r.find("seed")) {
             const long long seed = as_integer("fibers.seed", *n);
             if (seed < 0) {
@@ -566,6 +567,9 @@ const std::vector<KeyInfo>& config_keys() {
         {"fibers.aspect_ratio", "-", "> 1", "AR = L/d"},
         {"fibers.points", "-", "an integer in [3, 10000]", "Lagrangian points per fiber N_p"},
         {"fibers.bending_rigidity", "-", "> 0", "B~ = EI / (eta gamma_dot L^4)"},
+        {"fibers.rotational_coupling", "-", "in [0, 0.75]",
+         "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
+         "0 = fibers rotate as material lines (docs/fibers.md)"},
         {"fibers.seed", "-", "an integer >= 0", "random placement seed"},
         {"fibers.list", "-", "an array of tables", "explicit fibers, replacing random placement"},
         {"fibers.list.center", "L", "3 numbers, inside the box",
@@ -772,6 +776,9 @@ void validate(const Parameters& p) {
         out_of_range("fibers.points", std::to_string(f.points));
     }
     require(finite_positive(f.bending_rigidity), "fibers.bending_rigidity", f.bending_rigidity);
+    require(std::isfinite(f.rotational_coupling) && f.rotational_coupling >= 0.0 &&
+                f.rotational_coupling <= 0.75,
+            "fibers.rotational_coupling", f.rotational_coupling);
     // n = phi V / ((pi/4) r_p^2), bounded before anything rounds it to an integer.
     const double requested = f.volume_fraction * p.domain.volume() / f.section();
     if (!(requested <= 1e7)) {
@@ -900,6 +907,7 @@ std::string to_toml(const Parameters& p) {
     line("fibers", "aspect_ratio", real(p.fibers.aspect_ratio));
     line("fibers", "points", std::to_string(p.fibers.points));
     line("fibers", "bending_rigidity", real(p.fibers.bending_rigidity));
+    line("fibers", "rotational_coupling", real(p.fibers.rotational_coupling));
     line("fibers", "seed", std::to_string(p.fibers.seed));
     if (p.fibers.list.empty()) {
         line("fibers", "list", "[]");

@@ -46,6 +46,7 @@ Tensor3 hydrodynamic_moment_stress(const FiberSet& fibers, const StressScales& s
     const double ds = fibers.segment_length();
     // Nine scalars reduced over fibers (an array section reduction keeps this one loop).
     double acc[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double inv_section = scales.section > 0.0 ? 1.0 / scales.section : 0.0;
 #pragma omp parallel for reduction(+ : acc[:9]) schedule(static)
     for (int f = 0; f < nf; ++f) {
         const Vec3 center = unwrapped_center(fibers, f, scales);
@@ -62,6 +63,15 @@ Tensor3 hydrodynamic_moment_stress(const FiberSet& fibers, const StressScales& s
             // Trapezoidal quadrature of the line integral over s: ds/2 at the free ends.
             const double w = (p == 0 || p == np - 1) ? 0.5 * ds : ds;
             add_outer(moment, fibers.coupling_force.get(fibers.index(f, p)), x - center, w);
+            // The rotlet (1/2) curl(N delta) of the rotational coupling: first moment
+            // int f_a x_b = -(1/2) eps_abl N_l, antisymmetric (N in section units here).
+            const Vec3 n = fibers.coupling_torque.get(fibers.index(f, p)) * inv_section;
+            moment.c[0][1] -= 0.5 * n.z;
+            moment.c[1][0] += 0.5 * n.z;
+            moment.c[1][2] -= 0.5 * n.x;
+            moment.c[2][1] += 0.5 * n.x;
+            moment.c[2][0] -= 0.5 * n.y;
+            moment.c[0][2] += 0.5 * n.y;
         }
         for (int i = 0; i < 3; ++i) {
             for (int j = 0; j < 3; ++j) {

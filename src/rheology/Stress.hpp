@@ -11,7 +11,12 @@
 /// stresslet (its eq. for Sigma^f, with the (pi/4) the spreading uses); the second is the virial
 /// of the net forces that fibers in contact exert on each other, which the moment about each
 /// fiber's own centre misses. Their sum is the moment of the coupling forces about a fixed
-/// origin, which the channel's momentum balance ties to the wall shear stress.
+/// origin, which the channel's momentum balance ties to the wall shear stress. With the
+/// rotational coupling (fibers.rotational_coupling) each point also gives the fluid a torque N
+/// (FiberSet::coupling_torque) as the rotlet (1/2) curl(N delta), whose first moment adds
+///   -(Re / V) (-(1/2) eps_ijl N_l)
+/// to Sigma^h: antisymmetric, and for a fiber free of net torque it cancels the antisymmetric
+/// part of the force moment, so Sigma^h stays symmetric on average.
 ///
 /// The pair part is a template on the pair record so that any record with the fields
 /// `contact_force`, `lubrication_force` (Vec3) and `branch` (Vec3, X_c,a - X_c,b, minimum

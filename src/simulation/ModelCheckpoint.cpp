@@ -21,6 +21,7 @@ std::vector<std::pair<const char*, PointArrays FiberSet::*>> fiber_arrays() {
             {"fluid_velocity", &FiberSet::fluid_velocity},
             {"previous_fluid_velocity", &FiberSet::previous_fluid_velocity},
             {"coupling_force", &FiberSet::coupling_force},
+            {"coupling_torque", &FiberSet::coupling_torque},
             {"interaction_force", &FiberSet::interaction_force}};
 }
 

@@ -55,3 +55,35 @@ TEST(DeltaKernel, WrapIndex) {
     EXPECT_EQ(wrap_index(-17, 8), 7);
     EXPECT_EQ(wrap_index(3, 8), 3);
 }
+
+// The kernel's gradient (rotational coupling): against a central difference of the closed
+// form, and the moment conditions that make the interpolated gradient exact for linear
+// fields: sum dw/dr = 0 (derivative of the partition of unity) and sum (j - x) dw/dr = 1.
+TEST(DeltaKernel, DerivativeMatchesTheClosedFormAndItsMoments) {
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> r(-20.0, 20.0);
+    const double e = 1e-6;
+    for (int trial = 0; trial < 10000; ++trial) {
+        const double x = r(rng);
+        const KernelStencil s = roma_stencil(x);
+        const KernelDerivative d = roma_stencil_derivative(x);
+        double sum = 0.0, first = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const int j = s.first + a;
+            // phi is C1 with a bounded second derivative (|phi''| <= 4 on its support), so
+            // the central difference is good to e^2 |phi'''| plus round-off 1e-16 / e.
+            const double fd = (roma_kernel(x + e - j) - roma_kernel(x - e - j)) / (2.0 * e);
+            EXPECT_NEAR(d.weight[a], fd, 1e-7) << x << " point " << a;
+            sum += d.weight[a];
+            first += (j - x) * d.weight[a];
+        }
+        EXPECT_NEAR(sum, 0.0, 1e-14) << x;
+        EXPECT_NEAR(first, 1.0, 1e-14) << x;
+    }
+    // The weight of grid point 0 for a point at r = 1/2 -/+ 0: its stencil's middle (left)
+    // and first (right) entry; d phi(0 - r)/dr = -phi'(-1/2) = -1 on both sides.
+    const double left = roma_stencil_derivative(0.5 - 1e-9).weight[1];
+    const double right = roma_stencil_derivative(0.5 + 1e-9).weight[0];
+    EXPECT_NEAR(left, -1.0, 1e-8);
+    EXPECT_NEAR(right, -1.0, 1e-8);
+}

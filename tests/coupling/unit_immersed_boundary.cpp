@@ -255,3 +255,138 @@ TEST(ImmersedBoundary, SpreadingOverwritesTheFieldAndLeavesGhostsZero) {
     check(fresh.y, Location::FaceY, 1);
     check(fresh.z, Location::FaceZ, 2);
 }
+
+// The rotational coupling's pair (interpolate_rotation, rotlets in Spreader::spread): (1/2)
+// curl u is exact for linear fields, the rotlets are its adjoint, they carry their torque and
+// no force, and the spreading stays bitwise independent of the thread count.
+TEST(ImmersedBoundary, InterpolatedRotationIsExactForLinearFields) {
+    const StaggeredGrid grid(8, 10, 6, 0.2);
+    VectorField u(grid);
+    // Linear in y (periodic in x and z): du/dy = 1, dw/dy = -2, so
+    // (1/2) curl u = ((dw/dy - dv/dz)/2, (du/dz - dw/dx)/2, (dv/dx - du/dy)/2) = (-1, 0, -1/2).
+    test::fill_velocity(grid, u, [](const Vec3& x) {
+        return Vec3{x.y - 1.0, 3.0 * x.y + 0.5, -2.0 * x.y + 0.25};
+    });
+    std::mt19937 rng(3);
+    const PointArrays x = random_points(grid, 300, rng);
+    PointArrays omega;
+    interpolate_rotation(grid, u, x, omega);
+    for (std::size_t q = 0; q < 300; ++q) {
+        EXPECT_NEAR(omega.x[q], -1.0, 1e-12);
+        EXPECT_NEAR(omega.y[q], 0.0, 1e-12);
+        EXPECT_NEAR(omega.z[q], -0.5, 1e-12);
+    }
+    // Linear in x and z inside a period: u = (x, z, x + z) gives (-1/2, -1/2, 0).
+    test::fill_velocity(grid, u, [](const Vec3& p) { return Vec3{p.x, p.z, p.x + p.z}; });
+    PointArrays inner;
+    inner.resize(1);
+    inner.set(0, {0.77, 1.0, 0.61});
+    interpolate_rotation(grid, u, inner, omega);
+    EXPECT_NEAR(omega.x[0], -0.5, 1e-12);
+    EXPECT_NEAR(omega.y[0], -0.5, 1e-12);
+    EXPECT_NEAR(omega.z[0], 0.0, 1e-12);
+}
+
+TEST(ImmersedBoundary, RotletsAreTheAdjointOfTheInterpolatedRotation) {
+    const StaggeredGrid grid(10, 12, 9, 0.25);
+    std::mt19937 rng(6);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 200;
+    const PointArrays x = random_points(grid, n, rng);
+    PointArrays force, torque;
+    force.resize(n);
+    torque.resize(n);
+    std::vector<double> weight(n);
+    for (int q = 0; q < n; ++q) {
+        force.set(q, {r(rng), r(rng), r(rng)});
+        torque.set(q, {r(rng), r(rng), r(rng)});
+        weight[q] = 0.5 + 0.5 * r(rng);
+    }
+    VectorField u(grid), f(grid);
+    test::fill_velocity(grid, u, [&](const Vec3&) { return Vec3{r(rng), r(rng), r(rng)}; });
+    Spreader spreader(grid);
+    spreader.spread(x, force, weight, f, &torque);
+    PointArrays ju, omega;
+    interpolate(grid, u, x, ju);
+    interpolate_rotation(grid, u, x, omega);
+    const double h3 = std::pow(grid.dx(), 3);
+    const double lhs = h3 * (dot_fields(f.x, u.x) + dot_fields(f.y, u.y) + dot_fields(f.z, u.z));
+    double forces = 0.0, torques = 0.0;
+    for (int q = 0; q < n; ++q) {
+        forces += weight[q] * dot(force.get(q), ju.get(q));
+        torques += dot(torque.get(q), omega.get(q));
+    }
+    // Sums of 200 * 27 * 3 * 4 products; the rotlet terms are 1/h = 4 times larger.
+    EXPECT_NEAR(lhs, forces + torques, 1e-12 * (std::abs(forces) + std::abs(torques)));
+    EXPECT_GT(std::abs(torques), 1.0);
+}
+
+TEST(ImmersedBoundary, RotletsCarryTheirTorqueAndNoForce) {
+    const StaggeredGrid grid(16, 16, 16, 1.0 / 8.0);
+    std::mt19937 rng(10);
+    std::uniform_real_distribution<double> in(0.5, 1.5); // away from the periodic seams
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 50;
+    PointArrays x, force, torque;
+    x.resize(n);
+    force.resize(n);
+    torque.resize(n);
+    const std::vector<double> weight(n, 0.0); // rotlets alone
+    Vec3 total_torque;
+    for (int q = 0; q < n; ++q) {
+        x.set(q, {in(rng), in(rng), in(rng)});
+        torque.set(q, {r(rng), r(rng), r(rng)});
+        total_torque += torque.get(q);
+    }
+    VectorField f(grid);
+    Spreader spreader(grid);
+    spreader.spread(x, force, weight, f, &torque);
+    const double h3 = std::pow(grid.dx(), 3);
+    Vec3 net, moment;
+    auto accumulate = [&](const auto& field, Location loc, int a) {
+        for (int k = 0; k < field.nk(); ++k)
+            for (int j = 0; j < field.nj(); ++j)
+                for (int i = 0; i < field.ni(); ++i) {
+                    Vec3 fv;
+                    fv[a] = h3 * field(i, j, k);
+                    const Vec3 c{grid.coordinate(loc, 0, i), grid.coordinate(loc, 1, j),
+                                 grid.coordinate(loc, 2, k)};
+                    net += fv;
+                    moment += cross(c, fv);
+                }
+    };
+    accumulate(f.x, Location::FaceX, 0);
+    accumulate(f.y, Location::FaceY, 1);
+    accumulate(f.z, Location::FaceZ, 2);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(net[a], 0.0, 1e-12) << a;
+        EXPECT_NEAR(moment[a], total_torque[a], 1e-12) << a;
+    }
+}
+
+TEST(ImmersedBoundary, RotletSpreadingIsIndependentOfTheThreadCount) {
+    const StaggeredGrid grid(24, 12, 8, 0.125);
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 5000;
+    const PointArrays x = random_points(grid, n, rng);
+    PointArrays force, torque;
+    force.resize(n);
+    torque.resize(n);
+    for (int q = 0; q < n; ++q) {
+        force.set(q, {r(rng), r(rng), r(rng)});
+        torque.set(q, {r(rng), r(rng), r(rng)});
+    }
+    const std::vector<double> weight(n, 1.0);
+    Spreader spreader(grid);
+    const int saved = omp_get_max_threads();
+    VectorField one(grid), many(grid);
+    omp_set_num_threads(1);
+    spreader.spread(x, force, weight, one, &torque);
+    omp_set_num_threads(4);
+    spreader.spread(x, force, weight, many, &torque);
+    omp_set_num_threads(saved);
+    for (std::size_t q = 0; q < one.x.size(); ++q) ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
+    for (std::size_t q = 0; q < one.y.size(); ++q) ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
+    for (std::size_t q = 0; q < one.z.size(); ++q) ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
+}

@@ -1,17 +1,22 @@
 // Orbit of a stiff fiber in the shear plane (Jeffery 1922; benchmarks.md), with the real flow
 // solver, on two grids (fiber 8 and 6 grid spacings long, ds = dx as in the paper).
 //
-// Finding: the immersed-boundary fiber is a line of points that interpolate the fluid velocity
-// and carry forces along and across it, with no rotational coupling, so nothing resists the
-// rotation of a straight fiber aligned with the flow (it feels neither strain along itself nor
-// any force): the aligned state is a fixed point and the orbit period is infinite. The fiber
-// follows Jeffery's law in its slender limit r_e -> infinity, tan phi = tan phi0 + gamma_dot t,
-// the rotation of a material line; the finite-r_e term sin^2 phi / (r_e^2 + 1) that makes a
-// rod flip is absent. The test measures this: the r_e -> infinity law holds to 5e-3 rad over a
-// strain of 16 on both grids (measured 6.8e-4 and 6.6e-4 rad), and the best-fitting finite r_e
-// is large (> 30; measured: the top of the scanned range, 2900) on both, i.e. the hydrodynamic
-// width L / (r_e dx) is 0 to the test's precision on both grids. Re = 1, dt = 2e-3: the
-// material-line rotation does not depend on the coupling force's dt error (validation_buckling).
+// A line of immersed-boundary points that only interpolates the fluid velocity is a material
+// line: nothing resists the rotation of a straight fiber aligned with the flow, the aligned
+// state is a fixed point and the period is infinite (r_e -> infinity; checked below with the
+// rotational coupling off). The rotational coupling (fibers.rotational_coupling, docs/fibers.md)
+// also ties each segment's rotation to the fluid's local rotation (1/2) curl u over the
+// kernel's support, which gives the fiber a hydrodynamic thickness of the kernel's scale: it
+// flips. The test measures the period T from two successive passages through the gradient
+// axis, takes r_e from T = 2 pi (r_e + 1/r_e), and checks that Jeffery's angle law with that
+// single r_e follows phi(t) over the whole orbit (the shape, not only the period), and that
+// the hydrodynamic width L / (r_e dx) is about the same on both grids.
+//
+// Measured (beta = 0.5, Re = 1, dt = 2e-3): period 44.0 and r_e = 6.86 at L = 8 dx, 34.9 and
+// 5.36 at L = 6 dx: widths 1.17 and 1.12 dx; the angle law with that r_e holds to 1e-3 rad
+// over the whole orbit on both. Tolerance 1e-2 rad: ten times that, and well below what an r_e
+// 5 % off gives (checked; 20 % off gives 2.6 rad). Re = 1 keeps the run short (Re = 0.1 at
+// dt = 5e-4 gives an r_e 5 % larger, measured); r_e also depends on beta (9.5 at 0.25).
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fluid/NavierStokes.hpp"
@@ -30,8 +35,8 @@ struct Sample {
     double t, phi;
 };
 
-/// phi(t) of a fiber started at phi0 from the gradient axis in the shear plane.
-std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end) {
+/// phi(t) (unwrapped) of a fiber started at phi0 from the gradient axis in the shear plane.
+std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, double beta) {
     const double dt = 2e-3, reynolds = 1.0;
     const StaggeredGrid grid(3 * cells_per_length, 3 * cells_per_length, 2 * cells_per_length,
                              1.0 / cells_per_length);
@@ -41,6 +46,7 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end) {
     params.points = cells_per_length + 1;
     params.aspect_ratio = 16.0;
     params.bending_rigidity = 1.0; // stiff: 70 times the buckling threshold
+    params.rotational_coupling = beta;
     FiberSet fibers(1, params.points);
     test::place_arc(fibers, 0, {1.5, 1.5, 1.0}, {std::sin(phi0), std::cos(phi0), 0.0},
                     {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
@@ -57,16 +63,18 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end) {
         while (phi < previous - 0.5 * M_PI) phi += M_PI; // p and -p are the same fiber
         while (phi > previous + 0.5 * M_PI) phi -= M_PI;
         previous = phi;
-        if (step % 50 == 0) samples.push_back({step * dt, phi});
+        if (step % 10 == 0) samples.push_back({step * dt, phi});
     }
     return samples;
 }
 
-/// Jeffery's angle for aspect ratio r (r = infinity when r <= 0), from phi0 at t = 0.
+/// Jeffery's angle from the gradient axis for aspect ratio r (r <= 0: r = infinity), from
+/// phi0 at t = 0, unwrapped: tan phi = r tan psi with psi = t r / (r^2 + 1) + psi0.
 double jeffery(double r, double phi0, double t) {
     if (r <= 0.0) return std::atan(std::tan(phi0) + t);
     const double psi = t * r / (r * r + 1.0) + std::atan(std::tan(phi0) / r);
-    return std::atan2(r * std::sin(psi), std::cos(psi));
+    const double phi = std::atan2(r * std::sin(psi), std::cos(psi));
+    return phi + 2.0 * M_PI * std::round((psi - phi) / (2.0 * M_PI));
 }
 
 double max_error(const std::vector<Sample>& s, double r, double phi0) {
@@ -75,31 +83,70 @@ double max_error(const std::vector<Sample>& s, double r, double phi0) {
     return worst;
 }
 
-void check_grid(int cells_per_length) {
-    const double phi0 = 0.3;
-    const std::vector<Sample> s = run_orbit(cells_per_length, phi0, 16.0);
-    const double slender = max_error(s, 0.0, phi0);
-    double best_r = 0.0, best = 1e9;
-    for (double r = 2.0; r < 3000.0; r *= 1.05) {
-        const double e = max_error(s, r, phi0);
-        if (e < best) {
-            best = e;
-            best_r = r;
+/// First time phi reaches `level` (linear between samples); negative if never.
+double crossing(const std::vector<Sample>& s, double level) {
+    for (std::size_t i = 1; i < s.size(); ++i) {
+        if (s[i - 1].phi < level && s[i].phi >= level) {
+            const double f = (level - s[i - 1].phi) / (s[i].phi - s[i - 1].phi);
+            return s[i - 1].t + f * (s[i].t - s[i - 1].t);
         }
     }
-    std::printf("L = %d dx: max |phi - phi_J(r_e = inf)| = %.2e rad; best finite r_e = %.1f "
-                "(error %.2e); phi(16) = %.4f; error of r_e = 10: %.2e\n",
-                cells_per_length, slender, best_r, best, s.back().phi, max_error(s, 10.0, phi0));
-    EXPECT_LT(slender, 5e-3);
-    EXPECT_GT(best_r, 30.0);
-    // The test can tell a finite r_e: Jeffery's law with r_e = 10 (period 63) is off by ten
-    // times the tolerance (measured 0.066 rad).
-    EXPECT_GT(max_error(s, 10.0, phi0), 0.05);
-    EXPECT_LT(s.back().phi, 0.5 * M_PI);
+    return -1.0;
+}
+
+/// Measured orbit on one grid: r_e from the period, and the angle law's error with it.
+struct Orbit {
+    double period, r_e, width, error;
+};
+
+Orbit measure(int cells_per_length) {
+    const double phi0 = 0.3;
+    const std::vector<Sample> s = run_orbit(cells_per_length, phi0, 50.0, 0.5);
+    // Passages through the gradient axis (phi = pi, 2 pi) are fast and sharp: half a period.
+    const double t1 = crossing(s, M_PI);
+    const double t2 = crossing(s, 2.0 * M_PI);
+    Orbit o{};
+    if (t1 < 0.0 || t2 < 0.0) {
+        ADD_FAILURE() << "no full flip by t = 50 on L = " << cells_per_length << " dx";
+        return o;
+    }
+    o.period = 2.0 * (t2 - t1);
+    const double tau = o.period / (2.0 * M_PI);
+    o.r_e = 0.5 * (tau + std::sqrt(tau * tau - 4.0));
+    o.width = cells_per_length / o.r_e;
+    o.error = max_error(s, o.r_e, phi0);
+    std::printf("L = %d dx: period %.2f, r_e = %.2f, width L / (r_e dx) = %.3f dx, "
+                "max |phi - phi_J(r_e)| = %.4f rad over t = 50 (with r_e 5%% off: %.3f, "
+                "%.3f)\n",
+                cells_per_length, o.period, o.r_e, o.width, o.error,
+                max_error(s, 1.05 * o.r_e, phi0), max_error(s, o.r_e / 1.05, phi0));
+    EXPECT_LT(o.error, 1e-2);
+    EXPECT_GT(max_error(s, 1.05 * o.r_e, phi0), 1e-2);
+    EXPECT_GT(max_error(s, o.r_e / 1.05, phi0), 1e-2);
+    return o;
 }
 
 } // namespace
 
-TEST(JefferyOrbit, StiffFiberRotatesAsASlenderRodOnAFiberOf8GridSpacings) { check_grid(8); }
+TEST(JefferyOrbit, StiffFiberFollowsJefferysLawWithAWidthFixedInGridSpacings) {
+    const Orbit fine = measure(8);
+    const Orbit coarse = measure(6);
+    // A finite, rod-like r_e on both grids, and the same width in grid spacings (15 %).
+    EXPECT_GT(fine.r_e, 3.0);
+    EXPECT_GT(coarse.r_e, 3.0);
+    EXPECT_NEAR(fine.width / coarse.width, 1.0, 0.15);
+}
 
-TEST(JefferyOrbit, StiffFiberRotatesAsASlenderRodOnAFiberOf6GridSpacings) { check_grid(6); }
+TEST(JefferyOrbit, WithoutRotationalCouplingTheFiberIsAMaterialLine) {
+    const double phi0 = 0.3;
+    const std::vector<Sample> s = run_orbit(8, phi0, 16.0, 0.0);
+    const double slender = max_error(s, 0.0, phi0);
+    std::printf("beta = 0, L = 8 dx: max |phi - phi_J(r_e = inf)| = %.2e rad, error of "
+                "r_e = 10: %.2e\n",
+                slender, max_error(s, 10.0, phi0));
+    // tan phi = tan phi0 + t to 5e-3 rad (measured 6.8e-4), and a finite r_e = 10 is off by
+    // ten times that (measured 0.066 rad): the aligned state is a fixed point.
+    EXPECT_LT(slender, 5e-3);
+    EXPECT_GT(max_error(s, 10.0, phi0), 0.05);
+    EXPECT_LT(s.back().phi, 0.5 * M_PI);
+}

@@ -91,17 +91,23 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
             on_fibers = on_fibers - wf; // the fiber feels -F (DESIGN.md section 4 point 2)
             scale += norm(wf);
         }
+        // The rotlets of the rotational coupling carry no net force, but their round-off
+        // does reach the grid sum: their force scale is |N| / dx.
+        double rotlet_scale = 0.0;
+        for (std::size_t q = 0; q < fibers.total_points(); ++q) {
+            rotlet_scale += norm(fibers.coupling_torque.get(q)) / model.grid().dx();
+        }
         // Step 1 starts every fiber at the interpolated fluid velocity (exact for the linear
-        // Couette profile): F = 0 and both residuals must then be exactly zero.
+        // Couette profile): F = 0, and with it the fibers' residual is exactly zero.
         forced_steps += scale > 0.0 ? 1 : 0;
-        const double tol = 1e-11 * scale;
+        const double tol = 1e-11 * (scale + rotlet_scale);
         const double r_grid = norm(on_grid - net);
         const double r_fibers = norm(on_fibers + net);
         ASSERT_LE(r_grid, tol) << "step " << s << ": spread " << on_grid.x << ", " << on_grid.y
                                << ", " << on_grid.z << " vs net " << net.x << ", " << net.y
                                << ", " << net.z;
         ASSERT_LE(r_fibers, tol) << "step " << s;
-        worst_momentum = std::max(worst_momentum, std::max(r_grid, r_fibers) / scale);
+        worst_momentum = std::max(worst_momentum, std::max(r_grid, r_fibers) / (scale + rotlet_scale));
         if (norm(net) > largest_net) {
             largest_net = norm(net);
             largest_net_step = s;
