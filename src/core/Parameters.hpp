@@ -62,6 +62,11 @@ struct FiberParams {
     int points = 17;                 ///< N_p Lagrangian points per fiber, >= 3
     double bending_rigidity = 0.07;  ///< B~ = EI / (eta gamma_dot L^4)
     std::uint64_t seed = 1;          ///< random placement seed
+    /// "lattice": nearly flow-aligned on a jittered lattice (reaches the paper's densest
+    /// cases); "random": random sequential addition with directions within
+    /// `orientation_spread` of x (a disordered start, jams at lower phi).
+    std::string placement = "lattice";
+    double orientation_spread = 0.5; ///< half-angle (rad) of the "random" directions' cone
     /// beta in [0, 0.75]: each segment's rotation is coupled to the fluid's local rotation
     /// (1/2) curl u as well as its points' velocities (rotlets; docs/fibers.md), the couple
     /// removing the share beta of the rotational slip per step. It gives the fiber a finite

@@ -7,9 +7,14 @@
 ///  1. check that no point is within 1.5 dx of a wall (InstabilityError otherwise);
 ///  2. U_ib^n = J u^n at X^n (previous_fluid_velocity keeps U_ib^(n-1));
 ///  3. F = (U^n - U_ib^n) / dt, the force of the fiber on the fluid (DESIGN.md section 4.2);
-///  4. body_force = S((pi/4) r_p^2 w_p ds F) at X^n (overwritten): the same F the fiber feels
-///     as -F, so the momentum given to the fluid is exactly the one taken from the fibers;
-///  5. the fiber solve (FiberSolver): X^(n+1), U^(n+1).
+///  4. with fibers.rotational_coupling = beta > 0: Omega = (1/2) curl u at X^n; per segment the
+///     slip of its rotation against Omega, the torque N = beta I slip / dt it gives the fluid
+///     (half at each point, FiberSet::coupling_torque) and the couple -N it feels
+///     (FiberSet::rotation_force); docs/fibers.md, "Rotational coupling";
+///  5. body_force = S((pi/4) r_p^2 w_p ds F) + rotlets of N at X^n (overwritten): the same F
+///     the fiber feels as -F, so the momentum given to the fluid is exactly the one taken
+///     from the fibers (and the angular momentum of N likewise);
+///  6. the fiber solve (FiberSolver): X^(n+1), U^(n+1).
 /// The caller then advances the fluid with that body force: u^(n+1).
 
 #include "core/Parameters.hpp"

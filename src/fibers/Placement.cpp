@@ -350,6 +350,128 @@ Placement place_random(const FiberParams& fibers, const DomainParams& domain, co
     return result;
 }
 
+/// Random sequential addition (fibers.placement = "random"): straight fibers one after the
+/// other at a uniform random centre (y within the band that keeps both ends off the walls'
+/// margin) and a direction uniform on the cap of half-angle `orientation_spread` about x, kept
+/// if its axis is at least d + h_r from every fiber placed before (exact segment distance,
+/// minimum image), else redrawn. The neighbours are found on a grid of cells at least one
+/// fiber length plus d + h_r wide: two fibers whose centres are farther apart cannot touch.
+Placement place_sequential(const FiberParams& fibers, const DomainParams& domain,
+                           const Box& box) {
+    const long n = fiber_count_for(fibers.volume_fraction, fibers.aspect_ratio, domain.volume());
+    Placement result;
+    result.fibers = FiberSet(static_cast<int>(n), fibers.points);
+    result.volume_fraction = volume_fraction_of(n, fibers, domain);
+    if (n == 0) {
+        return result;
+    }
+    const double reach = 1.0 + box.contact;
+    const int cx = std::max(1, static_cast<int>(std::floor(box.lx / reach)));
+    const int cy = std::max(1, static_cast<int>(std::floor(box.ly / reach)));
+    const int cz = std::max(1, static_cast<int>(std::floor(box.lz / reach)));
+    std::vector<std::vector<int>> cell(static_cast<std::size_t>(cx) * cy * cz);
+    auto cell_of = [&](const Vec3& c, int& i, int& j, int& k) {
+        i = std::min(cx - 1, static_cast<int>(c.x / box.lx * cx));
+        j = std::clamp(static_cast<int>(c.y / box.ly * cy), 0, cy - 1);
+        k = std::min(cz - 1, static_cast<int>(c.z / box.lz * cz));
+    };
+    // Images beside the nearest one are within reach only in a box under two reaches.
+    const int image_x = box.lx < 2.0 * reach ? 1 : 0;
+    const int image_z = box.lz < 2.0 * reach ? 1 : 0;
+    std::vector<Vec3> center(static_cast<std::size_t>(n));
+    std::vector<Vec3> axis(static_cast<std::size_t>(n));
+    std::mt19937_64 rng(fibers.seed);
+    const double cos_spread = std::cos(fibers.orientation_spread);
+    const double pi = std::numbers::pi;
+    // Attempts per fiber before giving up: the acceptance rate falls steeply near jamming, so
+    // running out of attempts is the jamming criterion.
+    constexpr long attempts = 5000;
+    for (long f = 0; f < n; ++f) {
+        bool placed = false;
+        for (long attempt = 0; attempt < attempts && !placed; ++attempt) {
+            const double cos_theta = 1.0 - uniform01(rng) * (1.0 - cos_spread);
+            const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+            const double psi = 2.0 * pi * uniform01(rng);
+            const Vec3 t{cos_theta, sin_theta * std::cos(psi), sin_theta * std::sin(psi)};
+            const double half = 0.5 * std::abs(t.y);
+            const double y_low = box.wall_margin + half;
+            const double y_high = box.ly - box.wall_margin - half;
+            const double ux = uniform01(rng);
+            const double uy = uniform01(rng);
+            const double uz = uniform01(rng);
+            if (!(y_high > y_low)) {
+                continue;
+            }
+            const Vec3 c{ux * box.lx, y_low + uy * (y_high - y_low), uz * box.lz};
+            int i = 0, j = 0, k = 0;
+            cell_of(c, i, j, k);
+            bool clear = true;
+            for (int di = -1; di <= 1 && clear; ++di) {
+                for (int dj = -1; dj <= 1 && clear; ++dj) {
+                    const int jj = j + dj;
+                    if (jj < 0 || jj >= cy) {
+                        continue;
+                    }
+                    for (int dk = -1; dk <= 1 && clear; ++dk) {
+                        // With fewer than 3 cells in a direction the wrapped neighbours repeat;
+                        // visiting a cell twice only repeats a check.
+                        const int ii = (i + di + cx) % cx;
+                        const int kk = (k + dk + cz) % cz;
+                        const auto& members =
+                            cell[(static_cast<std::size_t>(ii) * cy + jj) * cz + kk];
+                        for (const int other : members) {
+                            const Vec3 r0 = placement_geometry::minimum_image(
+                                center[static_cast<std::size_t>(other)] - c, box.lx, box.lz);
+                            const Vec3 a = axis[static_cast<std::size_t>(other)];
+                            // In a box under two fiber lengths an image next to the nearest
+                            // one can come close too: every image within reach is checked.
+                            for (int sx = -image_x; sx <= image_x && clear; ++sx) {
+                                for (int sz = -image_z; sz <= image_z && clear; ++sz) {
+                                    const Vec3 r = r0 + Vec3{sx * box.lx, 0.0, sz * box.lz};
+                                    if (norm(r) >= reach) {
+                                        continue;
+                                    }
+                                    const double dist = placement_geometry::segment_distance(
+                                        c - 0.5 * t, c + 0.5 * t, c + r - 0.5 * a,
+                                        c + r + 0.5 * a);
+                                    clear = dist >= box.contact;
+                                }
+                            }
+                            if (!clear) {
+                                break;
+                            }
+                        }
+                    }
+                }
+            }
+            if (clear) {
+                center[static_cast<std::size_t>(f)] = c;
+                axis[static_cast<std::size_t>(f)] = t;
+                cell[(static_cast<std::size_t>(i) * cy + j) * cz + k].push_back(
+                    static_cast<int>(f));
+                set_straight(result.fibers, static_cast<int>(f), c, t);
+                placed = true;
+            }
+        }
+        if (!placed) {
+            std::ostringstream msg;
+            msg << "fibers.volume_fraction = " << fibers.volume_fraction << " (" << n
+                << " fibers of aspect ratio " << fibers.aspect_ratio
+                << ") cannot be placed by fibers.placement = \"random\" with "
+                   "fibers.orientation_spread = "
+                << fibers.orientation_spread << " rad in the " << box_text(domain)
+                << " box: random sequential addition jammed after " << f
+                << " fibers, a volume fraction of " << volume_fraction_of(f, fibers, domain)
+                << " (the largest it reached; a smaller orientation_spread packs more, and "
+                   "fibers.placement = \"lattice\" reaches "
+                << volume_fraction_of(max_capacity(box), fibers, domain) << ")";
+            throw InputError(msg.str());
+        }
+    }
+    result.fibers.previous_position = result.fibers.position;
+    return result;
+}
+
 /// Sets fiber f to the shape of `spec` (see place_fibers).
 void set_from_spec(FiberSet& set, int f, const FiberSpec& spec) {
     const std::string name = "fibers.list[" + std::to_string(f) + "]";
@@ -457,6 +579,13 @@ Placement place_fibers(const FiberParams& fibers, const DomainParams& domain, do
     }
     if (!(fibers.volume_fraction >= 0.0)) {
         throw InputError("fibers.volume_fraction must be >= 0");
+    }
+    if (fibers.placement == "random") {
+        return place_sequential(fibers, domain, box);
+    }
+    if (fibers.placement != "lattice") {
+        throw InputError("fibers.placement = \"" + fibers.placement +
+                         "\": must be \"lattice\" or \"random\"");
     }
     return place_random(fibers, domain, box);
 }

@@ -298,6 +298,8 @@ void read_parameters(const toml::table& root, Parameters& p) {
         r.integer("points", p.fibers.points);
         r.real("bending_rigidity", p.fibers.bending_rigidity);
         r.real("rotational_coupling", p.fibers.rotational_coupling);
+        r.string("placement", p.fibers.placement);
+        r.real("orientation_spread", p.fibers.orientation_spread);
         if (const toml::node* n = r.find("seed")) {
             const long long seed = as_integer("fibers.seed", *n);
             if (seed < 0) {
@@ -571,6 +573,11 @@ const std::vector<KeyInfo>& config_keys() {
          "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
          "0 = fibers rotate as material lines (docs/fibers.md)"},
         {"fibers.seed", "-", "an integer >= 0", "random placement seed"},
+        {"fibers.placement", "-", "\"lattice\" or \"random\"",
+         "random placement: nearly flow-aligned on a jittered lattice, or random sequential "
+         "addition within fibers.orientation_spread of x"},
+        {"fibers.orientation_spread", "rad", "in (0, pi/2]",
+         "half-angle of the cone of directions about x of fibers.placement = \"random\""},
         {"fibers.list", "-", "an array of tables", "explicit fibers, replacing random placement"},
         {"fibers.list.center", "L", "3 numbers, inside the box",
          "centre of mass of an explicit fiber"},
@@ -776,6 +783,10 @@ void validate(const Parameters& p) {
         out_of_range("fibers.points", std::to_string(f.points));
     }
     require(finite_positive(f.bending_rigidity), "fibers.bending_rigidity", f.bending_rigidity);
+    require_choice("fibers.placement", f.placement, {"lattice", "random"});
+    require(std::isfinite(f.orientation_spread) && f.orientation_spread > 0.0 &&
+                f.orientation_spread <= 0.5 * std::numbers::pi,
+            "fibers.orientation_spread", f.orientation_spread);
     require(std::isfinite(f.rotational_coupling) && f.rotational_coupling >= 0.0 &&
                 f.rotational_coupling <= 0.75,
             "fibers.rotational_coupling", f.rotational_coupling);
@@ -908,6 +919,8 @@ std::string to_toml(const Parameters& p) {
     line("fibers", "points", std::to_string(p.fibers.points));
     line("fibers", "bending_rigidity", real(p.fibers.bending_rigidity));
     line("fibers", "rotational_coupling", real(p.fibers.rotational_coupling));
+    line("fibers", "placement", escape_string(p.fibers.placement));
+    line("fibers", "orientation_spread", real(p.fibers.orientation_spread));
     line("fibers", "seed", std::to_string(p.fibers.seed));
     if (p.fibers.list.empty()) {
         line("fibers", "list", "[]");

@@ -359,3 +359,100 @@ TEST(PlacementList, ErrorsNameTheFiber) {
     fibers.volume_fraction = 0.1;
     EXPECT_NE(message(fibers).find("fibers.list and fibers.volume_fraction"), std::string::npos);
 }
+
+// fibers.placement = "random": random sequential addition within a cone about x.
+namespace {
+
+FiberParams sequential_fibers(double phi, double spread, std::uint64_t seed = 7) {
+    FiberParams f = random_fibers(phi, 16.0, seed);
+    f.placement = "random";
+    f.orientation_spread = spread;
+    return f;
+}
+
+/// Smallest surface gap over all pairs and all their periodic images next to the nearest one
+/// (what a box under two fiber lengths needs), brute force.
+double min_gap_all_images(const FiberSet& set, const DomainParams& domain, double diameter) {
+    const int n = set.count();
+    const int last = set.points_per_fiber() - 1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+        const Vec3 a0 = set.position.get(set.index(i, 0));
+        const Vec3 a1 = set.position.get(set.index(i, last));
+        for (int j = i + 1; j < n; ++j) {
+            const Vec3 b0 = set.position.get(set.index(j, 0));
+            const Vec3 b1 = set.position.get(set.index(j, last));
+            for (int sx = -2; sx <= 2; ++sx) {
+                for (int sz = -2; sz <= 2; ++sz) {
+                    const Vec3 s{sx * domain.size[0], 0.0, sz * domain.size[2]};
+                    best = std::min(best, segment_distance(a0, a1, b0 + s, b1 + s) - diameter);
+                }
+            }
+        }
+    }
+    return best;
+}
+
+} // namespace
+
+TEST(PlacementRandom, KeepsTheGapsTheWallMarginAndTheCone) {
+    const DomainParams domain = box(3, 2, 3, 16);
+    const FiberParams fibers = sequential_fibers(0.12, 0.5);
+    const Placement pl = place_fibers(fibers, domain, 0.05);
+    EXPECT_EQ(pl.fibers.count(), fiber_count_for(0.12, 16.0, 18.0));
+    expect_valid(pl, fibers, domain, 0.05);
+    // Every direction within the cone, and the cone filled: uniform on the cap of half-angle
+    // 0.5 gives <sin^2 theta> = (2 - cos(a) (sin^2 a + 2))/(3 (1 - cos a)) = 0.119 (the
+    // lattice keeps tilts below 0.2 rad, <sin^2> < 0.04).
+    double mean_sin2 = 0.0;
+    for (int f = 0; f < pl.fibers.count(); ++f) {
+        const Vec3 p = pl.fibers.end_to_end(f);
+        const double cos_theta = p.x / norm(p);
+        EXPECT_GE(cos_theta, std::cos(0.5) - 1e-12) << "fiber " << f;
+        mean_sin2 += 1.0 - cos_theta * cos_theta;
+    }
+    mean_sin2 /= pl.fibers.count();
+    const double a = 0.5;
+    const double expected =
+        (2.0 - std::cos(a) * (std::sin(a) * std::sin(a) + 2.0)) / (3.0 * (1.0 - std::cos(a)));
+    // Sequential addition favours the directions that fit, so only roughly uniform: 25 %.
+    EXPECT_NEAR(mean_sin2, expected, 0.25 * expected);
+}
+
+TEST(PlacementRandom, ChecksEveryPeriodicImageInABoxOfTwoFiberLengths) {
+    // Lx = Lz = 2 L: a fiber can come close to the image of another next to the nearest one.
+    const DomainParams domain = box(2, 2, 2, 16);
+    const FiberParams fibers = sequential_fibers(0.1, 0.3);
+    const Placement pl = place_fibers(fibers, domain, 0.05);
+    const double d = fibers.diameter();
+    EXPECT_GE(min_gap_all_images(pl.fibers, domain, d), 0.05 * d);
+}
+
+TEST(PlacementRandom, DeterministicBySeed) {
+    const DomainParams domain = box(3, 2, 3, 16);
+    const Placement a = place_fibers(sequential_fibers(0.05, 0.5, 3), domain, 0.05);
+    const Placement b = place_fibers(sequential_fibers(0.05, 0.5, 3), domain, 0.05);
+    const Placement c = place_fibers(sequential_fibers(0.05, 0.5, 4), domain, 0.05);
+    ASSERT_EQ(a.fibers.total_points(), c.fibers.total_points());
+    bool differs = false;
+    for (std::size_t i = 0; i < a.fibers.total_points(); ++i) {
+        ASSERT_EQ(a.fibers.position.get(i).x, b.fibers.position.get(i).x);
+        ASSERT_EQ(a.fibers.position.get(i).z, b.fibers.position.get(i).z);
+        differs = differs || a.fibers.position.get(i).y != c.fibers.position.get(i).y;
+    }
+    EXPECT_TRUE(differs);
+}
+
+TEST(PlacementRandom, JammingNamesTheVolumeFractionReached) {
+    // Isotropic rods of AR 16 jam far below 0.2 (Onsager: phi ~ d/L for random directions).
+    const DomainParams domain = box(3, 2, 3, 16);
+    try {
+        place_fibers(sequential_fibers(0.2, 0.5 * std::numbers::pi), domain, 0.05);
+        FAIL() << "no InputError for isotropic rods at phi = 0.2";
+    } catch (const InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("fibers.placement = \"random\""), std::string::npos) << msg;
+        EXPECT_NE(msg.find("jammed after"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("fibers.placement = \"lattice\" reaches"), std::string::npos) << msg;
+    }
+}
