@@ -1,7 +1,8 @@
 // Fiber-fiber interactions in real flow (issue 4, "What it must show"): two fibers crossing at
 // right angles that the shear drives together do not pass through each other at K = 100 (one
 // pair record for their one contact) and do with the paper's literal stiffness; a dense
-// phi = 0.15 run stays stable and off the walls; two parallel fibers squeezed by the shear
+// phi = 0.15 run with contacts stays stable, off the walls and with small overlaps at K = 100,
+// and overlaps deeply with the paper's stiffness; two parallel fibers squeezed by the shear
 // approach more slowly once inside the lubrication range, smoothly, and separate.
 #include "io/Config.hpp"
 #include "simulation/Model.hpp"
@@ -107,34 +108,67 @@ TEST(Interactions, CrossedFibersPassThroughWithThePapersLiteralStiffness) {
     EXPECT_GT(max_overlap, 0.15);
 }
 
-TEST(Interactions, DenseLatticeRunStaysStable) {
-    // phi = 0.15, AR = 16, 2 x 2 x 2 L at 32^3, dt = 1e-4, strain 0.2 (the lattice start of
-    // Placement: nearly flow-aligned rows, which the shear does not bring into contact in this
-    // strain). Stable, overlaps within limits.max_overlap, no point within 1.5 dx of a wall.
+/// A dense run: phi = 0.15, AR = 16, 2 x 2 x 2 L at 32^3, dt = 1e-4, strain 0.3, started
+/// disordered (fibers.placement = "random" within 0.4 rad of x: the lattice start stays
+/// nearly aligned and has no contact for several strain units). Returns the largest overlap
+/// (d), the contacts per fiber at the end, the smallest wall distance (L) over all steps.
+struct DenseRun {
+    double max_overlap = 0.0;
+    double contacts = 0.0;
+    double min_wall = 1e300;
+    long fibers = 0;
+};
+
+DenseRun dense_run(const std::string& contact) {
     Model model(parse_config("[domain]\nsize = [2.0, 2.0, 2.0]\ncells = [32, 32, 32]\n"
-                             "[time]\ndt = 1e-4\nstrain = 0.2\n"
-                             "[fibers]\nvolume_fraction = 0.15\n"));
+                             "[time]\ndt = 1e-4\nstrain = 0.3\n"
+                             "[fibers]\nvolume_fraction = 0.15\nplacement = \"random\"\n"
+                             "orientation_spread = 0.4\n" +
+                             contact));
     const Suspension& s = *model.suspension();
     EXPECT_NEAR(model.fiber_volume_fraction(), 0.15, 1e-3);
-    const double dx = 1.0 / 16.0;
-    double max_overlap = 0.0;
-    double min_wall = 1e300;
-    double contacts = 0.0;
-    for (long n = 1; n <= 2000; ++n) {
+    DenseRun r;
+    r.fibers = model.fiber_count();
+    for (long n = 1; n <= 3000; ++n) {
         model.step();
         const InteractionDiagnostics d = s.interactions().diagnostics();
-        max_overlap = std::max(max_overlap, d.max_overlap);
-        min_wall = std::min(min_wall, d.min_wall_distance);
-        contacts = std::max(contacts, d.contacts_per_fiber);
+        r.max_overlap = std::max(r.max_overlap, d.max_overlap);
+        r.min_wall = std::min(r.min_wall, d.min_wall_distance);
+        r.contacts = d.contacts_per_fiber;
         if (n % 500 == 0) {
             EXPECT_NO_THROW(model.check_stability(n, 1e-4 * static_cast<double>(n)));
         }
     }
-    std::printf("dense lattice: %ld fibers, max overlap %.2e d, max contacts per fiber %.3f, "
+    return r;
+}
+
+TEST(Interactions, DenseRunStaysStableWithContactsAndSmallOverlaps) {
+    // Default contact law (K = 100). Measured: 0.30 contacts per fiber at strain 0.3, max
+    // overlap over every step 1.9e-2 d (brief peaks: the output samples every 0.05 strain
+    // see 4e-3 to 5e-3 d), min wall distance 0.125 L > 1.5 dx. The bound 0.05 d is 2.6 times
+    // that and a fourteenth of what the paper's literal law gives in the same run (below).
+    const DenseRun r = dense_run("");
+    std::printf("dense run, K = 100: %ld fibers, max overlap %.2e d, contacts per fiber %.3f "
+                "at strain 0.3, min wall distance %.4f L\n",
+                r.fibers, r.max_overlap, r.contacts, r.min_wall);
+    EXPECT_GT(r.contacts, 0.1);
+    EXPECT_GT(r.max_overlap, 0.0);
+    EXPECT_LT(r.max_overlap, 0.05);
+    EXPECT_GT(r.min_wall, 1.5 / 16.0);
+}
+
+TEST(Interactions, DenseRunWithThePapersLiteralStiffnessOverlapsDeeply) {
+    // contact.stiffness = "paper" (F_n = F0 (|delta|/L)^1.5) with the overlap stop raised:
+    // the same run, the evidence for the default (docs/interactions.md). Measured: overlaps
+    // grow with strain, 0.71 d at strain 0.3 (0.89 d at 0.5): fibers go through each other,
+    // 37 times the K = 100 overlap; the contact stress is then negligible (eta_contact
+    // 1.5e-5 against 0.034 with K = 100 over strain 0.5).
+    const DenseRun r = dense_run("[contact]\nstiffness = \"paper\"\n[limits]\nmax_overlap = 10\n");
+    std::printf("dense run, paper stiffness: max overlap %.3f d, contacts per fiber %.3f, "
                 "min wall distance %.4f L\n",
-                model.fiber_count(), max_overlap, contacts, min_wall);
-    EXPECT_LT(max_overlap, 0.5);
-    EXPECT_GT(min_wall, 1.5 * dx);
+                r.max_overlap, r.contacts, r.min_wall);
+    EXPECT_GT(r.max_overlap, 0.2);
+    EXPECT_GT(r.min_wall, 1.5 / 16.0);
 }
 
 } // namespace
