@@ -44,8 +44,8 @@ struct Identity {
     double pair_xy = 0.0;   ///< window mean of the pair virial's xy part
 };
 
-Identity run_identity(int nx, int nz, double tilt_jitter, double phi_expected) {
-    Model model(parse_config(array_case(nx, nz, tilt_jitter)));
+Identity run_identity_text(const std::string& text, double phi_expected, const char* name) {
+    Model model(parse_config(text));
     EXPECT_NEAR(model.fiber_volume_fraction(), phi_expected, 0.005);
     Identity id;
     int samples = 0;
@@ -64,9 +64,15 @@ Identity run_identity(int nx, int nz, double tilt_jitter, double phi_expected) {
     id.eta_r /= samples;
     id.momentum /= samples;
     id.pair_xy /= samples;
-    std::printf("%d x %d fibers, phi = %.4f: eta_r = %.5f, wall - Reynolds = %.5f, pair xy = %.2e\n",
-                nx, nz, model.fiber_volume_fraction(), id.eta_r, id.momentum, id.pair_xy);
+    std::printf("%s, %ld fibers, phi = %.4f: eta_r = %.5f, wall - Reynolds = %.5f, "
+                "pair xy = %.2e\n",
+                name, model.fiber_count(), model.fiber_volume_fraction(), id.eta_r, id.momentum,
+                id.pair_xy);
     return id;
+}
+
+Identity run_identity(int nx, int nz, double tilt_jitter, double phi_expected) {
+    return run_identity_text(array_case(nx, nz, tilt_jitter), phi_expected, "array");
 }
 
 // Tolerance. In steady state the identity is exact up to the discretisation of the moment;
@@ -95,6 +101,22 @@ TEST(Stress, EtaFromFiberStressEqualsWallStressDenseLubricated) {
     const Identity id = run_identity(20, 8, 0.004, 0.145);
     expect_identity(id);
     EXPECT_NE(id.pair_xy, 0.0);
+}
+
+TEST(Stress, EtaFromFiberStressEqualsWallStressDenseWithContacts) {
+    // phi = 0.15 started disordered (random sequential addition within 0.4 rad of x), so that
+    // fibers meet from the first steps and the pair virial (contact and lubrication) carries
+    // part of the stress: measured 0.3 contacts per fiber at strain 0.3 in the 2 L box of
+    // validation_interactions. Measured: 165 fibers, eta_r 1.26819 against wall - Reynolds
+    // 1.26788, the pair virial 5.2 % of eta_r - 1 (must exceed 2 %).
+    const std::string text = "[domain]\nsize = [1.5, 1.5, 1.5]\ncells = [24, 24, 24]\n"
+                             "[time]\ndt = 1e-4\nstrain = 0.3\n"
+                             "[fibers]\nvolume_fraction = 0.15\nplacement = \"random\"\n"
+                             "orientation_spread = 0.4\n";
+    const Identity id = run_identity_text(text, 0.15, "random start");
+    std::printf("pair share of eta_r - 1: %.3f\n", id.pair_xy / (id.eta_r - 1.0));
+    expect_identity(id);
+    EXPECT_GT(id.pair_xy, 0.02 * (id.eta_r - 1.0));
 }
 
 } // namespace
