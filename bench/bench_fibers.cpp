@@ -129,8 +129,42 @@ void BM_Spread(benchmark::State& state) {
     set_counter(state, c.fibers.total_points());
 }
 
+/// (1/2) curl u at every point (the rotational coupling's interpolation).
+void BM_InterpolateRotation(benchmark::State& state) {
+    const int n = static_cast<int>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    Case& c = get_case(n);
+    PointArrays out;
+    out.resize(c.fibers.total_points());
+    for (auto _ : state) {
+        interpolate_rotation(c.grid, c.u, c.fibers.position, out);
+        benchmark::ClobberMemory();
+    }
+    set_counter(state, c.fibers.total_points());
+}
+
+/// Spreading of forces and rotlets together, as the rotational coupling does.
+void BM_SpreadWithTorques(benchmark::State& state) {
+    const int n = static_cast<int>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    Case& c = get_case(n);
+    Spreader spreader(c.grid);
+    PointArrays force, torque;
+    force.resize(c.fibers.total_points());
+    torque.resize(c.fibers.total_points());
+    force.fill(1.0);
+    torque.fill(1e-3);
+    const std::vector<double> weight(c.fibers.total_points(), 1e-3);
+    for (auto _ : state) {
+        spreader.spread(c.fibers.position, force, weight, c.force, &torque);
+        benchmark::ClobberMemory();
+    }
+    set_counter(state, c.fibers.total_points());
+}
+
 /// The whole coupled sub-step (ImmersedFibers::advance: wall check, interpolation, force,
-/// spreading, fiber solve) of the lattice in shear; the fibers move with the flow.
+/// spreading, fiber solve) of the lattice in shear; the fibers move with the flow. The third
+/// argument is fibers.rotational_coupling x 100 (50: the default; 0: off).
 void BM_CouplingStep(benchmark::State& state) {
     const int n = static_cast<int>(state.range(0));
     omp_set_num_threads(static_cast<int>(state.range(1)));
@@ -138,6 +172,7 @@ void BM_CouplingStep(benchmark::State& state) {
     FiberParams params;
     params.points = points;
     params.bending_rigidity = 0.07;
+    params.rotational_coupling = 0.01 * static_cast<double>(state.range(2));
     ImmersedFibers immersed(c.grid, c.fibers, params, 0.1, 1e-4);
     immersed.initialize(c.u);
     for (auto _ : state) {
@@ -162,11 +197,24 @@ void fiber_args(benchmark::internal::Benchmark* b) {
     b->ArgNames({"fibers", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
+void coupling_args(benchmark::internal::Benchmark* b) {
+    for (int n : {1000, 10000, 100000}) {
+        for (int threads : {1, 2}) {
+            for (int beta : {50, 0}) {
+                b->Args({n, threads, beta});
+            }
+        }
+    }
+    b->ArgNames({"fibers", "threads", "beta100"})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 } // namespace
 
 BENCHMARK(BM_FiberSolve)->Apply(fiber_args);
 BENCHMARK(BM_Interpolate)->Apply(fiber_args);
 BENCHMARK(BM_Spread)->Apply(fiber_args);
-BENCHMARK(BM_CouplingStep)->Apply(fiber_args);
+BENCHMARK(BM_InterpolateRotation)->Apply(fiber_args);
+BENCHMARK(BM_SpreadWithTorques)->Apply(fiber_args);
+BENCHMARK(BM_CouplingStep)->Apply(coupling_args);
 
 BENCHMARK_MAIN();
