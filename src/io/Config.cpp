@@ -695,8 +695,9 @@ strain = 3.0
 average_from = 1.5
 
 [fibers]
-volume_fraction = 0.05
+volume_fraction = 0.1
 aspect_ratio = 16
+placement = "random"
 
 [output]
 every = 0.05
