@@ -158,6 +158,47 @@ inline Vec3 gather_gradient(const Field<Loc>& field, const PointStencil& s,
     return g;
 }
 
+/// gather and gather_gradient in one pass over the 27 values (the same sums, so the value is
+/// bitwise the one gather gives).
+template <Location Loc>
+inline double gather_with_gradient(const Field<Loc>& field, const PointStencil& s,
+                                   const StencilDerivative& ds, Vec3& g) {
+    constexpr int ox = offset_choice<Loc>(0);
+    constexpr int oy = offset_choice<Loc>(1);
+    constexpr int oz = offset_choice<Loc>(2);
+    const Triple ix = wrapped(s.first[0][ox], field.ni());
+    const Triple iz = wrapped(s.first[2][oz], field.nk());
+    const int kk[3] = {iz.i0, iz.i1, iz.i2};
+    const int j0 = s.first[1][oy];
+    const double* wx = s.weight[0][ox];
+    const double* wy = s.weight[1][oy];
+    const double* wz = s.weight[2][oz];
+    const double* dx = ds.weight[0][ox];
+    const double* dy = ds.weight[1][oy];
+    const double* dz = ds.weight[2][oz];
+    const double* data = field.data();
+    const long sj = field.stride_j();
+    double sum = 0.0;
+    g = Vec3{};
+    for (int c = 0; c < 3; ++c) {
+        const double* plane = data + field.index(0, j0, kk[c]);
+        double sum_y = 0.0, ax = 0.0, ay = 0.0;
+        for (int b = 0; b < 3; ++b) {
+            const double* row = plane + b * sj;
+            const double u0 = row[ix.i0], u1 = row[ix.i1], u2 = row[ix.i2];
+            const double along = wx[0] * u0 + wx[1] * u1 + wx[2] * u2;
+            sum_y += wy[b] * along;
+            ax += wy[b] * (dx[0] * u0 + dx[1] * u1 + dx[2] * u2);
+            ay += dy[b] * along;
+        }
+        sum += wz[c] * sum_y;
+        g.x += wz[c] * ax;
+        g.y += wz[c] * ay;
+        g.z += dz[c] * sum_y;
+    }
+    return sum;
+}
+
 /// Adds value w_x w_y w_z + gx dw_x w_y w_z + gy w_x dw_y w_z + gz w_x w_y dw_z into the
 /// 3 x 3 x 3 faces of a point (the force and rotlet of one point on one component), ghosts
 /// included as in scatter.
@@ -345,6 +386,38 @@ void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
         out.x[p] = half_inv_h * (gw.y - gv.z);
         out.y[p] = half_inv_h * (gu.z - gw.x);
         out.z[p] = half_inv_h * (gv.x - gu.y);
+    }
+}
+
+void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
+                               const PointArrays& positions, PointArrays& velocity,
+                               PointArrays& rotation) {
+    const std::size_t n = positions.x.size();
+    if (velocity.x.size() != n) {
+        velocity.resize(n);
+    }
+    if (rotation.x.size() != n) {
+        rotation.resize(n);
+    }
+    const double inv_h = 1.0 / grid.dx();
+    const int cells[3] = {grid.nx(), grid.ny(), grid.nz()};
+    const double inv_cells[3] = {1.0 / grid.nx(), 1.0 / grid.ny(), 1.0 / grid.nz()};
+    const double half_inv_h = 0.5 * inv_h;
+    const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        const double coord[3] = {positions.x[p] * inv_h, positions.y[p] * inv_h,
+                                 positions.z[p] * inv_h};
+        const PointStencil s = point_stencil(coord, cells, inv_cells);
+        const StencilDerivative d = stencil_derivative(coord);
+        Vec3 gu, gv, gw;
+        velocity.x[p] = gather_with_gradient(u.x, s, d, gu);
+        velocity.y[p] = gather_with_gradient(u.y, s, d, gv);
+        velocity.z[p] = gather_with_gradient(u.z, s, d, gw);
+        rotation.x[p] = half_inv_h * (gw.y - gv.z);
+        rotation.y[p] = half_inv_h * (gu.z - gw.x);
+        rotation.z[p] = half_inv_h * (gv.x - gu.y);
     }
 }
 

@@ -35,6 +35,12 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
 void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
                           const PointArrays& positions, PointArrays& out);
 
+/// interpolate and interpolate_rotation in one pass (one stencil per point, each velocity
+/// value read once): the same velocity and rotation as the two calls give.
+void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
+                               const PointArrays& positions, PointArrays& velocity,
+                               PointArrays& rotation);
+
 /// Sets a body-force field (per unit volume) to sum_p weight[p] force[p] delta_h(x - X_p).
 /// Threaded without races by two-colouring slabs of x-cells (each slab at least 3 cells wide,
 /// so slabs of one colour never touch the same faces): every face receives its contributions

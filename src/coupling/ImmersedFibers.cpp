@@ -58,7 +58,11 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
 
     double t0 = omp_get_wtime();
     std::swap(f.previous_fluid_velocity, f.fluid_velocity);
-    interpolate(m_grid, u, f.position, f.fluid_velocity);
+    if (m_rotational) {
+        interpolate_with_rotation(m_grid, u, f.position, f.fluid_velocity, m_fluid_rotation);
+    } else {
+        interpolate(m_grid, u, f.position, f.fluid_velocity);
+    }
     const long n = static_cast<long>(f.total_points());
     const double inv_dt = 1.0 / m_dt;
     double fx = 0.0, fy = 0.0, fz = 0.0;
@@ -76,7 +80,7 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
     m_timers.interpolation += t1 - t0;
 
     if (m_rotational) {
-        rotational_coupling(u);
+        rotational_coupling();
     }
     double t1r = omp_get_wtime();
     m_timers.interpolation += t1r - t1;
@@ -90,9 +94,8 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
     m_timers.fiber_solve += omp_get_wtime() - t2;
 }
 
-void ImmersedFibers::rotational_coupling(const VectorField& u) {
+void ImmersedFibers::rotational_coupling() {
     FiberSet& f = m_fibers;
-    interpolate_rotation(m_grid, u, f.position, m_fluid_rotation);
     const int np = f.points_per_fiber();
     const int count = f.count();
     const double ds = f.segment_length();

@@ -65,7 +65,8 @@ class ImmersedFibers {
   private:
     /// Fills fibers.coupling_torque (the rotlets for the fluid) and fibers.rotation_force (the couples the
     /// fibers feel) from the rotational slip of every segment.
-    void rotational_coupling(const VectorField& u);
+    /// Reads m_fluid_rotation, which advance() interpolated with the velocity.
+    void rotational_coupling();
 
     StaggeredGrid m_grid;
     FiberSet& m_fibers;

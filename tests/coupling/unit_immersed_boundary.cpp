@@ -390,3 +390,25 @@ TEST(ImmersedBoundary, RotletSpreadingIsIndependentOfTheThreadCount) {
     for (std::size_t q = 0; q < one.y.size(); ++q) ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
     for (std::size_t q = 0; q < one.z.size(); ++q) ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
 }
+
+TEST(ImmersedBoundary, FusedInterpolationGivesTheSameVelocityAndRotation) {
+    const StaggeredGrid grid(10, 12, 9, 0.25);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const PointArrays x = random_points(grid, 300, rng);
+    VectorField u(grid);
+    test::fill_velocity(grid, u, [&](const Vec3&) { return Vec3{r(rng), r(rng), r(rng)}; });
+    PointArrays v1, w1, v2, w2;
+    interpolate(grid, u, x, v1);
+    interpolate_rotation(grid, u, x, w1);
+    interpolate_with_rotation(grid, u, x, v2, w2);
+    for (std::size_t q = 0; q < 300; ++q) {
+        // The velocity sums are the same operations in the same order: bitwise.
+        ASSERT_EQ(v1.get(q).x, v2.get(q).x);
+        ASSERT_EQ(v1.get(q).y, v2.get(q).y);
+        ASSERT_EQ(v1.get(q).z, v2.get(q).z);
+        EXPECT_NEAR(w1.get(q).x, w2.get(q).x, 1e-13);
+        EXPECT_NEAR(w1.get(q).y, w2.get(q).y, 1e-13);
+        EXPECT_NEAR(w1.get(q).z, w2.get(q).z, 1e-13);
+    }
+}
