@@ -119,47 +119,9 @@ inline double gather(const Field<Loc>& field, const PointStencil& s) {
     return sum;
 }
 
-/// The gradient of the interpolant of one component with respect to the point's position, in
-/// grid units: (sum dw_x w_y w_z u, sum w_x dw_y w_z u, sum w_x w_y dw_z u).
-template <Location Loc>
-inline Vec3 gather_gradient(const Field<Loc>& field, const PointStencil& s,
-                            const StencilDerivative& ds) {
-    constexpr int ox = offset_choice<Loc>(0);
-    constexpr int oy = offset_choice<Loc>(1);
-    constexpr int oz = offset_choice<Loc>(2);
-    const Triple ix = wrapped(s.first[0][ox], field.ni());
-    const Triple iz = wrapped(s.first[2][oz], field.nk());
-    const int kk[3] = {iz.i0, iz.i1, iz.i2};
-    const int j0 = s.first[1][oy];
-    const double* wx = s.weight[0][ox];
-    const double* wy = s.weight[1][oy];
-    const double* wz = s.weight[2][oz];
-    const double* dx = ds.weight[0][ox];
-    const double* dy = ds.weight[1][oy];
-    const double* dz = ds.weight[2][oz];
-    const double* data = field.data();
-    const long sj = field.stride_j();
-    Vec3 g{};
-    for (int c = 0; c < 3; ++c) {
-        const double* plane = data + field.index(0, j0, kk[c]);
-        double ax = 0.0, ay = 0.0, az = 0.0;
-        for (int b = 0; b < 3; ++b) {
-            const double* row = plane + b * sj;
-            const double u0 = row[ix.i0], u1 = row[ix.i1], u2 = row[ix.i2];
-            const double along = wx[0] * u0 + wx[1] * u1 + wx[2] * u2;
-            ax += wy[b] * (dx[0] * u0 + dx[1] * u1 + dx[2] * u2);
-            ay += dy[b] * along;
-            az += wy[b] * along;
-        }
-        g.x += wz[c] * ax;
-        g.y += wz[c] * ay;
-        g.z += dz[c] * az;
-    }
-    return g;
-}
-
-/// gather and gather_gradient in one pass over the 27 values (the same sums, so the value is
-/// bitwise the one gather gives).
+/// The value of the interpolant of one component (the same sums as gather, so bitwise the same)
+/// and, in g, its gradient with respect to the point's position in grid units:
+/// (sum dw_x w_y w_z u, sum w_x dw_y w_z u, sum w_x w_y dw_z u). One pass over the 27 values.
 template <Location Loc>
 inline double gather_with_gradient(const Field<Loc>& field, const PointStencil& s,
                                    const StencilDerivative& ds, Vec3& g) {
@@ -380,9 +342,10 @@ void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
                                  positions.z[p] * inv_h};
         const PointStencil s = point_stencil(coord, cells, inv_cells);
         const StencilDerivative d = stencil_derivative(coord);
-        const Vec3 gu = gather_gradient(u.x, s, d);
-        const Vec3 gv = gather_gradient(u.y, s, d);
-        const Vec3 gw = gather_gradient(u.z, s, d);
+        Vec3 gu, gv, gw;
+        (void)gather_with_gradient(u.x, s, d, gu);
+        (void)gather_with_gradient(u.y, s, d, gv);
+        (void)gather_with_gradient(u.z, s, d, gw);
         out.x[p] = half_inv_h * (gw.y - gv.z);
         out.y[p] = half_inv_h * (gu.z - gw.x);
         out.z[p] = half_inv_h * (gv.x - gu.y);

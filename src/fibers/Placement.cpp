@@ -271,11 +271,19 @@ void set_straight(FiberSet& set, int f, const Vec3& c, const Vec3& t) {
     }
 }
 
-Placement place_random(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
+/// The fibers of a random placement, all at the origin: n = round(phi V / ((pi/4) r_p^2)) and
+/// the realised volume fraction.
+Placement unplaced(const FiberParams& fibers, const DomainParams& domain) {
     const long n = fiber_count_for(fibers.volume_fraction, fibers.aspect_ratio, domain.volume());
     Placement result;
     result.fibers = FiberSet(static_cast<int>(n), fibers.points);
     result.volume_fraction = volume_fraction_of(n, fibers, domain);
+    return result;
+}
+
+Placement place_random(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
+    Placement result = unplaced(fibers, domain);
+    const long n = result.fibers.count();
     if (n == 0) {
         return result;
     }
@@ -358,10 +366,8 @@ Placement place_random(const FiberParams& fibers, const DomainParams& domain, co
 /// fiber length plus d + h_r wide: two fibers whose centres are farther apart cannot touch.
 Placement place_sequential(const FiberParams& fibers, const DomainParams& domain,
                            const Box& box) {
-    const long n = fiber_count_for(fibers.volume_fraction, fibers.aspect_ratio, domain.volume());
-    Placement result;
-    result.fibers = FiberSet(static_cast<int>(n), fibers.points);
-    result.volume_fraction = volume_fraction_of(n, fibers, domain);
+    Placement result = unplaced(fibers, domain);
+    const long n = result.fibers.count();
     if (n == 0) {
         return result;
     }
