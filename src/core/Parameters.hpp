@@ -83,6 +83,19 @@ struct FiberParams {
     bool operator==(const FiberParams&) const = default;
 };
 
+/// The fiber-fluid coupling (docs/fibers.md, "Coupling schemes").
+enum class CouplingScheme {
+    implicit,        ///< "implicit": converged no-slip coupling, massless fibers (default)
+    explicit_forcing ///< "explicit": the seed paper's direct forcing F = (U - U_ib) / dt
+};
+
+/// [coupling]
+struct CouplingParams {
+    CouplingScheme scheme = CouplingScheme::implicit;
+
+    bool operator==(const CouplingParams&) const = default;
+};
+
 /// [contact]
 struct ContactParams {
     double shear_rate = 10.0;          ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
@@ -142,6 +155,7 @@ struct Parameters {
     DomainParams domain;
     TimeParams time;
     FiberParams fibers;
+    CouplingParams coupling;
     ContactParams contact;
     LubricationParams lubrication;
     WallParams walls;

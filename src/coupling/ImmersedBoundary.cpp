@@ -92,8 +92,9 @@ constexpr int offset_choice(int d) {
     return on_face ? 0 : 1;
 }
 
-template <Location Loc>
-inline double gather(const Field<Loc>& field, const PointStencil& s) {
+template <class View>
+inline double gather(const View& field, const PointStencil& s) {
+    constexpr Location Loc = View::location;
     constexpr int ox = offset_choice<Loc>(0);
     constexpr int oy = offset_choice<Loc>(1);
     constexpr int oz = offset_choice<Loc>(2);
@@ -122,9 +123,10 @@ inline double gather(const Field<Loc>& field, const PointStencil& s) {
 /// The value of the interpolant of one component (the same sums as gather, so bitwise the same)
 /// and, in g, its gradient with respect to the point's position in grid units:
 /// (sum dw_x w_y w_z u, sum w_x dw_y w_z u, sum w_x w_y dw_z u). One pass over the 27 values.
-template <Location Loc>
-inline double gather_with_gradient(const Field<Loc>& field, const PointStencil& s,
+template <class View>
+inline double gather_with_gradient(const View& field, const PointStencil& s,
                                    const StencilDerivative& ds, Vec3& g) {
+    constexpr Location Loc = View::location;
     constexpr int ox = offset_choice<Loc>(0);
     constexpr int oy = offset_choice<Loc>(1);
     constexpr int oz = offset_choice<Loc>(2);
@@ -276,33 +278,8 @@ inline void clear_columns(Field<Loc>& field, int begin, int end, int k) {
     }
 }
 
-} // namespace
-
-void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers) {
-    const double margin = 1.5 * grid.dx();
-    const double top = grid.ly() - margin;
-    const std::vector<double>& y = fibers.position.y;
-    const long n = static_cast<long>(y.size());
-    long first_bad = std::numeric_limits<long>::max();
-#pragma omp parallel for schedule(static) reduction(min : first_bad)
-    for (long q = 0; q < n; ++q) {
-        // The negated test also catches NaN.
-        if (!(y[static_cast<std::size_t>(q)] >= margin && y[static_cast<std::size_t>(q)] <= top)) {
-            first_bad = std::min(first_bad, q);
-        }
-    }
-    if (first_bad != std::numeric_limits<long>::max()) {
-        const int np = fibers.points_per_fiber();
-        std::ostringstream msg;
-        msg << "fiber " << first_bad / np << " point " << first_bad % np << " at y = "
-            << y[static_cast<std::size_t>(first_bad)] << " is closer than 1.5 dx = " << margin
-            << " to a wall (y in [0, " << grid.ly()
-            << "]): the immersed-boundary kernel would reach through the wall";
-        throw InstabilityError(msg.str());
-    }
-}
-
-void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
+template <class Velocity>
+void interpolate_any(const StaggeredGrid& grid, const Velocity& u, const PointArrays& positions,
                  PointArrays& out) {
     const std::size_t n = positions.x.size();
     if (out.x.size() != n) {
@@ -324,35 +301,8 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
     }
 }
 
-void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
-                          const PointArrays& positions, PointArrays& out) {
-    const std::size_t n = positions.x.size();
-    if (out.x.size() != n) {
-        out.resize(n);
-    }
-    const double inv_h = 1.0 / grid.dx();
-    const int cells[3] = {grid.nx(), grid.ny(), grid.nz()};
-    const double inv_cells[3] = {1.0 / grid.nx(), 1.0 / grid.ny(), 1.0 / grid.nz()};
-    const double half_inv_h = 0.5 * inv_h;
-    const long count = static_cast<long>(n);
-#pragma omp parallel for schedule(static)
-    for (long q = 0; q < count; ++q) {
-        const std::size_t p = static_cast<std::size_t>(q);
-        const double coord[3] = {positions.x[p] * inv_h, positions.y[p] * inv_h,
-                                 positions.z[p] * inv_h};
-        const PointStencil s = point_stencil(coord, cells, inv_cells);
-        const StencilDerivative d = stencil_derivative(coord);
-        Vec3 gu, gv, gw;
-        (void)gather_with_gradient(u.x, s, d, gu);
-        (void)gather_with_gradient(u.y, s, d, gv);
-        (void)gather_with_gradient(u.z, s, d, gw);
-        out.x[p] = half_inv_h * (gw.y - gv.z);
-        out.y[p] = half_inv_h * (gu.z - gw.x);
-        out.z[p] = half_inv_h * (gv.x - gu.y);
-    }
-}
-
-void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
+template <class Velocity>
+void interpolate_with_rotation_any(const StaggeredGrid& grid, const Velocity& u,
                                const PointArrays& positions, PointArrays& velocity,
                                PointArrays& rotation) {
     const std::size_t n = positions.x.size();
@@ -381,6 +331,82 @@ void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
         rotation.x[p] = half_inv_h * (gw.y - gv.z);
         rotation.y[p] = half_inv_h * (gu.z - gw.x);
         rotation.z[p] = half_inv_h * (gv.x - gu.y);
+    }
+}
+
+} // namespace
+
+void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers) {
+    const double margin = 1.5 * grid.dx();
+    const double top = grid.ly() - margin;
+    const std::vector<double>& y = fibers.position.y;
+    const long n = static_cast<long>(y.size());
+    long first_bad = std::numeric_limits<long>::max();
+#pragma omp parallel for schedule(static) reduction(min : first_bad)
+    for (long q = 0; q < n; ++q) {
+        // The negated test also catches NaN.
+        if (!(y[static_cast<std::size_t>(q)] >= margin && y[static_cast<std::size_t>(q)] <= top)) {
+            first_bad = std::min(first_bad, q);
+        }
+    }
+    if (first_bad != std::numeric_limits<long>::max()) {
+        const int np = fibers.points_per_fiber();
+        std::ostringstream msg;
+        msg << "fiber " << first_bad / np << " point " << first_bad % np << " at y = "
+            << y[static_cast<std::size_t>(first_bad)] << " is closer than 1.5 dx = " << margin
+            << " to a wall (y in [0, " << grid.ly()
+            << "]): the immersed-boundary kernel would reach through the wall";
+        throw InstabilityError(msg.str());
+    }
+}
+
+void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
+                 PointArrays& out) {
+    interpolate_any(grid, u, positions, out);
+}
+
+void interpolate(const StaggeredGrid& grid, const PredictionView& u,
+                 const PointArrays& positions, PointArrays& out) {
+    interpolate_any(grid, u, positions, out);
+}
+
+void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
+                               const PointArrays& positions, PointArrays& velocity,
+                               PointArrays& rotation) {
+    interpolate_with_rotation_any(grid, u, positions, velocity, rotation);
+}
+
+void interpolate_with_rotation(const StaggeredGrid& grid, const PredictionView& u,
+                               const PointArrays& positions, PointArrays& velocity,
+                               PointArrays& rotation) {
+    interpolate_with_rotation_any(grid, u, positions, velocity, rotation);
+}
+
+void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
+                          const PointArrays& positions, PointArrays& out) {
+    const std::size_t n = positions.x.size();
+    if (out.x.size() != n) {
+        out.resize(n);
+    }
+    const double inv_h = 1.0 / grid.dx();
+    const int cells[3] = {grid.nx(), grid.ny(), grid.nz()};
+    const double inv_cells[3] = {1.0 / grid.nx(), 1.0 / grid.ny(), 1.0 / grid.nz()};
+    const double half_inv_h = 0.5 * inv_h;
+    const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        const double coord[3] = {positions.x[p] * inv_h, positions.y[p] * inv_h,
+                                 positions.z[p] * inv_h};
+        const PointStencil s = point_stencil(coord, cells, inv_cells);
+        const StencilDerivative d = stencil_derivative(coord);
+        Vec3 gu, gv, gw;
+        (void)gather_with_gradient(u.x, s, d, gu);
+        (void)gather_with_gradient(u.y, s, d, gv);
+        (void)gather_with_gradient(u.z, s, d, gw);
+        out.x[p] = half_inv_h * (gw.y - gv.z);
+        out.y[p] = half_inv_h * (gu.z - gw.x);
+        out.z[p] = half_inv_h * (gv.x - gu.y);
     }
 }
 

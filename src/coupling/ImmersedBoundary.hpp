@@ -13,6 +13,7 @@
 
 #include "fibers/FiberSet.hpp"
 #include "grid/Field.hpp"
+#include "grid/FieldView.hpp"
 #include "grid/StaggeredGrid.hpp"
 
 #include <cstddef>
@@ -29,6 +30,11 @@ void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers);
 void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArrays& positions,
                  PointArrays& out);
 
+/// The same from a view (e.g. the flow solver's predicted velocity u* before its projection):
+/// bitwise the value interpolate gives for a VectorField holding the same face values.
+void interpolate(const StaggeredGrid& grid, const PredictionView& u,
+                 const PointArrays& positions, PointArrays& out);
+
 /// Omega = (1/2) curl u at each point, interpolated with the kernel's gradient:
 /// out[p] = (1/2) sum_faces grad_X delta_h(x - X_p) x ... (exact for linear fields; the adjoint
 /// of the rotlet spreading of Spreader::spread's torques). out is resized to n if needed.
@@ -38,6 +44,10 @@ void interpolate_rotation(const StaggeredGrid& grid, const VectorField& u,
 /// interpolate and interpolate_rotation in one pass (one stencil per point, each velocity
 /// value read once): the same velocity and rotation as the two calls give.
 void interpolate_with_rotation(const StaggeredGrid& grid, const VectorField& u,
+                               const PointArrays& positions, PointArrays& velocity,
+                               PointArrays& rotation);
+/// The same from a view of the velocity (the flow solver's prediction).
+void interpolate_with_rotation(const StaggeredGrid& grid, const PredictionView& u,
                                const PointArrays& positions, PointArrays& velocity,
                                PointArrays& rotation);
 

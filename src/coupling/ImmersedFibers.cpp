@@ -1,20 +1,89 @@
 #include "coupling/ImmersedFibers.hpp"
 
+#include "coupling/DeltaKernel.hpp"
 #include "fibers/FiberKernels.hpp"
 
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace fibershear {
 
+namespace {
+
+/// The safety factor c of the local mobility (docs/fibers.md, "The implicit coupling"): the
+/// implicit scheme's fiber solve takes the fluid's response at a point to be c times the row
+/// sum of the kernel overlaps of an isolated straight fiber, so that its per-step correction
+/// stays stable (it needs the true response below 4/3 of the modelled one) where the kernels
+/// of up to about 2.7 fibers overlap (bundles, contacts); the converged state does not depend
+/// on c, only how fast a change of the loads is taken up (about 1 - 1/(2c) per step).
+constexpr double local_mobility_safety = 2.0;
+
+/// The kernel's 1-D overlap sum_i phi(i - a) phi(i - a - r) (grid units), averaged over the
+/// sub-grid offset a: the correlation of two kernels r grid spacings apart.
+double kernel_overlap(double r) {
+    const int samples = 64;
+    double total = 0.0;
+    for (int s = 0; s < samples; ++s) {
+        const double a = (s + 0.5) / samples;
+        double sum = 0.0;
+        for (int i = -3; i <= static_cast<int>(std::ceil(r)) + 3; ++i) {
+            sum += roma_kernel(i - a) * roma_kernel(i - a - r);
+        }
+        total += sum;
+    }
+    return total / samples;
+}
+
+/// The local fluid mass of every point of a fiber (docs/fibers.md): 1 / (c a_p), with a_p the
+/// row sum sum_q h^3 sum_faces delta_p delta_q of a straight fiber along a grid axis (its
+/// transverse factor (sum phi^2)^2 = 1/4 exactly), in units of the fiber's mass per point
+/// (pi/4) r_p^2 ds.
+std::vector<double> fluid_mass_per_point(int points, double ds, double h, double section) {
+    std::vector<double> mass(static_cast<std::size_t>(points));
+    for (int p = 0; p < points; ++p) {
+        double row = 0.0;
+        for (int q = 0; q < points; ++q) {
+            const double r = std::abs(p - q) * ds / h;
+            if (r < 3.0) {
+                row += 0.25 * kernel_overlap(r) / (h * h * h);
+            }
+        }
+        mass[static_cast<std::size_t>(p)] =
+            1.0 / (local_mobility_safety * row * section * ds);
+    }
+    return mass;
+}
+
+FiberSolver make_solver(const FiberParams& params, double reynolds, double dt,
+                        CouplingScheme scheme, const std::vector<double>& fluid_mass) {
+    const double bending =
+        bending_coefficient(params.bending_rigidity, params.slenderness(), reynolds);
+    if (scheme == CouplingScheme::implicit) {
+        return FiberSolver(params.points, bending, dt, fluid_mass);
+    }
+    return FiberSolver(params.points, bending, dt);
+}
+
+} // namespace
+
 ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
-                               const FiberParams& params, double reynolds, double dt)
-    : m_grid(grid), m_fibers(fibers), m_dt(dt),
-      m_solver(params.points, bending_coefficient(params.bending_rigidity, params.slenderness(),
-                                                  reynolds),
-               dt),
-      m_spreader(grid) {
+                               const FiberParams& params, double reynolds, double dt,
+                               CouplingScheme scheme)
+    : m_grid(grid), m_fibers(fibers), m_dt(dt), m_scheme(scheme),
+      m_fluid_mass(scheme == CouplingScheme::implicit
+                       ? fluid_mass_per_point(params.points, params.segment_length(), grid.dx(),
+                                          params.section())
+                       : std::vector<double>{}),
+      m_solver(make_solver(params, reynolds, dt, scheme, m_fluid_mass)), m_spreader(grid) {
+    // The fluid's rotational inertia at a segment for the implicit rotlets: 1 / R_max, with
+    // R_max = max sum |grad delta|^2 / 4 = (max_a S1(a)) / (8 h^5) = 1 / (4 h^5) the largest
+    // response of (1/2) curl u at a point to its own rotlet per unit torque and time (S1(a) =
+    // sum_i phi'(i - a)^2 = 1.5 a^2/(1 - 3 a^2) + 0.5 <= 2 for the Roma kernel).
+    const double h = grid.dx();
+    m_rotational_inertia = 4.0 * h * h * h * h * h;
     m_relaxation = params.rotational_coupling;
     m_rotational = m_relaxation > 0.0;
     if (fibers.points_per_fiber() != params.points) {
@@ -31,6 +100,8 @@ ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
     if (m_rotational) {
         m_fluid_rotation.resize(fibers.total_points());
     }
+    m_force_increment.resize(fibers.total_points());
+    m_torque_increment.resize(fibers.total_points());
 }
 
 void ImmersedFibers::initialize(const VectorField& u) {
@@ -48,11 +119,15 @@ void ImmersedFibers::initialize(const VectorField& u) {
         f.coupling_force.set(p, Vec3{});
         f.rotation_force.set(p, Vec3{});
         f.coupling_torque.set(p, Vec3{});
+        f.segment_torque.set(p, Vec3{});
     }
     m_net_force = Vec3{};
 }
 
 void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
+    if (m_scheme != CouplingScheme::explicit_forcing) {
+        throw std::logic_error("ImmersedFibers::advance: not the explicit scheme");
+    }
     FiberSet& f = m_fibers;
     check_wall_clearance(m_grid, f);
 
@@ -134,6 +209,120 @@ void ImmersedFibers::rotational_coupling() {
             f.rotation_force.set(a, f.rotation_force.get(a) - couple / ma);
         }
     }
+}
+
+void ImmersedFibers::spread_prediction_force(VectorField& body_force) {
+    if (m_scheme != CouplingScheme::implicit) {
+        throw std::logic_error("ImmersedFibers::spread_prediction_force: not the implicit scheme");
+    }
+    FiberSet& f = m_fibers;
+    check_wall_clearance(m_grid, f);
+    const double t0 = omp_get_wtime();
+    m_spreader.spread(f.position, f.coupling_force, m_weight, body_force,
+                      m_rotational ? &f.coupling_torque : nullptr);
+    m_timers.spreading += omp_get_wtime() - t0;
+}
+
+void ImmersedFibers::correct(const PredictionView& prediction, VectorField& correction) {
+    if (m_scheme != CouplingScheme::implicit) {
+        throw std::logic_error("ImmersedFibers::correct: not the implicit scheme");
+    }
+    FiberSet& f = m_fibers;
+    const double t0 = omp_get_wtime();
+    std::swap(f.previous_fluid_velocity, f.fluid_velocity);
+    if (m_rotational) {
+        interpolate_with_rotation(m_grid, prediction, f.position, f.fluid_velocity,
+                                  m_fluid_rotation);
+        rotational_increment();
+    } else {
+        interpolate(m_grid, prediction, f.position, f.fluid_velocity);
+    }
+    const double t1 = omp_get_wtime();
+    m_timers.interpolation += t1 - t0;
+
+    // The fiber solve moves the points to X^(n+1); the increments go to the fluid at X^n.
+    m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
+    const double t2 = omp_get_wtime();
+    m_timers.fiber_solve += t2 - t1;
+
+    const long n = static_cast<long>(f.total_points());
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : fx, fy, fz)
+    for (long q = 0; q < n; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        f.coupling_force.add(p, m_force_increment.get(p));
+        fx += m_weight[p] * f.coupling_force.x[p];
+        fy += m_weight[p] * f.coupling_force.y[p];
+        fz += m_weight[p] * f.coupling_force.z[p];
+    }
+    m_net_force = {fx, fy, fz};
+    m_spreader.spread(f.previous_position, m_force_increment, m_weight, correction,
+                      m_rotational ? &m_torque_increment : nullptr);
+    m_timers.spreading += omp_get_wtime() - t2;
+}
+
+void ImmersedFibers::rotational_increment() {
+    FiberSet& f = m_fibers;
+    const int np = f.points_per_fiber();
+    const int count = f.count();
+    const double scale = m_relaxation * m_rotational_inertia / m_dt;
+#pragma omp parallel for schedule(static)
+    for (int fiber = 0; fiber < count; ++fiber) {
+        const std::size_t base = f.index(fiber, 0);
+        for (int p = 0; p < np; ++p) {
+            m_torque_increment.set(base + static_cast<std::size_t>(p), Vec3{});
+            f.coupling_torque.set(base + static_cast<std::size_t>(p), Vec3{});
+            f.rotation_force.set(base + static_cast<std::size_t>(p), Vec3{});
+        }
+        for (int k = 0; k + 1 < np; ++k) {
+            const std::size_t a = base + static_cast<std::size_t>(k);
+            const std::size_t b = a + 1;
+            const Vec3 d = f.position.get(b) - f.position.get(a);
+            const double length = norm(d);
+            const Vec3 t = d / length;
+            // The predicted flow's rotation of the segment (its points' velocities) against
+            // its local rotation (1/2) curl u* across the segment (no twist): the rotational
+            // slip that the segment's rotlet removes (docs/fibers.md).
+            const Vec3 spin =
+                cross(t, f.fluid_velocity.get(b) - f.fluid_velocity.get(a)) / length;
+            const Vec3 fluid = 0.5 * (m_fluid_rotation.get(a) + m_fluid_rotation.get(b));
+            const Vec3 slip = spin - fluid + dot(fluid, t) * t;
+            const Vec3 increment = scale * slip;
+            Vec3 total = f.segment_torque.get(a) + increment;
+            total -= dot(total, t) * t; // no twist about the segment's current axis
+            const Vec3 applied = total - f.segment_torque.get(a);
+            f.segment_torque.set(a, total);
+            m_torque_increment.add(a, 0.5 * applied);
+            m_torque_increment.add(b, 0.5 * applied);
+            f.coupling_torque.add(a, 0.5 * total);
+            f.coupling_torque.add(b, 0.5 * total);
+            // The fiber feels -N as the couple +Q at b, -Q at a (l t x Q = -N).
+            const Vec3 couple = cross(t, total) / length;
+            f.rotation_force.add(b, couple / m_weight[b]);
+            f.rotation_force.add(a, -1.0 * couple / m_weight[a]);
+        }
+    }
+}
+
+ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
+    const FiberSet& f = m_fibers;
+    PointArrays at_points;
+    const PointArrays& where = m_scheme == CouplingScheme::implicit ? f.previous_position
+                                                                    : f.position;
+    interpolate(m_grid, u, where, at_points);
+    const long n = static_cast<long>(f.total_points());
+    double worst = 0.0, sum = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : worst) reduction(+ : sum)
+    for (long q = 0; q < n; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        const double s = norm(f.velocity.get(p) - at_points.get(p));
+        worst = std::max(worst, s);
+        sum += s * s;
+    }
+    Slip out;
+    out.max = worst;
+    out.rms = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+    return out;
 }
 
 } // namespace fibershear

@@ -16,6 +16,10 @@
 ///     from the fibers (and the angular momentum of N likewise);
 ///  6. the fiber solve (FiberSolver): X^(n+1), U^(n+1).
 /// The caller then advances the fluid with that body force: u^(n+1).
+///
+/// The implicit scheme (the default of runs; docs/fibers.md, "The implicit coupling") splits
+/// the step around the fluid's predictor instead: spread_prediction_force() before it,
+/// correct() after it, then the fluid's projection.
 
 #include "core/Parameters.hpp"
 #include "coupling/ImmersedBoundary.hpp"
@@ -40,15 +44,43 @@ class ImmersedFibers {
   public:
     /// params: aspect_ratio (r_p = 1/AR), points (must match fibers), bending_rigidity B~;
     /// reynolds Re and dt as the flow solver's. B = B~ / ((pi/4) r_p^2 Re).
+    /// scheme: CouplingScheme::explicit_forcing (the seed's, advance()) or
+    /// CouplingScheme::implicit (spread_prediction_force() and correct()).
     ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
-                   double reynolds, double dt);
+                   double reynolds, double dt,
+                   CouplingScheme scheme = CouplingScheme::explicit_forcing);
 
     /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
     /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).
     void initialize(const VectorField& u);
 
-    /// Steps 1-5 above: reads u = u^n, overwrites body_force with the fibers' force density.
+    /// Explicit scheme, steps 1-6 above: reads u = u^n, overwrites body_force with the fibers'
+    /// force density for the fluid step that follows.
     void advance(const VectorField& u, VectorField& body_force);
+
+    /// Implicit scheme (docs/fibers.md, "The implicit coupling"), first half, at X^n: checks
+    /// the wall clearance and overwrites body_force with the forces F^(n-1) and rotlets
+    /// N^(n-1) of the last step spread at X^n, for the fluid's predictor (with its implicit
+    /// viscous solve) to carry.
+    void spread_prediction_force(VectorField& body_force);
+    /// Implicit scheme, second half, after the fluid's predictor u*: interpolates J u* (and
+    /// (1/2) curl u*) at X^n, updates the rotlets, solves every fiber as a massless elastica
+    /// carried by the local fluid mass (FiberSolver::step_massless), adds the force increment
+    /// to coupling_force, and overwrites `correction` with the increments spread at X^n. The
+    /// caller adds dt * correction to u* before the projection.
+    void correct(const PredictionView& prediction, VectorField& correction);
+    /// The local fluid mass per point the implicit scheme's fiber solve uses, in the fiber's
+    /// mass unit (pi/4) r_p^2 ds (docs/fibers.md); empty for the explicit scheme.
+    const std::vector<double>& local_fluid_mass() const { return m_fluid_mass; }
+    CouplingScheme scheme() const { return m_scheme; }
+    /// max and root-mean-square over points of |U - J u| for the fibers' velocity U^(n+1) and
+    /// the fluid u = u^(n+1) at the points where the last step applied its forces (X^n): the
+    /// no-slip residual at the end of a step, in gamma_dot L.
+    struct Slip {
+        double max = 0.0;
+        double rms = 0.0;
+    };
+    Slip slip(const VectorField& u) const;
 
     /// Max relative segment-length error after the last step.
     double inextensibility_error() const { return m_solver.inextensibility_error(); }
@@ -67,11 +99,20 @@ class ImmersedFibers {
     /// fibers feel) from the rotational slip of every segment.
     /// Reads m_fluid_rotation, which advance() interpolated with the velocity.
     void rotational_coupling();
+    /// The implicit scheme's rotational coupling: per segment, the increment of its torque
+    /// that removes the share beta of the rotational slip of the predicted flow, N += dN;
+    /// fills m_torque_increment (per point) and rotation_force (the couples of the total N).
+    void rotational_increment();
 
     StaggeredGrid m_grid;
     FiberSet& m_fibers;
     double m_dt;
+    CouplingScheme m_scheme;
+    std::vector<double> m_fluid_mass; ///< implicit: local fluid mass per point (fiber units)
     FiberSolver m_solver;
+    PointArrays m_force_increment;    ///< implicit: dF of the step, per unit fiber mass
+    PointArrays m_torque_increment;   ///< implicit: dN of the step per point (rotlets)
+    double m_rotational_inertia = 0.0; ///< implicit: the fluid's, per segment (fluid units)
     Spreader m_spreader;
     std::vector<double> m_weight;
     bool m_rotational = false;

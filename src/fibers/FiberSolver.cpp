@@ -18,18 +18,40 @@ FiberSolver::Scratch::Scratch(int n)
       tension(static_cast<std::size_t>(n - 1)), correction(static_cast<std::size_t>(n - 1)),
       residual(static_cast<std::size_t>(n - 1)) {}
 
+namespace {
+
+std::vector<double> trapezoidal_weights(int n) {
+    std::vector<double> w(static_cast<std::size_t>(std::max(n, 0)));
+    for (int i = 0; i < n; ++i) {
+        w[static_cast<std::size_t>(i)] = point_weight(i, n);
+    }
+    return w;
+}
+
+} // namespace
+
 FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
+    : FiberSolver(points_per_fiber, bending, dt, trapezoidal_weights(points_per_fiber)) {
+    m_massless = false;
+}
+
+FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt,
+                         std::vector<double> mass)
     : m_points(points_per_fiber), m_bending(bending), m_dt(dt),
-      m_ds(1.0 / (points_per_fiber - 1)) {
+      m_ds(1.0 / (points_per_fiber - 1)), m_mass(std::move(mass)), m_massless(true) {
     if (points_per_fiber < 3 || !(bending >= 0.0) || !(dt > 0.0)) {
         throw std::invalid_argument("FiberSolver: need points >= 3, bending >= 0 and dt > 0");
+    }
+    if (static_cast<int>(m_mass.size()) != points_per_fiber ||
+        !std::all_of(m_mass.begin(), m_mass.end(), [](double x) { return x > 0.0; })) {
+        throw std::invalid_argument("FiberSolver: need one positive mass per point");
     }
     const int n = m_points;
     const int m = n - 1;
     const std::size_t un = static_cast<std::size_t>(n);
     std::vector<double> d(un), e(un, 0.0), f(un, 0.0);
     for (int i = 0; i < n; ++i) {
-        d[i] = point_weight(i, n) / (dt * dt);
+        d[i] = m_mass[static_cast<std::size_t>(i)] / (dt * dt);
     }
     add_bending_matrix(n, bending / std::pow(m_ds, 4), d.data(), e.data(), f.data());
     m_pivots.resize(un);
@@ -60,6 +82,24 @@ FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
 }
 
 void FiberSolver::step(FiberSet& fibers) {
+    if (m_massless) {
+        throw std::logic_error("FiberSolver::step: this solver was made for step_massless");
+    }
+    run(fibers, nullptr, nullptr);
+}
+
+void FiberSolver::step_massless(FiberSet& fibers, const PointArrays& fluid_prediction,
+                                PointArrays& force_increment) {
+    if (!m_massless) {
+        throw std::logic_error("FiberSolver::step_massless: this solver was made for step");
+    }
+    if (force_increment.x.size() != fibers.total_points()) {
+        force_increment.resize(fibers.total_points());
+    }
+    run(fibers, &fluid_prediction, &force_increment);
+}
+
+void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment) {
     if (fibers.points_per_fiber() != m_points) {
         throw std::invalid_argument("FiberSolver::step: the FiberSet has another N_p");
     }
@@ -72,12 +112,13 @@ void FiberSolver::step(FiberSet& fibers) {
 #pragma omp parallel for schedule(static) reduction(max : max_error)
     for (int fiber = 0; fiber < count; ++fiber) {
         step_fiber(fibers, fiber, m_scratch[static_cast<std::size_t>(omp_get_thread_num())],
-                   max_error);
+                   max_error, prediction, increment);
     }
     m_inextensibility_error = max_error;
 }
 
-void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error) const {
+void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
+                             const PointArrays* prediction, PointArrays* increment) const {
     const int n = m_points;
     const int m = n - 1;
     const double ds = m_ds;
@@ -104,16 +145,32 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
                                              &fibers.previous_fluid_velocity.y,
                                              &fibers.previous_fluid_velocity.z};
 
-    // 1-2. X*, G = F^a - F + F^f (eq. pinal), predictor increment pred = X^p - X*.
+    const std::vector<double>* predicted[3] = {nullptr, nullptr, nullptr};
+    if (prediction != nullptr) {
+        predicted[0] = &prediction->x;
+        predicted[1] = &prediction->y;
+        predicted[2] = &prediction->z;
+    }
+    // 1-2. X*, G = F^a - F + F^f (eq. pinal), predictor increment pred = X^p - X*. Massless:
+    //      X* = X^n + dt J u* (where the fluid would carry the points) and G = F^f - F^(n-1),
+    //      the forces the coupling has not yet given the fluid (docs/fibers.md).
     for (int c = 0; c < 3; ++c) {
         double* star = s.star.data() + c * un;
         double* g = s.g.data() + c * un;
         double* pred = s.pred.data() + c * un;
-        for (int i = 0; i < n; ++i) {
-            const std::size_t q = base + static_cast<std::size_t>(i);
-            star[i] = 2.0 * (*pos[c])[q] - (*prev[c])[q];
-            g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) * inv_dt - (*coupling[c])[q] +
-                   (*interaction[c])[q] + (*rotation[c])[q];
+        if (prediction == nullptr) {
+            for (int i = 0; i < n; ++i) {
+                const std::size_t q = base + static_cast<std::size_t>(i);
+                star[i] = 2.0 * (*pos[c])[q] - (*prev[c])[q];
+                g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) * inv_dt - (*coupling[c])[q] +
+                       (*interaction[c])[q] + (*rotation[c])[q];
+            }
+        } else {
+            for (int i = 0; i < n; ++i) {
+                const std::size_t q = base + static_cast<std::size_t>(i);
+                star[i] = (*pos[c])[q] + m_dt * (*predicted[c])[q];
+                g[i] = (*interaction[c])[q] + (*rotation[c])[q] - (*coupling[c])[q];
+            }
         }
         bending_times(n, stiffness, star, pred);
         for (int i = 0; i < n; ++i) {
@@ -168,11 +225,20 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         residual = length_residual(s);
     }
 
-    // 5. Update the state.
+    // 5. Update the state. Massless: the force increment the local fluid mass took up,
+    //    dF = (m_i / w_i) (X^(n+1) - X*) / dt^2 per unit fiber mass.
     const std::size_t tbase = static_cast<std::size_t>(fiber) * um;
     for (int c = 0; c < 3; ++c) {
         const double* star = s.star.data() + c * un;
         const double* pred = s.pred.data() + c * un;
+        if (increment != nullptr) {
+            std::vector<double>& out = c == 0 ? increment->x : (c == 1 ? increment->y : increment->z);
+            const double inv_dt2 = inv_dt * inv_dt;
+            for (int i = 0; i < n; ++i) {
+                out[base + static_cast<std::size_t>(i)] =
+                    m_mass[static_cast<std::size_t>(i)] / point_weight(i, n) * pred[i] * inv_dt2;
+            }
+        }
         for (int i = 0; i < n; ++i) {
             const std::size_t q = base + static_cast<std::size_t>(i);
             const double now = (*pos[c])[q];

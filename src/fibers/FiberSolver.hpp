@@ -42,12 +42,29 @@ namespace fibershear {
 class FiberSolver {
   public:
     /// points_per_fiber N_p >= 3; bending: B of eq. (pinal) (see bending_coefficient); dt > 0.
+    /// The fiber's own mass (W, the trapezoidal weights): for step().
     FiberSolver(int points_per_fiber, double bending, double dt);
+    /// A massless fiber that drags the local fluid mass `mass` (one positive value per point,
+    /// in the fiber's mass unit (pi/4) r_p^2 ds rho L^3, so that W is the fiber's own): for
+    /// step_massless() (the implicit coupling, docs/fibers.md).
+    FiberSolver(int points_per_fiber, double bending, double dt, std::vector<double> mass);
 
     /// One step of every fiber. Reads position, previous_position, coupling_force,
-    /// interaction_force, fluid_velocity, previous_fluid_velocity; writes position,
-    /// previous_position, velocity and tension.
+    /// interaction_force, rotation_force, fluid_velocity, previous_fluid_velocity; writes
+    /// position, previous_position, velocity and tension.
     void step(FiberSet& fibers);
+
+    /// One step of every fiber as a massless inextensible elastica carried by the fluid
+    /// (the implicit coupling): with the local fluid mass M per point and the predicted fluid
+    /// velocity J u* at the points (`fluid_prediction`), solves
+    ///   M (X^(n+1) - X^n - dt J u*) / dt^2 = W (F^f + rotation_force - F^(n-1)) + tension
+    ///                                        - bending(X^(n+1)),   |D_k^(n+1)| = 1,
+    /// (F^(n-1) = coupling_force) with tension and bending implicit, and writes the force
+    /// increment dF = (M / W) (X^(n+1) - X^n - dt J u*) / dt^2 per unit fiber mass into
+    /// `force_increment` (resized to the point count). Writes position, previous_position,
+    /// velocity and tension; does not change coupling_force.
+    void step_massless(FiberSet& fibers, const PointArrays& fluid_prediction,
+                       PointArrays& force_increment);
 
     /// Max over all segments of | |X_{k+1} - X_k| / ds - 1 | after the last step.
     double inextensibility_error() const { return m_inextensibility_error; }
@@ -62,7 +79,9 @@ class FiberSolver {
         std::vector<double> tension, correction, residual; ///< [N-1]
         explicit Scratch(int n);
     };
-    void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error) const;
+    void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment);
+    void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
+                    const PointArrays* prediction, PointArrays* increment) const;
     /// pred += M0^-1 t(tension) with the tension forces along D*.
     void add_tension_increment(Scratch& s, const double* tension) const;
     /// residual[k] = 1 - |D_k|^2 of X* + pred; returns the largest |residual|.
@@ -76,6 +95,8 @@ class FiberSolver {
     double m_bending;
     double m_dt;
     double m_ds;
+    std::vector<double> m_mass; ///< per-point mass of M0 (W for step, the fluid's for massless)
+    bool m_massless = false;
     std::vector<double> m_pivots, m_l1, m_l2; ///< LDL^T factors of M0 (per ds)
     std::vector<double> m_q;                  ///< Q = E M0^-1 E^T / ds, [(N-1) x (N-1)]
     std::vector<Scratch> m_scratch;

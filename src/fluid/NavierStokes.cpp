@@ -45,7 +45,9 @@ NavierStokes::NavierStokes(const StaggeredGrid& grid, double reynolds, double dt
     m_convection[1].assign(static_cast<std::size_t>(grid.nx()) * (grid.ny() - 1) * grid.nz(), 0.0);
     m_convection[2].assign(cells(grid, Location::FaceZ), 0.0);
     m_rhs[0] = m_solver.make_buffer(BoundaryKind::DirichletGhost);
-    m_rhs[1] = m_solver.make_buffer(BoundaryKind::DirichletFace);
+    // One plane more than the v unknowns need, left zero: the wall v = 0 of the top wall, read
+    // (with weight 0) by an interpolation of the prediction at exactly 1.5 dx from it.
+    m_rhs[1] = m_solver.make_buffer(BoundaryKind::DirichletGhost);
     m_rhs[2] = m_solver.make_buffer(BoundaryKind::DirichletGhost);
     m_phi = m_solver.make_buffer(BoundaryKind::NeumannCenter);
     set_couette();
@@ -91,6 +93,11 @@ void NavierStokes::restore_clock(double time, long steps, bool has_history) {
 }
 
 void NavierStokes::step() {
+    predict();
+    finish_step();
+}
+
+void NavierStokes::predict() {
     {
         ScopedTimer t(m_timers.convection);
         explicit_terms();
@@ -99,6 +106,58 @@ void NavierStokes::step() {
         ScopedTimer t(m_timers.helmholtz);
         solve_helmholtz();
     }
+}
+
+PredictionView NavierStokes::prediction() const {
+    const long row = m_solver.row_length();
+    const long plane = static_cast<long>(m_grid.nz()) * row;
+    PredictionView view;
+    view.x = FaceView<Location::FaceX>{m_rhs[0].get(), 0, plane, row, m_grid.nx(), m_grid.ny(),
+                                       m_grid.nz()};
+    // v's plane p holds face j = p + 1 (the walls j = 0 and ny are not stored; the spare plane
+    // after the last one is zero, for a kernel weight of exactly 0 on the top wall).
+    view.y = FaceView<Location::FaceY>{m_rhs[1].get(), -plane, plane, row, m_grid.nx(),
+                                       m_grid.ny() + 1, m_grid.nz()};
+    view.z = FaceView<Location::FaceZ>{m_rhs[2].get(), 0, plane, row, m_grid.nx(), m_grid.ny(),
+                                       m_grid.nz()};
+    return view;
+}
+
+void NavierStokes::add_to_prediction(const VectorField& f, double scale) {
+    ScopedTimer t(m_timers.convection);
+    const int nx = m_grid.nx();
+    const int ny = m_grid.ny();
+    const int nz = m_grid.nz();
+    double* us = m_rhs[0].get();
+    double* vs = m_rhs[1].get();
+    double* ws = m_rhs[2].get();
+    const SpectralSolver& sol = m_solver;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < nz; ++k) {
+        for (int j = 0; j < ny; ++j) {
+            double* u = us + sol.plane_index(0, j, k);
+            double* w = ws + sol.plane_index(0, j, k);
+            const double* fu = f.x.data() + f.x.index(0, j, k);
+            const double* fw = f.z.data() + f.z.index(0, j, k);
+#pragma omp simd
+            for (int i = 0; i < nx; ++i) {
+                u[i] += scale * fu[i];
+                w[i] += scale * fw[i];
+            }
+            if (j == 0) {
+                continue;
+            }
+            double* v = vs + sol.plane_index(0, j - 1, k);
+            const double* fv = f.y.data() + f.y.index(0, j, k);
+#pragma omp simd
+            for (int i = 0; i < nx; ++i) {
+                v[i] += scale * fv[i];
+            }
+        }
+    }
+}
+
+void NavierStokes::finish_step() {
     {
         ScopedTimer t(m_timers.poisson);
         solve_poisson();

@@ -9,6 +9,7 @@
 
 #include "fluid/SpectralSolver.hpp"
 #include "grid/Field.hpp"
+#include "grid/FieldView.hpp"
 #include "grid/StaggeredGrid.hpp"
 
 #include <fftw3.h>
@@ -39,8 +40,22 @@ class NavierStokes {
     /// Restarts the clock and the AB2 history (the next step is an Euler step) after the
     /// velocity was set by hand; refills the ghosts.
     void reset_history();
-    /// One fractional step (DESIGN.md section 3), with body_force() in the momentum equation.
+    /// One fractional step (DESIGN.md section 3), with body_force() in the momentum equation:
+    /// predict() then finish_step().
     void step();
+    /// The first half of a step: the explicit right-hand sides (with body_force()) and the
+    /// three Crank-Nicolson solves, leaving the predicted velocity u* (not yet projected) in the
+    /// solver's plane buffers (prediction()).
+    void predict();
+    /// A read-only view of the predicted velocity u* after predict(), indexable as the faces of
+    /// a VectorField (x, z periodic through index wrapping; no ghosts are stored).
+    PredictionView prediction() const;
+    /// u* += scale f on every unknown face (f: a body force on the velocity faces, ghosts
+    /// ignored), between predict() and finish_step(): a force applied after the viscous solve.
+    void add_to_prediction(const VectorField& f, double scale);
+    /// The second half: the pressure Poisson solve and the projection of u* (with whatever
+    /// add_to_prediction added), the pressure update and the clock.
+    void finish_step();
 
     VectorField& velocity() { return m_velocity; }
     const VectorField& velocity() const { return m_velocity; }

@@ -18,8 +18,9 @@ namespace fibershear {
 
 namespace {
 
-constexpr std::array<std::string_view, 9> k_sections{
-    "flow", "domain", "time", "fibers", "contact", "lubrication", "walls", "output", "limits"};
+constexpr std::array<std::string_view, 10> k_sections{
+    "flow", "domain", "time", "fibers", "coupling", "contact", "lubrication", "walls", "output",
+    "limits"};
 
 const KeyInfo& key_info(std::string_view key) {
     for (const KeyInfo& info : config_keys()) {
@@ -290,6 +291,14 @@ void read_parameters(const toml::table& root, Parameters& p) {
         if (const toml::node* n = r.find("average_from")) {
             p.time.average_from = as_real("time.average_from", *n);
         }
+    }
+    if (const toml::table* t = section(root, "coupling")) {
+        const TableReader r(*t, "coupling", "coupling");
+        std::string scheme = "implicit";
+        r.string("scheme", scheme);
+        require_choice("coupling.scheme", scheme, {"implicit", "explicit"});
+        p.coupling.scheme =
+            scheme == "implicit" ? CouplingScheme::implicit : CouplingScheme::explicit_forcing;
     }
     if (const toml::table* t = section(root, "fibers")) {
         const TableReader r(*t, "fibers", "fibers");
@@ -573,6 +582,10 @@ const std::vector<KeyInfo>& config_keys() {
          "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
          "0 = fibers rotate as material lines (docs/fibers.md)"},
         {"fibers.seed", "-", "an integer >= 0", "random placement seed"},
+        {"coupling.scheme", "-", "\"implicit\" or \"explicit\"",
+         "fiber-fluid coupling: \"implicit\" (converged no-slip coupling of massless fibers, "
+         "docs/fibers.md) or \"explicit\" (the seed paper's direct forcing "
+         "F = (U - U_ib)/dt, whose loads depend on dt)"},
         {"fibers.placement", "-", "\"lattice\" or \"random\"",
          "random placement: nearly flow-aligned on a jittered lattice, or random sequential "
          "addition within fibers.orientation_spread of x"},
@@ -933,6 +946,9 @@ std::string to_toml(const Parameters& p) {
         line("fibers.list", "shape", escape_string(s.shape));
         line("fibers.list", "curvature", real(s.curvature));
     }
+    os << "\n[coupling]\n";
+    line("coupling", "scheme",
+         escape_string(p.coupling.scheme == CouplingScheme::implicit ? "implicit" : "explicit"));
     os << "\n[contact]\n";
     line("contact", "shear_rate", real(p.contact.shear_rate));
     line("contact", "roughness", real(p.contact.roughness));

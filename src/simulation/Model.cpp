@@ -82,9 +82,28 @@ Model::Model(const Parameters& params)
             m_suspension.reset(); // a volume fraction that rounds to no fiber: flow only
         }
     }
+    if (m_suspension && params.coupling.scheme == CouplingScheme::implicit) {
+        m_correction = VectorField(m_grid);
+    }
 }
 
 void Model::step() {
+    if (m_suspension && m_params.coupling.scheme == CouplingScheme::implicit) {
+        // The implicit coupling (docs/fibers.md): the fibers' forces of the last step ride in
+        // the fluid's predictor, then a massless fiber solve against the local fluid mass
+        // gives the increment that makes the fibers and the fluid move together.
+        // 1. Interactions at X^n.
+        m_suspension->interact();
+        // 2. The forces F^(n-1) and rotlets N^(n-1) at X^n into the predictor u*.
+        m_suspension->immersed().spread_prediction_force(m_flow.body_force());
+        m_flow.predict();
+        // 3. Fiber solve against J u*, the increment spread at X^n and added to u*.
+        m_suspension->immersed().correct(m_flow.prediction(), m_correction);
+        m_flow.add_to_prediction(m_correction, m_params.time.dt);
+        // 4. Projection and pressure update.
+        m_flow.finish_step();
+        return;
+    }
     if (m_suspension) {
         // 1. Interactions at X^n: neighbour list, lubrication (implicit per pair), contact and
         //    friction, walls, into the fibers' interaction force.

@@ -62,6 +62,7 @@ class Model {
     StaggeredGrid m_grid;
     NavierStokes m_flow;
     std::unique_ptr<Suspension> m_suspension;
+    VectorField m_correction; ///< implicit coupling: the force increment spread at X^n
 };
 
 } // namespace fibershear

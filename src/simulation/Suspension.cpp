@@ -45,7 +45,8 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
       // A Verlet skin of d/2: the neighbour list is rebuilt only when a point has moved by
       // more than d/4 (docs/interactions.md), bitwise the same forces as a rebuild every step.
       m_interactions(params, {grid.lx(), grid.ly(), grid.lz()}, 0.5 * params.fibers.diameter()),
-      m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt) {
+      m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt,
+                 params.coupling.scheme) {
     m_scales.reynolds = params.flow.reynolds;
     m_scales.section = params.fibers.section();
     m_scales.volume = grid.volume();
@@ -55,7 +56,7 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
 
 void Suspension::initialize(const VectorField& u) { m_immersed.initialize(u); }
 
-void Suspension::step(const VectorField& u, VectorField& body_force) {
+void Suspension::interact() {
     // 1. Interactions at X^n. The lubrication is implicit in the relative velocity at the new
     //    level; the prediction is the fluid velocity at the points (fluid_velocity, interpolated
     //    at the last sub-step): the coupling relaxes each point to it within the step.
@@ -63,6 +64,10 @@ void Suspension::step(const VectorField& u, VectorField& body_force) {
     m_fibers.interaction_force.fill(0.0);
     m_interactions.compute(m_fibers, m_params.time.dt, &m_fibers.fluid_velocity);
     m_timers.interactions += omp_get_wtime() - start;
+}
+
+void Suspension::step(const VectorField& u, VectorField& body_force) {
+    interact();
     // 2. Coupled sub-step: interpolate U_ib, coupling force, tension and position solves,
     //    spreading onto the body force.
     m_immersed.advance(u, body_force);

@@ -41,6 +41,9 @@ class Suspension {
     /// then the coupled fiber sub-step, which overwrites `body_force` with the fibers' force
     /// density for the fluid step that follows.
     void step(const VectorField& u, VectorField& body_force);
+    /// Step 1 alone: the interaction forces at X^n (the implicit scheme then drives the
+    /// coupling through immersed()).
+    void interact();
 
     int count() const { return m_fibers.count(); }
     double volume_fraction() const { return m_volume_fraction; }
@@ -49,6 +52,7 @@ class Suspension {
     const Interactions& interactions() const { return m_interactions; }
     Interactions& interactions() { return m_interactions; }
     const ImmersedFibers& immersed() const { return m_immersed; }
+    ImmersedFibers& immersed() { return m_immersed; }
     double inextensibility_error() const { return m_immersed.inextensibility_error(); }
 
     /// The fiber stress of the current state (stresslet + pair virial), eta gamma_dot.
