@@ -3,7 +3,9 @@
 //   OMP_PROC_BIND=true OMP_PLACES=cores ./build/release/bench/bench_step
 // Arguments: scale (0: the paper's 5 x 8 x 5 L box on 80 x 128 x 80 cells, about 9.8e3 fibers
 // at phi 0.15, AR 16, 17 points; 1: half size, 2.5 x 4 x 2.5 L on 40 x 64 x 40, about 1.2e3
-// fibers), threads.
+// fibers), threads, scheme (0: coupling.scheme = "implicit", 1: "explicit", 2: the flow alone
+// on the same grid, no fibers). One run of the binary measures all three, so that the ratio
+// of the whole step to the flow step comes from the same conditions.
 // Counters (per step unless stated):
 //   s_per_strain        wall seconds per unit strain (dt = 1e-4: 1e4 steps)
 //   cpu_s_per_strain    process CPU seconds (all threads) per unit strain: on a loaded machine
@@ -34,31 +36,35 @@ using namespace fibershear;
 
 namespace {
 
-std::string case_text(int scale) {
+std::string case_text(int scale, int scheme) {
     // The paper's set-up (examples/studies/full/base.toml) at phi = 0.15.
     const bool full = scale == 0;
     std::string text = "[flow]\nreynolds = 0.1\n[domain]\n";
     text += full ? "size = [5.0, 8.0, 5.0]\ncells = [80, 128, 80]\n"
                  : "size = [2.5, 4.0, 2.5]\ncells = [40, 64, 40]\n";
     text += "[time]\ndt = 1e-4\nstrain = 1.0\n"
-            "[fibers]\nvolume_fraction = 0.15\naspect_ratio = 16\npoints = 17\n"
-            "bending_rigidity = 0.07\nseed = 1\n"
-            "[contact]\nshear_rate = 10\nroughness = 0.05\nfriction = \"load-dependent\"\n"
+            "[fibers]\naspect_ratio = 16\npoints = 17\n"
+            "bending_rigidity = 0.07\nseed = 1\n";
+    text += scheme == 2 ? "volume_fraction = 0.0\n" : "volume_fraction = 0.15\n";
+    text += "[contact]\nshear_rate = 10\nroughness = 0.05\nfriction = \"load-dependent\"\n"
             "stiffness = 100\n";
+    text += scheme == 1 ? "[coupling]\nscheme = \"explicit\"\n"
+                        : "[coupling]\nscheme = \"implicit\"\n";
     return text;
 }
 
-/// One model per scale, built on first use and kept for every thread count.
-Model& model_for(int scale) {
+/// One model per scale and scheme, built on first use and kept for every thread count.
+Model& model_for(int scale, int scheme) {
     static std::map<int, std::unique_ptr<Model>> models;
-    auto it = models.find(scale);
+    const int key = 10 * scale + scheme;
+    auto it = models.find(key);
     if (it == models.end()) {
-        auto model = std::make_unique<Model>(parse_config(case_text(scale)));
+        auto model = std::make_unique<Model>(parse_config(case_text(scale, scheme)));
         // The first (Euler) steps and the first neighbour-list build, outside every timing.
         for (int s = 0; s < 3; ++s) {
             model->step();
         }
-        it = models.emplace(scale, std::move(model)).first;
+        it = models.emplace(key, std::move(model)).first;
     }
     return *it->second;
 }
@@ -88,7 +94,7 @@ void BM_ModelStep(benchmark::State& state) {
     const int scale = static_cast<int>(state.range(0));
     const int threads = static_cast<int>(state.range(1));
     omp_set_num_threads(threads);
-    Model& model = model_for(scale);
+    Model& model = model_for(scale, static_cast<int>(state.range(2)));
     model.step(); // a step at this thread count before the timing (thread pool warm)
     const auto before = model.timings();
     long steps = 0;
@@ -128,16 +134,14 @@ void BM_ModelStep(benchmark::State& state) {
 
 // Few iterations: a full-size step takes a large fraction of a second on one core.
 BENCHMARK(BM_ModelStep)
-    ->ArgNames({"scale", "threads"})
-    ->Args({1, 1})
-    ->Args({1, 2})
+    ->ArgNames({"scale", "threads", "scheme"})
+    ->ArgsProduct({{1}, {1, 2}, {0, 1, 2}})
     ->Iterations(40)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_ModelStep)
-    ->ArgNames({"scale", "threads"})
-    ->Args({0, 1})
-    ->Args({0, 2})
+    ->ArgNames({"scale", "threads", "scheme"})
+    ->ArgsProduct({{0}, {1, 2}, {0, 1, 2}})
     ->Iterations(10)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -1,6 +1,7 @@
 #include "simulation/Model.hpp"
 
 #include "core/Error.hpp"
+#include "simulation/CoupledStep.hpp"
 
 #include <climits>
 #include <cmath>
@@ -89,19 +90,12 @@ Model::Model(const Parameters& params)
 
 void Model::step() {
     if (m_suspension && m_params.coupling.scheme == CouplingScheme::implicit) {
-        // The implicit coupling (docs/fibers.md): the fibers' forces of the last step ride in
-        // the fluid's predictor, then a massless fiber solve against the local fluid mass
-        // gives the increment that makes the fibers and the fluid move together.
         // 1. Interactions at X^n.
         m_suspension->interact();
-        // 2. The forces F^(n-1) and rotlets N^(n-1) at X^n into the predictor u*.
-        m_suspension->immersed().spread_prediction_force(m_flow.body_force());
-        m_flow.predict();
-        // 3. Fiber solve against J u*, the increment spread at X^n and added to u*.
-        m_suspension->immersed().correct(m_flow.prediction(), m_correction);
-        m_flow.add_to_prediction(m_correction, m_params.time.dt);
-        // 4. Projection and pressure update.
-        m_flow.finish_step();
+        // 2-4. The implicit coupling (docs/fibers.md): the forces of the last step at X^n in
+        //    the fluid's predictor u*; the fibers solved as massless elasticas against J u* and
+        //    the local fluid mass; their force increment added to u*; the projection.
+        coupled_step(m_flow, m_suspension->immersed(), m_correction);
         return;
     }
     if (m_suspension) {

@@ -40,6 +40,9 @@ class Model {
     }
     /// The fibers and their interactions; nullptr for a flow-only run.
     const Suspension* suspension() const { return m_suspension.get(); }
+    /// The implicit coupling's force increment of the last step, spread at X^n (zero-sized for
+    /// the explicit scheme and flow-only runs): the fluid received dt (body_force() + this).
+    const VectorField& coupling_correction() const { return m_correction; }
     Suspension* suspension() { return m_suspension.get(); }
 
     /// The time-series quantities computable in this build at the current state; the strain

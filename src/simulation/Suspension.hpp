@@ -54,6 +54,9 @@ class Suspension {
     const ImmersedFibers& immersed() const { return m_immersed; }
     ImmersedFibers& immersed() { return m_immersed; }
     double inextensibility_error() const { return m_immersed.inextensibility_error(); }
+    /// The no-slip residual of the last step against the fluid velocity u = u^(n+1)
+    /// (ImmersedFibers::slip).
+    ImmersedFibers::Slip slip(const VectorField& u) const { return m_immersed.slip(u); }
 
     /// The fiber stress of the current state (stresslet + pair virial), eta gamma_dot.
     BulkStress stress() const;

@@ -1,23 +1,23 @@
 // Buckling of a flexible fiber in shear (Becker and Shelley 2001), bracketed from both sides of
-// the threshold B~_c ~ 0.014 at AR 16 (benchmarks.md), with the real flow solver.
+// the threshold B~_c ~ 0.014 at AR 16 (benchmarks.md), with the real flow solver, at the
+// paper's settings: AR 16, 17 points, dx = L/16, Re = 0.1, dt = 1e-4, the default implicit
+// coupling (docs/fibers.md, "Coupling schemes").
 //
-// A fiber of AR 16 (17 points, dx = L/16: the paper's resolution), slightly bent (curvature
-// 0.5/L, end-to-end 0.990), starts along the compressional axis of the shear at mid-height of
-// a 1.5 x 1.5 x 1.25 L box. Well above the threshold (B~ = 0.1, 7 B~_c) the compression cannot
-// amplify the bend: the fiber straightens (end-to-end -> 1). Well below (B~ = 0.002, B~_c / 7)
-// it amplifies it: the end-to-end distance falls clearly below its start (measured 0.941;
-// the converged value is lower still: 0.953, 0.941, 0.934 at dt = 1e-3, 5e-4, 2.5e-4).
+// A fiber slightly bent (curvature 0.5/L, end-to-end 0.990) starts along the compressional
+// axis of the shear at mid-height of a 1.5 x 1.5 x 1.25 L box. Well above the threshold
+// (B~ = 0.1, 7 B~_c) the compression cannot amplify the bend: the fiber straightens
+// (end-to-end above 0.999). Well below (B~ = 0.002, B~_c / 7) it amplifies it: the
+// end-to-end distance falls below 0.95.
 //
-// Re = 1, dt = 5e-4. The explicit coupling force F = (U - U_ib)/dt makes the fiber's tension
-// depend on the viscous number nu dt / dx^2 = dt / (Re dx^2) (measured mid-fiber compression at
-// t = 0.25 in eta gamma_dot L^2: 0.119 at Re = 0.1, dt = 1e-4 (0.26); 0.177 at Re = 0.1,
-// dt = 5e-5 and 0.176 at Re = 1, dt = 5e-4 (both 0.13); 0.228 at 0.064; 0.295 at 0.026). Re = 1
-// gives this test the small viscous number of a dt ten times smaller at Re = 0.1, which it
-// could not afford. The threshold is an inertia-free result; at Re = 1 the fiber's inertia (its
-// mass is the displaced fluid's) stays small.
+// The drive of buckling is the mid-fiber compression that the shear's compressional axis puts
+// on the fiber. With the seed's explicit coupling it depends on the viscous number
+// dt / (Re dx^2) (0.119 eta gamma_dot L^2 at t = 0.25 at the paper's settings against 0.295 at
+// a tenth of the viscous number, not converged: docs/fibers.md, "Findings"); with the implicit
+// coupling it is converged: the test compares dt = 1e-4 with 5e-5 and 2.5e-5 (5 %).
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fluid/NavierStokes.hpp"
+#include "simulation/CoupledStep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -32,11 +32,14 @@ struct BucklingRun {
     double start_end_to_end;
     double min_end_to_end;
     double end_to_end_at_half; // at t = 0.5
+    double max_end_to_end;
     double max_stretch;
+    double compression; // -T at mid-fiber at t = 0.25, eta gamma_dot L^2
 };
 
-BucklingRun run_buckling(double b_tilde) {
-    const double dt = 5e-4, reynolds = 1.0;
+BucklingRun run_buckling(double b_tilde, double t_end, double dt,
+                         CouplingScheme scheme = CouplingScheme::implicit) {
+    const double reynolds = 0.1;
     const StaggeredGrid grid(24, 24, 20, 1.0 / 16.0);
     NavierStokes fluid(grid, reynolds, dt);
     fluid.set_couette();
@@ -47,40 +50,63 @@ BucklingRun run_buckling(double b_tilde) {
     FiberSet fibers(1, 17);
     const double c = std::sqrt(0.5);
     test::place_arc(fibers, 0, {0.75, 0.75, 0.625}, {c, -c, 0.0}, {c, c, 0.0}, 0.5);
-    ImmersedFibers immersed(grid, fibers, params, reynolds, dt);
+    ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
-    BucklingRun run{norm(fibers.end_to_end(0)), 1.0, 0.0, 0.0};
-    const int steps = static_cast<int>(std::lround(1.5 / dt));
-    for (int step = 1; step <= steps; ++step) {
-        immersed.advance(fluid.velocity(), fluid.body_force());
-        fluid.step();
+    VectorField correction(grid);
+    BucklingRun run{norm(fibers.end_to_end(0)), 1.0, 0.0, 0.0, 0.0, 0.0};
+    const long steps = std::lround(t_end / dt);
+    for (long step = 1; step <= steps; ++step) {
+        coupled_step(fluid, immersed, correction);
         const double e = norm(fibers.end_to_end(0));
         run.min_end_to_end = std::min(run.min_end_to_end, e);
+        run.max_end_to_end = std::max(run.max_end_to_end, e);
         run.max_stretch = std::max(run.max_stretch, immersed.inextensibility_error());
-        if (step == static_cast<int>(std::lround(0.5 / dt))) {
+        if (step == std::lround(0.5 / dt)) {
             run.end_to_end_at_half = e;
         }
+        if (step == std::lround(0.25 / dt)) {
+            // Tension in the fiber's force unit rho (pi/4) d^2 gamma_dot^2 L^2; times
+            // Re (pi/4) r_p^2 it is in eta gamma_dot L^2. Mid-fiber: half-points 7.5, 8.5.
+            run.compression = -0.5 * (fibers.tension[7] + fibers.tension[8]) * reynolds *
+                              params.section();
+        }
     }
-    std::printf("B~ = %g: end-to-end start %.5f, min %.5f, at t = 0.5 %.5f; max stretch %.2e\n",
-                b_tilde, run.start_end_to_end, run.min_end_to_end, run.end_to_end_at_half,
-                run.max_stretch);
+    std::printf("%s, dt = %g, B~ = %g: end-to-end start %.5f, min %.5f, at t = 0.5 %.5f; "
+                "max %.5f; max stretch %.2e; mid-fiber compression at t = 0.25: %.4f\n",
+                scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt, b_tilde,
+                run.start_end_to_end, run.min_end_to_end, run.end_to_end_at_half,
+                run.max_end_to_end, run.max_stretch, run.compression);
     return run;
 }
 
 } // namespace
 
 TEST(Buckling, StiffFiberWellAboveThresholdStraightens) {
-    const BucklingRun run = run_buckling(0.1);
-    // Never bent further than its start (1e-4: the first step's adjustment of the lengths).
+    const BucklingRun run = run_buckling(0.1, 1.0, 1e-4);
+    // Never bent further than its start (1e-4: the first step's adjustment of the lengths),
+    // and straight by t = 1 (measured 0.99875 at t = 0.5: the converged coupling resists the
+    // relaxation with the fluid's full drag, where the explicit one straightened it by 0.5).
     EXPECT_GT(run.min_end_to_end, run.start_end_to_end - 1e-4);
-    // Straight by t = 0.5 (measured 0.99999).
-    EXPECT_GT(run.end_to_end_at_half, 0.999);
+    EXPECT_GT(run.end_to_end_at_half, run.start_end_to_end + 0.005);
+    EXPECT_GT(run.max_end_to_end, 0.999);
     EXPECT_LT(run.max_stretch, 1e-4);
 }
 
 TEST(Buckling, FlexibleFiberWellBelowThresholdBuckles) {
-    const BucklingRun run = run_buckling(0.002);
-    // Clearly below its start: at least 3 % shorter end to end (measured 5 %).
-    EXPECT_LT(run.min_end_to_end, run.start_end_to_end - 0.03);
+    const BucklingRun run = run_buckling(0.002, 1.5, 1e-4);
+    EXPECT_LT(run.min_end_to_end, 0.95);
     EXPECT_LT(run.max_stretch, 1e-4);
+}
+
+TEST(Buckling, MidFiberCompressionIsConvergedAtThePapersTimeStep) {
+    const double paper = run_buckling(0.1, 0.25, 1e-4).compression;
+    const double half = run_buckling(0.1, 0.25, 5e-5).compression;
+    const double quarter = run_buckling(0.1, 0.25, 2.5e-5).compression;
+    const double seed = run_buckling(0.1, 0.25, 1e-4, CouplingScheme::explicit_forcing).compression;
+    EXPECT_GT(paper, 0.0); // compressed along the compressional axis
+    EXPECT_NEAR(paper / quarter, 1.0, 0.05);
+    EXPECT_NEAR(half / quarter, 1.0, 0.05);
+    // The explicit scheme at the paper's dt carries well under the converged compression
+    // (measured 0.119 against the small-dt 0.295 of docs/fibers.md).
+    EXPECT_LT(seed, 0.6 * quarter);
 }

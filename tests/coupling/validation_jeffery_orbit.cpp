@@ -20,6 +20,7 @@
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fluid/NavierStokes.hpp"
+#include "simulation/CoupledStep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -36,8 +37,9 @@ struct Sample {
 };
 
 /// phi(t) (unwrapped) of a fiber started at phi0 from the gradient axis in the shear plane.
-std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, double beta) {
-    const double dt = 2e-3, reynolds = 1.0;
+std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, double beta,
+                              CouplingScheme scheme, double dt = 2e-3) {
+    const double reynolds = 1.0;
     const StaggeredGrid grid(3 * cells_per_length, 3 * cells_per_length, 2 * cells_per_length,
                              1.0 / cells_per_length);
     NavierStokes fluid(grid, reynolds, dt);
@@ -50,20 +52,20 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, d
     FiberSet fibers(1, params.points);
     test::place_arc(fibers, 0, {1.5, 1.5, 1.0}, {std::sin(phi0), std::cos(phi0), 0.0},
                     {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
-    ImmersedFibers immersed(grid, fibers, params, reynolds, dt);
+    ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
+    VectorField correction(grid);
     std::vector<Sample> samples;
     const int steps = static_cast<int>(std::lround(t_end / dt));
     double previous = phi0;
     for (int step = 1; step <= steps; ++step) {
-        immersed.advance(fluid.velocity(), fluid.body_force());
-        fluid.step();
+        coupled_step(fluid, immersed, correction);
         const Vec3 p = fibers.end_to_end(0);
         double phi = std::atan2(p.x, p.y);
         while (phi < previous - 0.5 * M_PI) phi += M_PI; // p and -p are the same fiber
         while (phi > previous + 0.5 * M_PI) phi -= M_PI;
         previous = phi;
-        if (step % 10 == 0) samples.push_back({step * dt, phi});
+        if (step % std::lround(0.02 / dt) == 0) samples.push_back({step * dt, phi});
     }
     return samples;
 }
@@ -99,15 +101,17 @@ struct Orbit {
     double period, r_e, width, error;
 };
 
-Orbit measure(int cells_per_length) {
+Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
+              double t_end = 50.0) {
     const double phi0 = 0.3;
-    const std::vector<Sample> s = run_orbit(cells_per_length, phi0, 50.0, 0.5);
+    const std::vector<Sample> s = run_orbit(cells_per_length, phi0, t_end, 0.5, scheme, dt);
     // Passages through the gradient axis (phi = pi, 2 pi) are fast and sharp: half a period.
     const double t1 = crossing(s, M_PI);
     const double t2 = crossing(s, 2.0 * M_PI);
     Orbit o{};
     if (t1 < 0.0 || t2 < 0.0) {
-        ADD_FAILURE() << "no full flip by t = 50 on L = " << cells_per_length << " dx";
+        ADD_FAILURE() << "no full flip by t = " << t_end << " on L = " << cells_per_length
+                      << " dx";
         return o;
     }
     o.period = 2.0 * (t2 - t1);
@@ -115,10 +119,11 @@ Orbit measure(int cells_per_length) {
     o.r_e = 0.5 * (tau + std::sqrt(tau * tau - 4.0));
     o.width = cells_per_length / o.r_e;
     o.error = max_error(s, o.r_e, phi0);
-    std::printf("L = %d dx: period %.2f, r_e = %.2f, width L / (r_e dx) = %.3f dx, "
-                "max |phi - phi_J(r_e)| = %.4f rad over t = 50 (with r_e 5%% off: %.3f, "
+    std::printf("%s, dt = %g, L = %d dx: period %.2f, r_e = %.2f, width L / (r_e dx) = %.3f "
+                "dx, max |phi - phi_J(r_e)| = %.4f rad over t = %g (with r_e 5%% off: %.3f, "
                 "%.3f)\n",
-                cells_per_length, o.period, o.r_e, o.width, o.error,
+                scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt,
+                cells_per_length, o.period, o.r_e, o.width, o.error, t_end,
                 max_error(s, 1.05 * o.r_e, phi0), max_error(s, o.r_e / 1.05, phi0));
     EXPECT_LT(o.error, 1e-2);
     EXPECT_GT(max_error(s, 1.05 * o.r_e, phi0), 1e-2);
@@ -129,24 +134,41 @@ Orbit measure(int cells_per_length) {
 } // namespace
 
 TEST(JefferyOrbit, StiffFiberFollowsJefferysLawWithAWidthFixedInGridSpacings) {
-    const Orbit fine = measure(8);
-    const Orbit coarse = measure(6);
+    const Orbit fine = measure(8, CouplingScheme::implicit, 2e-3, 80.0);
+    const Orbit coarse = measure(6, CouplingScheme::implicit, 2e-3, 80.0);
     // A finite, rod-like r_e on both grids, and the same width in grid spacings (15 %).
     EXPECT_GT(fine.r_e, 3.0);
     EXPECT_GT(coarse.r_e, 3.0);
     EXPECT_NEAR(fine.width / coarse.width, 1.0, 0.15);
 }
 
+TEST(JefferyOrbit, ImplicitSchemePeriodDoesNotDependOnDt) {
+    const Orbit coarse = measure(8, CouplingScheme::implicit, 2e-3, 80.0);
+    const Orbit fine = measure(8, CouplingScheme::implicit, 1e-3, 80.0);
+    EXPECT_NEAR(fine.period / coarse.period, 1.0, 0.02);
+}
+
+TEST(JefferyOrbit, ExplicitSchemeFollowsJefferysLawToo) {
+    const Orbit fine = measure(8, CouplingScheme::explicit_forcing);
+    const Orbit coarse = measure(6, CouplingScheme::explicit_forcing);
+    EXPECT_GT(fine.r_e, 3.0);
+    EXPECT_GT(coarse.r_e, 3.0);
+    EXPECT_NEAR(fine.width / coarse.width, 1.0, 0.15);
+}
+
 TEST(JefferyOrbit, WithoutRotationalCouplingTheFiberIsAMaterialLine) {
-    const double phi0 = 0.3;
-    const std::vector<Sample> s = run_orbit(8, phi0, 16.0, 0.0);
-    const double slender = max_error(s, 0.0, phi0);
-    std::printf("beta = 0, L = 8 dx: max |phi - phi_J(r_e = inf)| = %.2e rad, error of "
-                "r_e = 10: %.2e\n",
-                slender, max_error(s, 10.0, phi0));
-    // tan phi = tan phi0 + t to 5e-3 rad (measured 6.8e-4), and a finite r_e = 10 is off by
-    // ten times that (measured 0.066 rad): the aligned state is a fixed point.
-    EXPECT_LT(slender, 5e-3);
-    EXPECT_GT(max_error(s, 10.0, phi0), 0.05);
-    EXPECT_LT(s.back().phi, 0.5 * M_PI);
+    for (CouplingScheme scheme : {CouplingScheme::implicit, CouplingScheme::explicit_forcing}) {
+        const double phi0 = 0.3;
+        const std::vector<Sample> s = run_orbit(8, phi0, 16.0, 0.0, scheme);
+        const double slender = max_error(s, 0.0, phi0);
+        std::printf("%s, beta = 0, L = 8 dx: max |phi - phi_J(r_e = inf)| = %.2e rad, error of "
+                    "r_e = 10: %.2e\n",
+                    scheme == CouplingScheme::implicit ? "implicit" : "explicit", slender,
+                    max_error(s, 10.0, phi0));
+        // tan phi = tan phi0 + t to 5e-3 rad (measured 6.8e-4), and a finite r_e = 10 is off
+        // by ten times that (measured 0.066 rad): the aligned state is a fixed point.
+        EXPECT_LT(slender, 5e-3);
+        EXPECT_GT(max_error(s, 10.0, phi0), 0.05);
+        EXPECT_LT(s.back().phi, 0.5 * M_PI);
+    }
 }

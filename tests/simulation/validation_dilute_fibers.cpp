@@ -53,8 +53,12 @@ double field_sum(const Field<Loc>& f) {
     return s;
 }
 
-TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
-    const Parameters params = dilute_case();
+class DiluteFibers : public ::testing::TestWithParam<CouplingScheme> {};
+
+TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
+    Parameters params = dilute_case();
+    params.coupling.scheme = GetParam();
+    const bool implicit = params.coupling.scheme == CouplingScheme::implicit;
     Model model(params);
     ASSERT_NE(model.suspension(), nullptr);
     ASSERT_EQ(model.fiber_count(), 50);
@@ -82,14 +86,30 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
 
         const Vec3 net = suspension.immersed().net_coupling_force();
         const VectorField& g = model.flow().body_force();
-        const Vec3 on_grid{field_sum(g.x) * cell_volume, field_sum(g.y) * cell_volume,
-                           field_sum(g.z) * cell_volume};
+        Vec3 on_grid{field_sum(g.x) * cell_volume, field_sum(g.y) * cell_volume,
+                     field_sum(g.z) * cell_volume};
+        if (implicit) {
+            // The implicit scheme gives the fluid F^(n-1) in the predictor and the increment
+            // after it: together sum_p w_p F^n.
+            const VectorField& c = model.coupling_correction();
+            on_grid += Vec3{field_sum(c.x) * cell_volume, field_sum(c.y) * cell_volume,
+                            field_sum(c.z) * cell_volume};
+        }
         Vec3 on_fibers{};
         double scale = 0.0;
         for (std::size_t q = 0; q < fibers.total_points(); ++q) {
             const Vec3 wf = weight[q] * fibers.coupling_force.get(q);
-            on_fibers = on_fibers - wf; // the fiber feels -F (DESIGN.md section 4 point 2)
             scale += norm(wf);
+            if (implicit) {
+                // A massless fiber passes on to the fluid exactly the forces from outside it
+                // (interactions; the rotational couples carry no net force): tension and
+                // bending sum to zero, so the fluid's gain is what the interactions put in.
+                on_fibers -= weight[q] * (fibers.interaction_force.get(q) +
+                                          fibers.rotation_force.get(q));
+                scale += norm(weight[q] * fibers.interaction_force.get(q));
+            } else {
+                on_fibers = on_fibers - wf; // the fiber feels -F (DESIGN.md section 4 point 2)
+            }
         }
         // The rotlets of the rotational coupling carry no net force, but their round-off
         // does reach the grid sum: their force scale is |N| / dx.
@@ -98,7 +118,8 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
             rotlet_scale += norm(fibers.coupling_torque.get(q)) / model.grid().dx();
         }
         // Step 1 starts every fiber at the interpolated fluid velocity (exact for the linear
-        // Couette profile): F = 0, and with it the fibers' residual is exactly zero.
+        // Couette profile): with the explicit scheme F = 0, and with it the fibers' residual
+        // is exactly zero.
         forced_steps += scale > 0.0 ? 1 : 0;
         const double tol = 1e-11 * (scale + rotlet_scale);
         const double r_grid = norm(on_grid - net);
@@ -124,6 +145,14 @@ TEST(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
               << norm(suspension.immersed().net_coupling_force()) << ", eta_r "
               << *o.get(Column::eta_r) << "\n";
 }
+
+INSTANTIATE_TEST_SUITE_P(Schemes, DiluteFibers,
+                         ::testing::Values(CouplingScheme::implicit,
+                                           CouplingScheme::explicit_forcing),
+                         [](const ::testing::TestParamInfo<CouplingScheme>& scheme) {
+                             return scheme.param == CouplingScheme::implicit ? "Implicit"
+                                                                           : "Explicit";
+                         });
 
 } // namespace
 } // namespace fibershear

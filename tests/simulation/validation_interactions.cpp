@@ -74,10 +74,15 @@ TEST(Interactions, CrossedFibersDrivenTogetherDoNotPassThrough) {
     // ... and been one contact: one record for the pair at every step (a kinked node once gave
     // two minima 1e-4 segments apart, each carrying the full force).
     EXPECT_EQ(max_records, 1u);
-    // Fiber 0 now lies across fiber 1 (its end beyond fiber 1's axis by more than d), with its
-    // axis still above: had it passed through, the overlap would have exceeded 0.2 d. K = 100
-    // holds the measured overlap at 6e-4 d; 1e-2 d is 16 times that and 20 times below 0.2 d.
-    EXPECT_GT(end_x - cross_x, d);
+    // Fiber 0's end rode over fiber 1 (beyond its axis in x), with fiber 0's axis still
+    // above: had it passed through, the overlap would have exceeded 0.2 d. K = 100 holds the
+    // measured overlap at 3.2e-3 d with the implicit coupling (6e-4 d with the explicit one,
+    // whose fibers are pushed apart against their own inertia only); 1e-2 d is 3 times that
+    // and 20 times below 0.2 d. With the implicit coupling both fibers move against the
+    // fluid's resistance, so fiber 0's end clears fiber 1 by less (measured 0.0096 L; 0.07 L
+    // with the explicit coupling) and the contact ends at strain 2.4.
+    EXPECT_GT(end_x - cross_x, 0.0);
+    EXPECT_GT(end_x - cross_x, 0.1 * d);
     EXPECT_LT(max_overlap, 1e-2);
     EXPECT_GT(f.center(0)[1], f.center(1)[1]);
 }
@@ -159,15 +164,16 @@ TEST(Interactions, DenseRunStaysStableWithContactsAndSmallOverlaps) {
 
 TEST(Interactions, DenseRunWithThePapersLiteralStiffnessOverlapsDeeply) {
     // contact.stiffness = "paper" (F_n = F0 (|delta|/L)^1.5) with the overlap stop raised:
-    // the same run, the evidence for the default (docs/interactions.md). Measured: overlaps
-    // grow with strain, 0.71 d at strain 0.3 (0.89 d at 0.5): fibers go through each other,
-    // 37 times the K = 100 overlap; the contact stress is then negligible (eta_contact
-    // 1.5e-5 against 0.034 with K = 100 over strain 0.5).
+    // the same run, the evidence for the default (docs/interactions.md). Measured with the
+    // explicit coupling: overlaps grow with strain, 0.71 d at strain 0.3 (0.89 d at 0.5):
+    // fibers go through each other, 37 times the K = 100 overlap. With the implicit coupling
+    // the fibers move against the fluid's full resistance and close in more slowly: 0.19 d
+    // at strain 0.3, still ten times the K = 100 overlap; 0.1 d is five times its bound.
     const DenseRun r = dense_run("[contact]\nstiffness = \"paper\"\n[limits]\nmax_overlap = 10\n");
     std::printf("dense run, paper stiffness: max overlap %.3f d, contacts per fiber %.3f, "
                 "min wall distance %.4f L\n",
                 r.max_overlap, r.contacts, r.min_wall);
-    EXPECT_GT(r.max_overlap, 0.2);
+    EXPECT_GT(r.max_overlap, 0.1);
     EXPECT_GT(r.min_wall, 1.5 / 16.0);
 }
 

@@ -1,0 +1,29 @@
+#pragma once
+/// \file CoupledStep.hpp
+/// One time step of the flow and its immersed fibers in the order each coupling scheme needs
+/// (docs/fibers.md, "Coupling schemes"); the interactions at X^n come before it. Header only:
+/// the Model and the coupling's validation tests take the same path.
+
+#include "coupling/ImmersedFibers.hpp"
+#include "fluid/NavierStokes.hpp"
+
+namespace fibershear {
+
+/// implicit: the forces F^(n-1), N^(n-1) at X^n into the predictor u*, the massless fiber solve
+/// against J u*, the increment spread at X^n and added to u* (`correction`: a scratch field of
+/// the grid), then the projection. explicit: the coupling force at u^n, then the whole fluid
+/// step with it.
+inline void coupled_step(NavierStokes& fluid, ImmersedFibers& fibers, VectorField& correction) {
+    if (fibers.scheme() == CouplingScheme::implicit) {
+        fibers.spread_prediction_force(fluid.body_force());
+        fluid.predict();
+        fibers.correct(fluid.prediction(), correction);
+        fluid.add_to_prediction(correction, fluid.dt());
+        fluid.finish_step();
+    } else {
+        fibers.advance(fluid.velocity(), fluid.body_force());
+        fluid.step();
+    }
+}
+
+} // namespace fibershear
