@@ -265,7 +265,9 @@ void ImmersedFibers::rotational_increment() {
     FiberSet& f = m_fibers;
     const int np = f.points_per_fiber();
     const int count = f.count();
-    const double scale = m_relaxation * m_rotational_inertia / m_dt;
+    const double ds = f.segment_length();
+    const double inv_dt = 1.0 / m_dt;
+    const double beta = m_relaxation;
 #pragma omp parallel for schedule(static)
     for (int fiber = 0; fiber < count; ++fiber) {
         const std::size_t base = f.index(fiber, 0);
@@ -287,9 +289,13 @@ void ImmersedFibers::rotational_increment() {
                 cross(t, f.fluid_velocity.get(b) - f.fluid_velocity.get(a)) / length;
             const Vec3 fluid = 0.5 * (m_fluid_rotation.get(a) + m_fluid_rotation.get(b));
             const Vec3 slip = spin - fluid + dot(fluid, t) * t;
-            const Vec3 increment = scale * slip;
-            Vec3 total = f.segment_torque.get(a) + increment;
-            total -= dot(total, t) * t; // no twist about the segment's current axis
+            // The explicit scheme's couple, N = beta I s / dt with the segment's own moment of
+            // inertia, from the predicted flow: not accumulated, since a rotlet whose support
+            // holds the segment's points turns them with the fluid and cannot remove the slip
+            // it measures (docs/fibers.md).
+            const double ma = m_weight[a], mb = m_weight[b];
+            const double inertia = ma * mb / (ma + mb) * ds * ds;
+            const Vec3 total = (beta * inertia * inv_dt) * slip;
             const Vec3 applied = total - f.segment_torque.get(a);
             f.segment_torque.set(a, total);
             m_torque_increment.add(a, 0.5 * applied);

@@ -288,7 +288,10 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         const double coefficient = split.damping;
         if (coefficient > 0.0) {
             const auto part = [&](std::size_t p, int point, double w) {
-                return w * m_point_damping[p] / length_share(point, np, ds);
+                const double mass = m_point_mass.empty()
+                                        ? length_share(point, np, ds)
+                                        : m_point_mass[static_cast<std::size_t>(point)];
+                return w * m_point_damping[p] / mass;
             };
             const double c_dt_inv_mass =
                 dt * (part(split.a0, c.segment_a, 1.0 - s) + part(split.a1, c.segment_a + 1, s) +

@@ -16,6 +16,7 @@
 #include "interactions/PairForce.hpp"
 
 #include <array>
+#include <utility>
 #include <vector>
 
 namespace fibershear {
@@ -57,6 +58,12 @@ class Interactions {
     /// would have at the new time level without lubrication; the lubrication is implicit in
     /// it (docs/interactions.md). Without it fibers.velocity is used.
     void compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity = nullptr);
+    /// The mass that a point's velocity answers a force with within one step, per point of a
+    /// fiber (N_p values, fiber units: length share times mass per length), for the implicit
+    /// lubrication. Default: the fiber's own length shares (ds, ds/2 at the ends). The implicit
+    /// coupling sets its local fluid mass (docs/fibers.md), since its massless fibers move
+    /// only as the fluid lets them.
+    void set_point_mass(std::vector<double> mass) { m_point_mass = std::move(mass); }
 
     /// The interacting pairs of the last compute(), sorted by (fiber_a, fiber_b, location).
     const std::vector<PairForce>& pairs() const { return m_pairs; }
@@ -103,6 +110,7 @@ class Interactions {
     std::array<double, 3> m_box;
     double m_diameter;
     double m_roughness;
+    std::vector<double> m_point_mass; ///< per point of a fiber; empty: the length shares
     double m_range;
     double m_tangential_ratio;
     HertzNormalLaw m_normal;

@@ -47,6 +47,14 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
       m_interactions(params, {grid.lx(), grid.ly(), grid.lz()}, 0.5 * params.fibers.diameter()),
       m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt,
                  params.coupling.scheme) {
+    if (params.coupling.scheme == CouplingScheme::implicit) {
+        // The massless fibers answer a force within a step with the local fluid mass.
+        std::vector<double> mass = m_immersed.local_fluid_mass();
+        for (double& m : mass) {
+            m *= params.fibers.segment_length();
+        }
+        m_interactions.set_point_mass(std::move(mass));
+    }
     m_scales.reynolds = params.flow.reynolds;
     m_scales.section = params.fibers.section();
     m_scales.volume = grid.volume();

@@ -73,7 +73,8 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
     }
     EXPECT_EQ(s["averaging"]["samples"], 11); // strain 0.1 to 0.3
     // DESIGN.md 4.3: the wall sees the bulk stress (no Reynolds stress at Re = 0.1 in laminar
-    // flow). The fibers add about 8e-6 to eta_r at phi = 0.01; the two estimates must agree to
+    // flow). The fibers add about 8e-6 to eta_r at phi = 0.01 (explicit coupling; several
+    // times that with the implicit one); the two estimates must agree to
     // a quarter of that (they differ by the transient of the fluid between wall and bulk).
     const auto& check = s["wall_stress_check"];
     ASSERT_TRUE(check.is_object()) << s.dump(2);
@@ -85,9 +86,10 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
     EXPECT_NE(log.find("fibers: 26 placed"), std::string::npos);
     EXPECT_NE(log.find("strain 0.06: contacts per fiber"), std::string::npos);
     EXPECT_NE(log.find("inextensibility error"), std::string::npos);
+    EXPECT_NE(log.find("no-slip residual rms"), std::string::npos);
     EXPECT_NE(log.find("fibers: interactions"), std::string::npos); // fiber part timings
     // The progress line shows eta_r of the fiber stress, not the wall's.
-    EXPECT_NE(r.err.find("eta_r 1.0000"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("eta_r 1.000"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("(wall)"), std::string::npos) << r.err;
 }
 

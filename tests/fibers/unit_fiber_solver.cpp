@@ -222,3 +222,68 @@ TEST(FiberSolver, SpinningBentFiberKeepsItsSegmentLengthsOver1e4Steps) {
         EXPECT_TRUE(std::isfinite(fibers.position.x[0]));
     }
 }
+
+// The massless solve of the implicit coupling (FiberSolver::step_massless): a fiber with no
+// force on it goes where the predicted fluid velocity carries it, with no force increment;
+// in a predicted extension along itself it stays inextensible, and the increment is the
+// tension's: the local fluid mass times the extension it stops, pointing back to the centre,
+// with no net force.
+TEST(FiberSolver, MasslessFiberMovesWithTheFluidAndResistsItsExtension) {
+    const int n = 17;
+    const double dt = 1e-4;
+    const double ds = 1.0 / (n - 1);
+    const std::vector<double> mass(static_cast<std::size_t>(n), 2.5);
+    FiberSolver solver(n, 228.0, dt, mass);
+    FiberSet other(1, n);
+    EXPECT_THROW(solver.step(other), std::logic_error);
+
+    FiberSet fibers(1, n);
+    const Vec3 t{0.6, 0.8, 0.0};
+    const Vec3 c{1.0, 1.0, 1.0};
+    for (int p = 0; p < n; ++p) {
+        fibers.position.set(static_cast<std::size_t>(p), c + (p * ds - 0.5) * t);
+    }
+    fibers.previous_position = fibers.position;
+    PointArrays prediction, increment;
+    prediction.resize(static_cast<std::size_t>(n));
+    // Translation with a rotation about z: a rigid motion.
+    const Vec3 v{0.3, -0.2, 0.1};
+    for (int p = 0; p < n; ++p) {
+        const Vec3 r = fibers.position.get(static_cast<std::size_t>(p)) - c;
+        prediction.set(static_cast<std::size_t>(p), v + Vec3{-0.5 * r.y, 0.5 * r.x, 0.0});
+    }
+    const FiberSet start = fibers;
+    solver.step_massless(fibers, prediction, increment);
+    for (int p = 0; p < n; ++p) {
+        const std::size_t q = static_cast<std::size_t>(p);
+        // The rigid rotation stretches the chord by O((dt omega)^2); the solve removes that.
+        EXPECT_LT(norm(fibers.position.get(q) - start.position.get(q) - dt * prediction.get(q)),
+                  1e-9);
+        // Only the O((dt omega)^2) chord correction (measured up to 0.31 at the ends), against
+        // 1.25e4 for the extension below.
+        EXPECT_LT(norm(increment.get(q)), 1.0);
+    }
+
+    // Extension at rate 1 along t: u = ((x - c) . t) t.
+    fibers = start;
+    for (int p = 0; p < n; ++p) {
+        const Vec3 r = fibers.position.get(static_cast<std::size_t>(p)) - c;
+        prediction.set(static_cast<std::size_t>(p), dot(r, t) * t);
+    }
+    solver.step_massless(fibers, prediction, increment);
+    EXPECT_LT(inextensibility_error(fibers), 1e-8);
+    Vec3 net{};
+    for (int p = 0; p < n; ++p) {
+        const std::size_t q = static_cast<std::size_t>(p);
+        const double w = point_weight(p, n);
+        const double s = p * ds - 0.5;
+        // The fiber holds its points still: dF = (M/W)(0 - dt u)/dt^2 = -(M/W) s t / dt, to
+        // the Newton tolerance on the lengths (|1 - |D|^2| < 1e-8: positions within 8 ds
+        // 5e-9 = 2.5e-9 L, 1e-4 of the increment).
+        const Vec3 expected = -(2.5 / w) * s / dt * t;
+        EXPECT_LT(norm(increment.get(q) - expected), 1e-4 * norm(expected) + 1e-3) << p;
+        net += w * increment.get(q);
+        EXPECT_LT(norm(fibers.position.get(q) - start.position.get(q)), 1e-8) << p;
+    }
+    EXPECT_LT(norm(net), 1e-6);
+}

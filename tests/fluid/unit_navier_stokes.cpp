@@ -131,3 +131,63 @@ TEST(NavierStokes, ReynoldsStressOfAShearWave) {
     ns.reset_history();
     EXPECT_NEAR(ns.reynolds_stress(), 2.0 * 0.4 * 0.5 * 0.5 * 19.0 / 20.0, 1e-14);
 }
+
+namespace fibershear {
+namespace {
+
+// The split step (predict, prediction view, add_to_prediction, finish_step) that the implicit
+// coupling drives: the view reads u* at the faces of a VectorField's indices (v's planes are
+// shifted by one: the walls are not unknowns), and a force added after the viscous solve
+// reaches the velocity as dt f, up to the projection.
+TEST(NavierStokes, PredictionViewReadsTheCouetteProfileAtEveryFace) {
+    const StaggeredGrid grid(8, 6, 4, 0.25);
+    NavierStokes flow(grid, 0.1, 1e-3);
+    flow.set_couette();
+    flow.predict();
+    const PredictionView v = flow.prediction();
+    // Couette flow is steady: u* = y - Ly/2 on the u faces, v* = w* = 0.
+    for (int k = 0; k < grid.nz(); ++k) {
+        for (int j = 0; j < grid.ny(); ++j) {
+            for (int i = 0; i < grid.nx(); ++i) {
+                const double y = grid.coordinate(Location::FaceX, 1, j);
+                EXPECT_NEAR(v.x.data()[v.x.index(i, j, k)], y - 0.5 * grid.ly(), 1e-13);
+                EXPECT_NEAR(v.z.data()[v.z.index(i, j, k)], 0.0, 1e-13);
+            }
+            for (int i = 0; i < grid.nx(); ++i) {
+                // v faces j = 1 .. ny (ny: the spare zero plane of the top wall).
+                EXPECT_EQ(v.y.data()[v.y.index(i, j + 1, k)], 0.0);
+            }
+        }
+    }
+    flow.finish_step();
+    EXPECT_NEAR(flow.velocity().x(3, 2, 1), grid.coordinate(Location::FaceX, 1, 2) - 1.5 * 0.5,
+                1e-13);
+}
+
+TEST(NavierStokes, ForceAddedToThePredictionActsAfterTheViscousSolve) {
+    // A uniform force in z (divergence free, periodic): the projection leaves it alone, so
+    // the velocity gains exactly dt f on every w face.
+    const StaggeredGrid grid(8, 6, 4, 0.25);
+    NavierStokes a(grid, 0.1, 1e-3);
+    a.set_couette();
+    VectorField f(grid);
+    f.z.fill(2.0);
+    a.predict();
+    a.add_to_prediction(f, a.dt());
+    a.finish_step();
+    for (int j = 0; j < grid.ny(); ++j) {
+        EXPECT_NEAR(a.velocity().z(2, j, 1), 2e-3, 1e-14) << j;
+    }
+    // And predict() + finish_step() is step() (same bits).
+    NavierStokes b(grid, 0.1, 1e-3), c(grid, 0.1, 1e-3);
+    b.set_rest();
+    c.set_rest();
+    b.step();
+    c.predict();
+    c.finish_step();
+    EXPECT_EQ(b.velocity().x(3, 0, 1), c.velocity().x(3, 0, 1));
+    EXPECT_EQ(b.velocity().x(3, 2, 2), c.velocity().x(3, 2, 2));
+}
+
+} // namespace
+} // namespace fibershear

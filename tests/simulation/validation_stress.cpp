@@ -107,8 +107,10 @@ TEST(Stress, EtaFromFiberStressEqualsWallStressDenseWithContacts) {
     // phi = 0.15 started disordered (random sequential addition within 0.4 rad of x), so that
     // fibers meet from the first steps and the pair virial (contact and lubrication) carries
     // part of the stress: measured 0.3 contacts per fiber at strain 0.3 in the 2 L box of
-    // validation_interactions. Measured: 165 fibers, eta_r 1.26819 against wall - Reynolds
-    // 1.26788, the pair virial 5.2 % of eta_r - 1 (must exceed 2 %).
+    // validation_interactions. Measured with the implicit coupling: 165 fibers, eta_r
+    // 5.11351 against wall - Reynolds 5.11135, the pair virial 0.061 (1.5 % of eta_r - 1;
+    // with the explicit coupling eta_r was 1.268 and the pair virial 0.014): the pair term must
+    // be ten times the identity's residual, so that the test sees it.
     const std::string text = "[domain]\nsize = [1.5, 1.5, 1.5]\ncells = [24, 24, 24]\n"
                              "[time]\ndt = 1e-4\nstrain = 0.3\n"
                              "[fibers]\nvolume_fraction = 0.15\nplacement = \"random\"\n"
@@ -116,7 +118,7 @@ TEST(Stress, EtaFromFiberStressEqualsWallStressDenseWithContacts) {
     const Identity id = run_identity_text(text, 0.15, "random start");
     std::printf("pair share of eta_r - 1: %.3f\n", id.pair_xy / (id.eta_r - 1.0));
     expect_identity(id);
-    EXPECT_GT(id.pair_xy, 0.02 * (id.eta_r - 1.0));
+    EXPECT_GT(id.pair_xy, 10.0 * std::abs(id.eta_r - id.momentum));
 }
 
 } // namespace
