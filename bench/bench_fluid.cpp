@@ -1,4 +1,4 @@
-// Speed of the flow step (issue 2, "Speed"). Run with threads bound to cores, e.g.
+// Speed of the flow step. Run with threads bound to cores, e.g.
 //   OMP_PROC_BIND=true OMP_PLACES=cores ./build/release/bench/bench_fluid
 // The last argument picks the FFTW planner: 0 FFTW_ESTIMATE (the default, deterministic
 // plans), 1 FFTW_MEASURE (faster plans that may differ between runs).

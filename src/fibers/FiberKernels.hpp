@@ -24,7 +24,7 @@ namespace fibershear {
 
 /// Bending coefficient B of the fiber equation (seed paper, B~ = (pi/4) r_p^2 Re B): the
 /// rigidity B~ = EI / (eta gamma_dot L^4) rescaled to the fiber's force unit
-/// rho (pi d^2 / 4) gamma_dot^2 L (DESIGN.md section 2). slenderness r_p = d/L.
+/// rho (pi d^2 / 4) gamma_dot^2 L (docs/design.md section 2). slenderness r_p = d/L.
 inline double bending_coefficient(double bending_rigidity, double slenderness, double reynolds) {
     return bending_rigidity / (0.25 * std::numbers::pi * slenderness * slenderness * reynolds);
 }

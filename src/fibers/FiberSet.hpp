@@ -3,7 +3,7 @@
 /// All fibers of a run as structure of arrays, contiguous over all fibers: point p of fiber f
 /// is entry f * points_per_fiber() + p of every per-point array, so that loops over all points
 /// vectorise and thread. Lengths are in L, velocities in gamma_dot L, forces per unit length in
-/// the fiber equation's unit rho (pi d^2 / 4) gamma_dot^2 L (DESIGN.md section 2).
+/// the fiber equation's unit rho (pi d^2 / 4) gamma_dot^2 L (docs/design.md section 2).
 
 #include "core/Vec3.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Boundary.hpp
-/// The y boundary conditions of the flow (DESIGN.md section 3: walls at y = 0 and y = Ly on
+/// The y boundary conditions of the flow (docs/design.md section 3: walls at y = 0 and y = Ly on
 /// the v-faces, no-slip through ghost cells for u and w) and the ghost filling they imply.
 
 #include "grid/Field.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Operators.hpp
-/// The discrete operators of the flow solver on the staggered grid (DESIGN.md section 3),
+/// The discrete operators of the flow solver on the staggered grid (docs/design.md section 3),
 /// second order, spacing dx in every direction. They read ghost values, so fill the ghosts
 /// first (fill_ghosts, fill_velocity_ghosts). Exposed so that tests check the solvers'
 /// residuals against the same operators the step uses.

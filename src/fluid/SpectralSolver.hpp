@@ -1,6 +1,6 @@
 #pragma once
 /// \file SpectralSolver.hpp
-/// Direct solver of (a I - b Lap) phi = rhs on the staggered grid (DESIGN.md section 3,
+/// Direct solver of (a I - b Lap) phi = rhs on the staggered grid (docs/design.md section 3,
 /// "Fluid"): a real 2-D FFT in the periodic x and z directions (FFTW r2c / c2r, in place) turns
 /// the discrete Laplacian into its modified wavenumbers -(4/dx^2) sin^2(pi l / N), then one
 /// tridiagonal solve in y per (kx, kz) mode. (The real-to-halfcomplex r2r transforms diagonalise

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Halo.hpp
-/// Periodic ghost layers in x and z of a staggered field (DESIGN.md section 3: the box is
+/// Periodic ghost layers in x and z of a staggered field (docs/design.md section 3: the box is
 /// periodic in x and z). The y ghosts (walls) are the owner's business and must be set first:
 /// the x copy runs over every j, ghosts included, and the z copy over whole x-y planes, ghosts
 /// included, so the edge and corner ghosts that the convective stencils read are right.

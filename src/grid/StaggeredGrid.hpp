@@ -1,6 +1,6 @@
 #pragma once
 /// \file StaggeredGrid.hpp
-/// The MAC grid of the Couette cell (DESIGN.md section 3, "Fluid"): uniform spacing
+/// The MAC grid of the Couette cell (docs/design.md section 3, "Fluid"): uniform spacing
 /// dx = dy = dz, walls on the v-faces y = 0 and y = Ly, periodic in x and z.
 ///
 /// Where each quantity lives (cell (i, j, k) spans [i dx, (i+1) dx] x ...):

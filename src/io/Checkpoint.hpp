@@ -1,6 +1,6 @@
 #pragma once
 /// \file Checkpoint.hpp
-/// Checkpoint files of a run (issue 6 items 1 and 2), one HDF5 file per checkpoint in a
+/// Checkpoint files of a run, one HDF5 file per checkpoint in a
 /// directory (the run's `checkpoint/`), named `checkpoint_<step>.h5`.
 ///
 /// Writing (the model calls `put` once per piece of state, then `commit`):

@@ -1,6 +1,6 @@
 #pragma once
 /// \file FlowSnapshot.hpp
-/// Flow snapshots for ParaView (issue 6 item 6, DESIGN.md section 6): u, v, w interpolated to
+/// Flow snapshots for ParaView (docs/design.md section 6): u, v, w interpolated to
 /// the cell centres and p, as 3-D HDF5 datasets, with an XDMF index per snapshot and a
 /// temporal collection of all of them.
 ///

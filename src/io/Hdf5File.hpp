@@ -1,6 +1,6 @@
 #pragma once
 /// \file Hdf5File.hpp
-/// A small RAII wrapper of the HDF5 C API for checkpoints (issue 6) and flow snapshots:
+/// A small RAII wrapper of the HDF5 C API for checkpoints and flow snapshots:
 /// groups, named N-D datasets of double, int64 and uint64, string, integer and double
 /// attributes,
 /// and atomic creation (the file is written as `NAME.tmp` and renamed to NAME by commit(),

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Output.hpp
-/// Safe output files (issue 6 item 5): whole files written atomically (a temporary file in the
+/// Safe output files: whole files written atomically (a temporary file in the
 /// same directory, then rename), time series appended and flushed row by row, JSON summaries,
 /// the run directory that refuses to overwrite a non-empty one, and the run's log.
 /// Failures throw IoError (exit status 4); a refused run directory throws InputError (2).

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Trajectories.hpp
-/// `trajectories.csv` (DESIGN.md section 6, written when output.trajectories = true): one row
+/// `trajectories.csv` (docs/design.md section 6, written when output.trajectories = true): one row
 /// per fiber per output,
 ///   strain, fiber, x, y, z, px, py, pz, end_to_end
 /// with (x, y, z) the fiber's centre of mass (FiberSet::center, in L, not wrapped into the

@@ -1,6 +1,6 @@
 #pragma once
 /// \file VtkWriter.hpp
-/// Fiber snapshots for ParaView (issue 3 item 5, DESIGN.md section 6): every fiber as one
+/// Fiber snapshots for ParaView (docs/design.md section 6): every fiber as one
 /// polyline of its N_p points in a VTK XML PolyData file, and a .pvd collection that indexes
 /// the snapshots by strain.
 ///

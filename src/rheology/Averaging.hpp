@@ -1,6 +1,6 @@
 #pragma once
 /// \file Averaging.hpp
-/// Steady-state averages of a time series (DESIGN.md section 6, summary.json "averages";
+/// Steady-state averages of a time series (docs/design.md section 6, summary.json "averages";
 /// docs/rheology.md): the mean over a window, its standard error by Flyvbjerg-Petersen
 /// blocking (J. Chem. Phys. 91, 461, 1989) with the block length chosen by the criterion of
 /// Lee, Kusnetsov and Needs (Phys. Rev. E 83, 066706, 2011), and two warnings: the window is

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Fit.hpp
-/// Weighted nonlinear least-squares fits of the seed paper's rheological laws (DESIGN.md
+/// Weighted nonlinear least-squares fits of the seed paper's rheological laws (docs/design.md
 /// section 6, `fibershear fit`; docs/rheology.md), through GSL's gsl_multifit_nlinear (trust
 /// region, Levenberg-Marquardt steps, analytic Jacobians):
 ///   power law            eta = k Gamma^-m

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Stress.hpp
-/// Bulk stress of the fiber suspension in units of eta gamma_dot (DESIGN.md section 4, points 3
+/// Bulk stress of the fiber suspension in units of eta gamma_dot (docs/design.md section 4, points 3
 /// and 4; docs/rheology.md):
 ///   Sigma^h_ij = -(Re (pi/4) r_p^2 / V) sum_fibers sum_points F_i (X_j - X_c,j) w_p ds
 ///   Sigma^p_ij = -(Re (pi/4) r_p^2 / V) sum_pairs F_ab,i (X_c,a - X_c,b)_j
@@ -101,11 +101,11 @@ Vec3 unwrapped_point(const FiberSet& fibers, int fiber, int point, const StressS
 Vec3 unwrapped_center(const FiberSet& fibers, int fiber, const StressScales& scales);
 
 /// Sigma^h_ij = -(Re (pi/4) r_p^2 / V) sum_f sum_p F_i (X_j - X_c,j) w_p ds from
-/// fibers.coupling_force and fibers.position (seed paper, stresslet of Sigma^f; DESIGN 4.3).
+/// fibers.coupling_force and fibers.position (seed paper, stresslet of Sigma^f; docs/design.md section 4 point 3).
 Tensor3 hydrodynamic_moment_stress(const FiberSet& fibers, const StressScales& scales);
 
 /// Adds -(Re (pi/4) r_p^2 / V) F_ab (x) branch of every record to `stress.contact` and
-/// `stress.lubrication` (DESIGN 4.3). Each record is one contact, counted once.
+/// `stress.lubrication` (docs/design.md section 4 point 3). Each record is one contact, counted once.
 template <class PairRange>
 void add_pair_virial(BulkStress& stress, const PairRange& pairs, const StressScales& scales) {
     // Serial on purpose: 18 multiply-adds per record on output steps only, far below the cost
@@ -127,7 +127,7 @@ BulkStress bulk_stress(const FiberSet& fibers, const PairRange& pairs,
     return stress;
 }
 
-/// eta_r, its parts and the normal stress differences (DESIGN 4.4). `reynolds_stress` is
+/// eta_r, its parts and the normal stress differences (docs/design.md section 4 point 4). `reynolds_stress` is
 /// -Re <u'v'> from the fluid, reported in its own column and not added to eta_r.
 StressSummary summarize_stress(const BulkStress& stress, double reynolds_stress);
 

@@ -1,4 +1,4 @@
-// The outputs of a fiber run (DESIGN.md section 6): snapshots, trajectories, summary.json with
+// The outputs of a fiber run (docs/design.md section 6): snapshots, trajectories, summary.json with
 // the realised fiber count and block averages, the log's per-output fiber lines, and the last
 // snapshot written when an instability stops the run.
 #include "../support/CommandRun.hpp"
@@ -72,7 +72,7 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
         EXPECT_TRUE(eta.contains(key)) << key;
     }
     EXPECT_EQ(s["averaging"]["samples"], 11); // strain 0.1 to 0.3
-    // DESIGN.md 4.3: the wall sees the bulk stress (no Reynolds stress at Re = 0.1 in laminar
+    // docs/design.md section 4 point 3: the wall sees the bulk stress (no Reynolds stress at Re = 0.1 in laminar
     // flow). The fibers add about 8e-6 to eta_r at phi = 0.01; the two estimates must agree to
     // a quarter of that (they differ by the transient of the fluid between wall and bulk).
     const auto& check = s["wall_stress_check"];

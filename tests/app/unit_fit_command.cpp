@@ -1,4 +1,4 @@
-// `fibershear fit` as users run it (issue 5 item 6, DESIGN.md section 6): it recovers the
+// `fibershear fit` as users run it (docs/design.md section 6): it recovers the
 // seed paper's fitted laws from tables generated from them, per group, as text and as JSON,
 // weighted by the <y>_stderr column, and refuses bad input with exit status 2.
 #include "support/CommandRun.hpp"

@@ -1,4 +1,4 @@
-// `fibershear plot` as users run it (issue 5 item 7): a run directory gives its time-series
+// `fibershear plot` as users run it: a run directory gives its time-series
 // PNGs; a sweep.csv gives eta_r against the swept parameter, and with --fit the curve drawn is
 // the fitted law (checked point by point in the figure's kept gnuplot script).
 #include "support/CommandRun.hpp"

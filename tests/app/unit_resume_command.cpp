@@ -1,4 +1,4 @@
-// `fibershear resume` and the signal handling of a run (issue 6 items 1-3): a run stopped
+// `fibershear resume` and the signal handling of a run: a run stopped
 // part-way and resumed from its checkpoint writes the same timeseries.csv, text for text, as a
 // run that never stopped; SIGTERM finishes the step, writes a checkpoint and exits 143.
 //

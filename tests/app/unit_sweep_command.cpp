@@ -1,4 +1,4 @@
-// `fibershear sweep` as users run it (issue 5 item 5): every point runs as a child process,
+// `fibershear sweep` as users run it: every point runs as a child process,
 // sweep.csv gets the swept column and the averaged quantities, a rerun skips finished points,
 // an interrupted sweep resumes without redoing them, bad input runs nothing, failures and
 // signals give the documented exit statuses.

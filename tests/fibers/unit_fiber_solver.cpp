@@ -102,7 +102,7 @@ TEST(FiberKernels, BendingOperatorIsTheFreeFreeFourthDerivative) {
     for (int i = 2; i < n - 2; ++i) {
         EXPECT_NEAR(q4[i] / std::pow(ds, 4), 24.0, 1e-8) << i;
     }
-    // The largest eigenvalue of the free-free operator, 16/ds^4 ~ 1e6 (DESIGN.md section 3), by
+    // The largest eigenvalue of the free-free operator, 16/ds^4 ~ 1e6 (docs/design.md section 3), by
     // power iteration on the weighted operator W^-1 A^T A / ds^4.
     std::vector<double> v(n);
     for (int i = 0; i < n; ++i) v[i] = (i % 2 == 0 ? 1.0 : -1.0);

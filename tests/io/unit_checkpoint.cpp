@@ -1,4 +1,4 @@
-// Checkpoint container (issue 6 items 1 and 2): round trip of every kind bit for bit, rotation
+// Checkpoint container: round trip of every kind bit for bit, rotation
 // keeps the newest two, a foreign format version is refused, a damaged newest checkpoint
 // (truncated, or one flipped byte inside a dataset) falls back to the previous one with a
 // warning, all damaged is an error, an interrupted write is ignored.

@@ -1,4 +1,4 @@
-// Malformed case files (issue 6 item 7): every one is refused with an InputError (exit status
+// Malformed case files: every one is refused with an InputError (exit status
 // 2) whose message names the problem: the key, the allowed range, or the line and column of a
 // TOML syntax error. The expected texts follow the messages Config.cpp is written to give
 // (key = value: must be <documented range>; "unknown key ... (did you mean ...)"; "... must be

@@ -1,4 +1,4 @@
-// Output safety (issue 6 item 5, used by every run): atomic whole-file writes, row-flushed CSV,
+// Output safety (used by every run): atomic whole-file writes, row-flushed CSV,
 // the run-directory rule, exact number formatting.
 #include "core/Error.hpp"
 #include "io/Output.hpp"

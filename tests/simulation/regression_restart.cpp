@@ -1,4 +1,4 @@
-// Restart from a checkpoint continues bit-for-bit (issue 6 items 1 and 2): N steps straight
+// Restart from a checkpoint continues bit-for-bit: N steps straight
 // against N/2 steps, save_model, a fresh Model from the same Parameters, load_model, N/2
 // steps. Every fluid value (ghosts included), every FiberSet array, the friction springs and
 // every observe() row after the restart must be identical: the exact equality is the point
