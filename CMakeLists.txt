@@ -38,31 +38,33 @@ if(FIBERSHEAR_NATIVE)
   target_compile_options(fibershear_warnings INTERFACE -march=native)
 endif()
 
-# One static library per module (DESIGN.md section 5); a module links only the ones below it.
+# One static library per module (docs/design.md section 5); a module links only the modules
+# it includes, each listed before it. `core` is headers only.
 function(fibershear_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
-  add_library(fibershear_${name} STATIC ${sources}
-              ${PROJECT_SOURCE_DIR}/cmake/empty.cpp)
-  target_include_directories(fibershear_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  add_library(fibershear_${name} STATIC ${sources})
   target_link_libraries(fibershear_${name} PUBLIC ${ARGN} OpenMP::OpenMP_CXX
                         PRIVATE fibershear_warnings)
 endfunction()
 
-fibershear_module(core)
+add_library(fibershear_core INTERFACE)
+target_include_directories(fibershear_core INTERFACE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(fibershear_core INTERFACE FIBERSHEAR_VERSION="${PROJECT_VERSION}")
 fibershear_module(grid fibershear_core)
 fibershear_module(fluid fibershear_grid PkgConfig::FFTW3 ${FFTW3_OMP_LIB})
 fibershear_module(fibers fibershear_core)
 fibershear_module(coupling fibershear_grid fibershear_fibers)
 fibershear_module(interactions fibershear_fibers)
-fibershear_module(rheology fibershear_interactions fibershear_coupling PkgConfig::GSL)
+fibershear_module(rheology fibershear_fibers PkgConfig::GSL)
 fibershear_module(io fibershear_core fibershear_grid fibershear_fibers tomlplusplus::tomlplusplus
                   nlohmann_json::nlohmann_json HDF5::HDF5)
+fibershear_module(analysis fibershear_io)
 fibershear_module(simulation fibershear_fluid fibershear_coupling fibershear_interactions
                   fibershear_rheology fibershear_io)
 
 # libfibershear: the whole library.
 add_library(fibershear_lib INTERFACE)
-target_link_libraries(fibershear_lib INTERFACE fibershear_simulation)
+target_link_libraries(fibershear_lib INTERFACE fibershear_simulation fibershear_analysis)
 add_library(fibershear::lib ALIAS fibershear_lib)
 
 file(GLOB_RECURSE app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.cpp)
@@ -77,7 +79,7 @@ if(FIBERSHEAR_BENCH)
   add_subdirectory(bench)
 endif()
 
-# The libFuzzer test of the input parser (fuzz/, issue 6 item 7): built with clang++ in its own
+# The libFuzzer test of the input parser (fuzz/): built with clang++ in its own
 # sub-build when the test runs.
 option(FIBERSHEAR_FUZZ "Add the fuzz test of the input parser (needs clang++ and libFuzzer)"
        ${FIBERSHEAR_TESTS})

@@ -1,18 +1,20 @@
 # fibershear: set-up, build, run and test on Debian 12 (run as root, or with sudo available).
-#   make run       install missing packages, build, run the built-in default case
-#   make test      install missing packages, build, run the test suite (no validation-long)
+#   make run       install missing packages, build the fibershear command, run the default case
+#   make test      install missing packages, build everything, run the test suite (no
+#                  validation-long)
 #   make validate  the long validation tests
 #   make bench     build and run the benchmarks
 #   make debug     build with sanitizers and run the unit tests
 
 PACKAGES := g++ cmake ninja-build pkg-config libfftw3-dev libtomlplusplus-dev libcli11-dev \
             libhdf5-dev nlohmann-json3-dev libgsl-dev libgtest-dev libgmock-dev \
-            libbenchmark-dev gnuplot-nox clang-14 libclang-rt-14-dev
+            libbenchmark-dev gnuplot-nox clang-14 libclang-rt-14-dev clang-format-14 \
+            python3-vtk9 python3-h5py
 JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUN_DIR ?= runs/default-$(shell date +%Y%m%d-%H%M%S)
 
-.PHONY: deps build run test validate bench debug clean
+.PHONY: deps configure build run test validate bench debug clean
 
 deps:
 	@missing=$$(for p in $(PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | \
@@ -23,11 +25,15 @@ deps:
 	    DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
-build: deps
+configure: deps
 	cmake --preset release
+
+build: configure
 	cmake --build --preset release -j $(JOBS)
 
-run: build
+# The command alone: the test suite is built by `make test`.
+run: configure
+	cmake --build --preset release -j $(JOBS) --target fibershear
 	./build/release/fibershear run --out $(RUN_DIR)
 
 test: build

@@ -1,7 +1,8 @@
 #pragma once
 /// \file AnalysisCommands.hpp
-/// The `fibershear fit`, `plot` and `sweep` commands (DESIGN.md section 6, issue 5 items 5-7;
-/// docs/rheology.md "Commands"). `register_analysis_commands` adds the three subcommands to
+/// The `fibershear fit`, `plot` and `sweep` commands (docs/design.md section 6;
+/// docs/rheology.md "Commands"), one file each (FitCommand.cpp, PlotCommand.cpp,
+/// SweepCommand.cpp). `register_analysis_commands` adds the three subcommands to
 /// the command line with their callbacks; the command_* functions do the work and return the
 /// exit status, so that they can also be called directly.
 ///
@@ -28,8 +29,8 @@ namespace fibershear {
 /// stdout and stderr.
 void register_analysis_commands(CLI::App& app, int* exit_status = nullptr);
 
-/// Prints "error: ..." for the exception in flight and returns its exit status: InputError 2,
-/// InstabilityError 3, IoError 4, anything else 1 (the same messages as app/main.cpp).
+/// Prints "error: ..." for `error` and returns its exit status: InputError 2,
+/// InstabilityError 3, IoError 4, anything else 1. Every command reports through it.
 int report_exception(const std::exception_ptr& error, std::ostream& err);
 
 /// `fibershear fit FILE.csv --model power-law|maron-pierce [--x C] [--y C] [--beta B]

@@ -1,12 +1,15 @@
-// The `fibershear` command (DESIGN.md section 6): `run`, `resume`, `check`, and the analysis
+// The `fibershear` command (docs/design.md section 6): `run`, `resume`, `check`, and the analysis
 // commands `fit`, `plot`, `sweep` (app/AnalysisCommands).
 //
 // Exit statuses: 0 done; 2 bad input or a refused run directory (nothing written); 3 an
 // instability; 4 an I/O failure; 128 + N when signal N (SIGINT 130, SIGTERM 143) stopped a run
 // after its checkpoint.
 #include "AnalysisCommands.hpp"
+#include "StopSignals.hpp"
 #include "core/Error.hpp"
+#include "core/Version.hpp"
 #include "io/Config.hpp"
+#include "simulation/DerivedQuantities.hpp"
 #include "simulation/Run.hpp"
 
 #include <CLI/CLI.hpp>
@@ -52,9 +55,9 @@ int report(const RunResult& result, const char* command, const std::filesystem::
     if (result.signal != 0) {
         std::cerr << "interrupted by signal " << result.signal << ": checkpoint written; "
                   << "continue with `fibershear resume " << dir.string() << "`\n";
-        return 128 + result.signal;
+        return interrupted_status(result.signal);
     }
-    return 0;
+    return static_cast<int>(ExitStatus::ok);
 }
 
 int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
@@ -86,6 +89,7 @@ int command_run(const std::string& case_file, const std::vector<std::string>& se
     options.force = force;
     options.command_line = line;
     options.progress = &std::cerr;
+    options.stop_signal = stop_signal;
     install_stop_signals();
     const RunResult result = run_case(params, options);
     return report(result, "run", options.directory);
@@ -112,6 +116,7 @@ int command_resume(const std::string& directory, std::optional<double> strain, i
     options.resume = true;
     options.command_line = line;
     options.progress = &std::cerr;
+    options.stop_signal = stop_signal;
     install_stop_signals();
     const RunResult result = run_case(params, options);
     return report(result, "resume", dir);
@@ -121,7 +126,7 @@ int command_resume(const std::string& directory, std::optional<double> strain, i
 
 int main(int argc, char** argv) {
     CLI::App app{"fibershear: DNS of flexible frictional fiber suspensions in plane Couette flow"};
-    app.set_version_flag("--version", "fibershear 0.1.0");
+    app.set_version_flag("--version", std::string("fibershear ") + version);
     app.require_subcommand(1);
 
     std::string case_file;
@@ -178,17 +183,7 @@ int main(int argc, char** argv) {
             return command_check(check_file, check_sets);
         }
         return analysis_status;
-    } catch (const InputError& e) {
-        std::cerr << "error: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::bad_input);
-    } catch (const InstabilityError& e) {
-        std::cerr << "error: instability: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::instability);
-    } catch (const IoError& e) {
-        std::cerr << "error: I/O: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::io_failure);
-    } catch (const std::exception& e) {
-        std::cerr << "error: internal: " << e.what() << "\n";
-        return 1;
+    } catch (...) {
+        return report_exception(std::current_exception(), std::cerr);
     }
 }

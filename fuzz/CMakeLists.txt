@@ -1,4 +1,4 @@
-# The fuzz test of the input parser (issue 6 item 7): one CTest that builds fuzz/target with
+# The fuzz test of the input parser: one CTest that builds fuzz/target with
 # clang++ (libFuzzer + address + undefined sanitizers) and runs it on fuzz/corpus for a bounded
 # number of inputs. See run_fuzz.cmake.
 find_program(FIBERSHEAR_FUZZ_CXX NAMES clang++ clang++-14 clang++-15 clang++-16

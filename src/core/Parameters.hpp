@@ -1,24 +1,73 @@
 #pragma once
 /// \file Parameters.hpp
-/// The validated input of a run, one struct per input-file section (DESIGN.md sections 2 and 6).
-/// Every value is dimensionless: length L (fiber length), time 1/gamma_dot, velocity
+/// The validated input of a run, one struct per input-file section (docs/design.md sections 2
+/// and 6). Every value is dimensionless: length L (fiber length), time 1/gamma_dot, velocity
 /// gamma_dot L. The io module fills these from TOML and validates them; physics modules take
-/// the section they need and never parse anything.
+/// the section they need and never parse anything. A choice between named alternatives is an
+/// enum, spelled in the input file as `Choices<Enum>::names` says.
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fibershear {
 
+/// flow.initial: the linear Couette profile u = y - Ly/2, or fluid at rest with the walls
+/// moving from t = 0+ (start-up flow).
+enum class InitialFlow { couette, rest };
+/// fibers.placement (docs/design.md section 4 point 10).
+enum class FiberPlacement { lattice, random };
+/// contact.friction: Brizmer's load-dependent mu, a constant mu, or frictionless.
+enum class FrictionModel { load_dependent, constant, none };
+/// contact.stiffness: a number K (rate-independent Hertz scale) or "paper" (the seed's literal
+/// F_n = F0 (|delta|/L)^1.5), docs/design.md section 4 point 5.
+enum class ContactStiffness { rate_independent, paper };
+/// lubrication.prefactors (docs/design.md section 4 point 9).
+enum class LubricationPrefactors { paper, theory };
+/// coupling.scheme (docs/design.md section 4 point 11): the converged no-slip coupling, or the
+/// seed paper's explicit direct forcing F = (U - U_ib)/dt.
+enum class CouplingScheme { implicit, explicit_ };
+
+/// The input-file spelling of every value of a choice enum, in declaration order.
+template <typename Enum> struct Choices;
+template <> struct Choices<InitialFlow> {
+    static constexpr std::array<std::string_view, 2> names{"couette", "rest"};
+};
+template <> struct Choices<FiberPlacement> {
+    static constexpr std::array<std::string_view, 2> names{"lattice", "random"};
+};
+template <> struct Choices<FrictionModel> {
+    static constexpr std::array<std::string_view, 3> names{"load-dependent", "constant", "none"};
+};
+/// ContactStiffness::rate_independent is written as the number K itself, not as a word.
+template <> struct Choices<ContactStiffness> {
+    static constexpr std::array<std::string_view, 2> names{"number", "paper"};
+};
+template <> struct Choices<LubricationPrefactors> {
+    static constexpr std::array<std::string_view, 2> names{"paper", "theory"};
+};
+template <> struct Choices<CouplingScheme> {
+    static constexpr std::array<std::string_view, 2> names{"implicit", "explicit"};
+};
+
+/// The input-file spelling of `value` ("load-dependent" for FrictionModel::load_dependent).
+template <typename Enum> constexpr std::string_view choice_name(Enum value) {
+    return Choices<Enum>::names[static_cast<std::size_t>(value)];
+}
+
 /// [flow]
 struct FlowParams {
     double reynolds = 0.1;           ///< Re = rho gamma_dot L^2 / eta, > 0
-    std::string initial = "couette"; ///< "couette" (linear profile) or "rest" (walls start at 0+)
+    InitialFlow initial_flow = InitialFlow::couette;
+    /// The same choice as text, for the code that has not moved to `initial_flow` yet
+    /// (simulation/Model.cpp); io keeps the two equal.
+    std::string initial = "couette";
 
     bool operator==(const FlowParams&) const = default;
 };
@@ -62,10 +111,10 @@ struct FiberParams {
     int points = 17;                 ///< N_p Lagrangian points per fiber, >= 3
     double bending_rigidity = 0.07;  ///< B~ = EI / (eta gamma_dot L^4)
     std::uint64_t seed = 1;          ///< random placement seed
-    /// "lattice": nearly flow-aligned on a jittered lattice (reaches the paper's densest
-    /// cases); "random": random sequential addition with directions within
+    /// lattice: nearly flow-aligned on a jittered lattice (reaches the paper's densest
+    /// cases); random: random sequential addition with directions within
     /// `orientation_spread` of x (a disordered start, jams at lower phi).
-    std::string placement = "lattice";
+    FiberPlacement placement = FiberPlacement::lattice;
     double orientation_spread = 0.5; ///< half-angle (rad) of the "random" directions' cone
     /// beta in [0, 0.75]: each segment's rotation is coupled to the fluid's local rotation
     /// (1/2) curl u as well as its points' velocities (rotlets; docs/fibers.md), the couple
@@ -87,11 +136,15 @@ struct FiberParams {
 struct ContactParams {
     double shear_rate = 10.0;          ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
     double roughness = 0.05;           ///< eps_r = h_r / d, in (0, 0.25)
-    std::string friction = "load-dependent"; ///< "load-dependent" (Brizmer), "constant", "none"
+    FrictionModel friction_law = FrictionModel::load_dependent; ///< contact.friction
     double friction_coefficient = 0.5; ///< mu when friction = "constant"
-    bool paper_stiffness = false;      ///< contact.stiffness = "paper": F_n = F0 (|delta|/L)^1.5
+    ContactStiffness stiffness_law = ContactStiffness::rate_independent;
     double stiffness = 100.0;          ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
     double tangential_stiffness = 2.0 / 7.0; ///< k_t / k_n
+    /// `friction_law` and `stiffness_law` again, for the code that has not moved to the enums
+    /// yet (interactions/ForceLaws.hpp); io keeps them equal.
+    std::string friction = "load-dependent";
+    bool paper_stiffness = false;
 
     bool operator==(const ContactParams&) const = default;
 };
@@ -99,7 +152,10 @@ struct ContactParams {
 /// [lubrication]
 struct LubricationParams {
     bool enabled = true;
-    std::string prefactors = "paper"; ///< "paper" (seed's formulas) or "theory" (DESIGN 4.9)
+    LubricationPrefactors prefactor_set = LubricationPrefactors::paper;
+    /// `prefactor_set` as text, for interactions/ForceLaws.hpp until it reads the enum; io
+    /// keeps the two equal.
+    std::string prefactors = "paper";
 
     bool operator==(const LubricationParams&) const = default;
 };
@@ -127,6 +183,13 @@ struct OutputParams {
     bool operator==(const OutputParams&) const = default;
 };
 
+/// [coupling]: how the fibers and the fluid exchange forces.
+struct CouplingParams {
+    CouplingScheme scheme = CouplingScheme::implicit;
+
+    bool operator==(const CouplingParams&) const = default;
+};
+
 /// [limits]: thresholds that stop an unstable run (exit status 3).
 struct LimitParams {
     double cfl = 0.5;          ///< max (|u|/dx + |v|/dy + |w|/dz) dt
@@ -144,6 +207,7 @@ struct Parameters {
     FiberParams fibers;
     ContactParams contact;
     LubricationParams lubrication;
+    CouplingParams coupling;
     WallParams walls;
     OutputParams output;
     LimitParams limits;

@@ -281,7 +281,7 @@ Placement unplaced(const FiberParams& fibers, const DomainParams& domain) {
     return result;
 }
 
-Placement place_random(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
+Placement place_lattice(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
     Placement result = unplaced(fibers, domain);
     const long n = result.fibers.count();
     if (n == 0) {
@@ -586,14 +586,13 @@ Placement place_fibers(const FiberParams& fibers, const DomainParams& domain, do
     if (!(fibers.volume_fraction >= 0.0)) {
         throw InputError("fibers.volume_fraction must be >= 0");
     }
-    if (fibers.placement == "random") {
+    switch (fibers.placement) {
+    case FiberPlacement::random:
         return place_sequential(fibers, domain, box);
+    case FiberPlacement::lattice:
+        break;
     }
-    if (fibers.placement != "lattice") {
-        throw InputError("fibers.placement = \"" + fibers.placement +
-                         "\": must be \"lattice\" or \"random\"");
-    }
-    return place_random(fibers, domain, box);
+    return place_lattice(fibers, domain, box);
 }
 
 } // namespace fibershear

@@ -1,8 +1,9 @@
 #pragma once
 /// \file Placement.hpp
-/// Initial fibers of a run (issue 3 item 2, DESIGN.md section 4 point 10): either random
-/// straight fibers at a prescribed volume fraction, nearly aligned with the flow on a jittered
-/// lattice, or an explicit list of fibers ([[fibers.list]]).
+/// Initial fibers of a run (docs/design.md section 4 point 10): straight fibers at a
+/// prescribed volume fraction, either nearly aligned with the flow on a jittered lattice or
+/// added one by one in random directions within a cone, or an explicit list of fibers
+/// ([[fibers.list]]).
 ///
 /// Guarantees of every placement (checked against the exact segment-segment distance of the
 /// fiber axes, minimum image in x and z):
@@ -32,14 +33,18 @@ struct Placement {
 /// dx = domain.spacing()) with gaps of at least h_r = roughness * d, roughness = eps_r
 /// (contact.roughness).
 ///
-/// Random placement (`fibers.list` empty): n = round(phi V / ((pi/4) r_p^2)) fibers, straight,
-/// nearly aligned with x on a lattice: rows of m fibers along x (random phase per row),
-/// rows on a staggered (hexagon-like) lattice in the y-z cross-section spread over the whole
+/// Lattice placement (`fibers.list` empty, fibers.placement = lattice): n = round(phi V /
+/// ((pi/4) r_p^2)) fibers, straight, nearly aligned with x on a lattice: rows of m fibers
+/// along x (random phase per row), rows on a staggered (hexagon-like) lattice in the y-z cross-section spread over the whole
 /// channel, n of the lattice slots chosen at random, and each fiber given a random tilt and a
 /// random offset (x and y-z) within the clearance the lattice leaves, so that no jitter can
 /// close a gap below h_r. Of all lattices that hold n fibers the one with the largest
 /// clearance is used. Deterministic for a given `fibers.seed` (std::mt19937_64).
 /// Throws InputError if n fibers cannot be placed, naming the largest phi that can.
+///
+/// Random placement (fibers.placement = random): random sequential addition of n straight
+/// fibers, directions uniform within fibers.orientation_spread of x; InputError naming the
+/// largest phi it reached when it jams.
 ///
 /// Explicit list: one fiber per FiberSpec, ids in list order from 0: centre of mass (the
 /// FiberSet::center trapezoidal mean of the points) at `center`, end-to-end direction along
@@ -57,7 +62,7 @@ Placement place_fibers(const FiberParams& fibers, const DomainParams& domain, do
 /// Number of fibers n = round(phi V / ((pi/4) r_p^2)) that make volume fraction `phi`.
 long fiber_count_for(double volume_fraction, double aspect_ratio, double box_volume);
 
-/// Largest volume fraction the random placement of place_fibers can reach in this box
+/// Largest volume fraction the lattice placement of place_fibers can reach in this box
 /// (same lattice search; 0 when not a single fiber fits).
 double max_placeable_volume_fraction(const FiberParams& fibers, const DomainParams& domain,
                                      double roughness);

@@ -1,6 +1,6 @@
 #pragma once
 /// \file FluidKernels.hpp
-/// Point kernels of the flow step on the staggered grid (DESIGN.md section 3). Each takes
+/// Point kernels of the flow step on the staggered grid (docs/design.md section 3). Each takes
 /// pointers to the point (i, j, k) in each field and the fields' strides (x stride 1), so the
 /// driver's loops in NavierStokes.cpp stay vectorisable. Spacing dx in every direction.
 ///
@@ -56,13 +56,21 @@ inline double laplacian_dx2(const double* f, long stride_j, long stride_k) {
     return f[-1] + f[1] + f[-stride_j] + f[stride_j] + f[-stride_k] + f[stride_k] - 6.0 * f[0];
 }
 
-/// The explicit part of the Crank-Nicolson AB2 momentum equation (DESIGN.md section 3):
+/// The explicit part of the Crank-Nicolson AB2 momentum equation (docs/design.md section 3):
 /// u + dt (-(alpha N^n + beta N^(n-1)) - grad p + f) + (dt / (2 Re)) Lap u, with
 /// diffusion_dx2 = dt / (2 Re dx^2) and lap_dx2 = dx^2 Lap u.
 inline double momentum_rhs(double u, double n_new, double n_old, double alpha, double beta,
                            double grad_p, double force, double dt, double diffusion_dx2,
                            double lap_dx2) {
     return u + dt * (force - grad_p - alpha * n_new - beta * n_old) + diffusion_dx2 * lap_dx2;
+}
+
+/// The largest time step of the AB2 + Crank-Nicolson scheme in the Couette cell, in
+/// 1/gamma_dot: the advective limit (|u| / dx) dt <= cfl_limit at the wall speed Ly/2, for
+/// spacing dx and channel height Ly (in L). The one formula that `NavierStokes` and the input
+/// check both use.
+inline double advective_dt_limit(double spacing, double channel_height, double cfl_limit) {
+    return cfl_limit * spacing / (0.5 * channel_height);
 }
 
 } // namespace fibershear

@@ -1,6 +1,7 @@
 #include "io/Config.hpp"
 
 #include "core/Error.hpp"
+#include "fluid/FluidKernels.hpp"
 
 #include <toml++/toml.h>
 
@@ -13,13 +14,16 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 
 namespace fibershear {
 
 namespace {
 
-constexpr std::array<std::string_view, 9> k_sections{
-    "flow", "domain", "time", "fibers", "contact", "lubrication", "walls", "output", "limits"};
+constexpr std::array<std::string_view, 10> k_sections{
+    "flow",        "domain",   "time",  "fibers", "contact",
+    "lubrication", "coupling", "walls", "output", "limits"};
 
 const KeyInfo& key_info(std::string_view key) {
     for (const KeyInfo& info : config_keys()) {
@@ -75,21 +79,19 @@ std::string message_number(double value) {
     return text;
 }
 
-void require(bool ok, std::string_view key, double value) {
-    if (!ok) {
-        out_of_range(key, message_number(value));
+
+/// The enum value spelled `text` in the input file; anything else is out of range.
+template <typename Enum> Enum parse_choice(std::string_view key, const std::string& text) {
+    const auto& names = Choices<Enum>::names;
+    const auto at = std::find(names.begin(), names.end(), text);
+    if (at == names.end()) {
+        out_of_range(key, "\"" + text + "\"");
     }
+    return static_cast<Enum>(at - names.begin());
 }
 
-void require_choice(std::string_view key, const std::string& value,
-                    std::initializer_list<std::string_view> choices) {
-    if (std::find(choices.begin(), choices.end(), value) == choices.end()) {
-        out_of_range(key, "\"" + value + "\"");
-    }
-}
+std::string quoted(std::string_view choice) { return "\"" + std::string(choice) + "\""; }
 
-bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool finite_non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
 
 double as_real(std::string_view key, const toml::node& node) {
     if (const auto* f = node.as_floating_point()) {
@@ -182,6 +184,14 @@ class TableReader {
             }
         }
     }
+    /// A choice between named alternatives, parsed to its enum here and nowhere else.
+    template <typename Enum> void choice(std::string_view name, Enum& out) const {
+        std::string text;
+        string(name, text);
+        if (find(name) != nullptr) {
+            out = parse_choice<Enum>(key(name), text);
+        }
+    }
     void real3(std::string_view name, std::array<double, 3>& out) const {
         if (const toml::node* n = find(name)) {
             out = as_real3(where(name), *n);
@@ -242,6 +252,339 @@ FiberSpec read_fiber_spec(const toml::node& node, std::size_t index) {
     return spec;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The key table: every input key once, with its unit, range, meaning, where it lives in
+// Parameters, how it is read, range-checked and written, and its default. config_keys(),
+// read_parameters, validate, to_toml and the docs/input.md test all walk it.
+
+/// One input key.
+struct KeySpec {
+    KeySpec(std::string name_, std::string unit_, std::string range_, std::string meaning_,
+            std::string default_text_ = {})
+        : name(std::move(name_)), unit(std::move(unit_)), range(std::move(range_)),
+          meaning(std::move(meaning_)), default_text(std::move(default_text_)) {}
+
+    std::string name; ///< "section.key"
+    std::string unit;
+    std::string range; ///< as the error messages state it (and docs/input.md)
+    std::string meaning;
+    /// Reads the key `leaf` of its section's table into p (type-checked; nothing when absent).
+    /// nullptr: read by hand (fibers.list).
+    void (*read)(const TableReader& table, std::string_view leaf, Parameters& p) = nullptr;
+    /// The value as config.toml spells it. nullptr: written by hand (fibers.list entries).
+    std::string (*write)(const Parameters& p) = nullptr;
+    /// The text of the value when this key alone is out of range, nullopt when it is fine.
+    /// nullptr: no check of its own (choices are checked when read; the rest in validate).
+    std::optional<std::string> (*check)(const Parameters& p) = nullptr;
+    std::string default_text; ///< the default as docs/input.md states it (empty: write()'s)
+};
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
+bool below_0_6(double v) { return non_negative(v) && v < 0.6; }
+bool above_1(double v) { return std::isfinite(v) && v > 1.0; }
+bool up_to_0_75(double v) { return non_negative(v) && v <= 0.75; }
+bool up_to_half_pi(double v) { return positive(v) && v <= 0.5 * std::numbers::pi; }
+bool below_0_25(double v) { return positive(v) && v < 0.25; }
+bool up_to_1(double v) { return positive(v) && v <= 1.0; }
+
+/// A key whose value is `(p.*section).*member`.
+template <auto section, auto member> auto& field(Parameters& p) { return (p.*section).*member; }
+template <auto section, auto member> const auto& field(const Parameters& p) {
+    return (p.*section).*member;
+}
+
+template <auto section, auto member, bool (*ok)(double)>
+KeySpec real_key(std::string name, std::string unit, std::string range, std::string meaning) {
+    KeySpec k{std::move(name), std::move(unit), std::move(range), std::move(meaning)};
+    k.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.real(leaf, field<section, member>(p));
+    };
+    k.write = [](const Parameters& p) { return format_real(field<section, member>(p)); };
+    k.check = [](const Parameters& p) -> std::optional<std::string> {
+        const double v = field<section, member>(p);
+        return ok(v) ? std::nullopt : std::optional(message_number(v));
+    };
+    return k;
+}
+
+template <auto section, auto member>
+KeySpec bool_key(std::string name, std::string meaning) {
+    KeySpec k{std::move(name), "-", "true or false", std::move(meaning)};
+    k.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.boolean(leaf, field<section, member>(p));
+    };
+    k.write = [](const Parameters& p) {
+        return std::string(field<section, member>(p) ? "true" : "false");
+    };
+    return k;
+}
+
+/// "a" or "b", "a", "b" or "c": the spellings of a choice as messages and docs give them.
+template <typename Enum> std::string choice_range() {
+    const auto& names = Choices<Enum>::names;
+    std::string text;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + quoted(names[i]);
+    }
+    return text;
+}
+
+template <auto section, auto member>
+KeySpec choice_key(std::string name, std::string meaning) {
+    using Enum = std::remove_cvref_t<decltype(field<section, member>(std::declval<Parameters&>()))>;
+    KeySpec k{std::move(name), "-", choice_range<Enum>(), std::move(meaning)};
+    k.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.choice(leaf, field<section, member>(p));
+    };
+    k.write = [](const Parameters& p) { return quoted(choice_name(field<section, member>(p))); };
+    return k;
+}
+
+std::vector<KeySpec> make_key_specs() {
+    constexpr auto flow = &Parameters::flow;
+    constexpr auto time = &Parameters::time;
+    constexpr auto fibers = &Parameters::fibers;
+    constexpr auto contact = &Parameters::contact;
+    constexpr auto lubrication = &Parameters::lubrication;
+    constexpr auto coupling = &Parameters::coupling;
+    constexpr auto walls = &Parameters::walls;
+    constexpr auto output = &Parameters::output;
+    constexpr auto limits = &Parameters::limits;
+
+    std::vector<KeySpec> keys;
+    keys.push_back(real_key<flow, &FlowParams::reynolds, positive>(
+        "flow.reynolds", "-", "> 0", "Reynolds number Re = rho gamma_dot L^2 / eta"));
+    keys.push_back(choice_key<flow, &FlowParams::initial_flow>(
+        "flow.initial",
+        "initial flow: linear Couette profile, or rest with the walls moving from t = 0+"));
+
+    KeySpec size{"domain.size", "L", "3 numbers > 0", "box Lx, Ly, Lz (walls at y = 0 and y = Ly)"};
+    size.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.real3(leaf, p.domain.size);
+    };
+    size.write = [](const Parameters& p) { return show(p.domain.size); };
+    size.check = [](const Parameters& p) -> std::optional<std::string> {
+        const auto& s = p.domain.size;
+        return std::all_of(s.begin(), s.end(), positive) ? std::nullopt : std::optional(show(s));
+    };
+    keys.push_back(size);
+    KeySpec cells{"domain.cells", "-", "3 integers >= 2", "cells nx, ny, nz; Lx/nx = Ly/ny = Lz/nz"};
+    cells.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.int3(leaf, p.domain.cells);
+    };
+    cells.write = [](const Parameters& p) { return show(p.domain.cells); };
+    cells.check = [](const Parameters& p) -> std::optional<std::string> {
+        const auto& c = p.domain.cells;
+        return std::all_of(c.begin(), c.end(), [](int n) { return n >= 2; })
+                   ? std::nullopt
+                   : std::optional(show(c));
+    };
+    keys.push_back(cells);
+
+    keys.push_back(real_key<time, &TimeParams::dt, positive>(
+        "time.dt", "1/gamma_dot", "> 0 and <= the flow solver's stable limit", "time step"));
+    keys.push_back(real_key<time, &TimeParams::strain, positive>(
+        "time.strain", "-", "> 0", "total strain gamma_dot t of the run"));
+    KeySpec from{"time.average_from", "-", "in [0, time.strain)",
+                 "strain where the averaging window starts (default: time.strain / 2)"};
+    from.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        if (const toml::node* n = r.find(leaf)) {
+            p.time.average_from = as_real(r.where(leaf), *n);
+        }
+    };
+    from.write = [](const Parameters& p) { return format_real(p.time.averaging_start()); };
+    from.check = [](const Parameters& p) -> std::optional<std::string> {
+        const double a = p.time.averaging_start();
+        return std::isfinite(a) && a >= 0.0 && a < p.time.strain
+                   ? std::nullopt
+                   : std::optional(message_number(a));
+    };
+    from.default_text = "time.strain / 2";
+    keys.push_back(from);
+
+    keys.push_back(real_key<fibers, &FiberParams::volume_fraction, below_0_6>(
+        "fibers.volume_fraction", "-", "in [0, 0.6)",
+        "phi = n (pi/4) (d/L)^2 / V of the placed fibers; 0 = no fibers"));
+    keys.push_back(real_key<fibers, &FiberParams::aspect_ratio, above_1>(
+        "fibers.aspect_ratio", "-", "> 1", "AR = L/d"));
+    KeySpec points{"fibers.points", "-", "an integer in [3, 10000]",
+                   "Lagrangian points per fiber N_p"};
+    points.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.integer(leaf, p.fibers.points);
+    };
+    points.write = [](const Parameters& p) { return std::to_string(p.fibers.points); };
+    points.check = [](const Parameters& p) -> std::optional<std::string> {
+        const int n = p.fibers.points;
+        return n >= 3 && n <= 10000 ? std::nullopt : std::optional(std::to_string(n));
+    };
+    keys.push_back(points);
+    keys.push_back(real_key<fibers, &FiberParams::bending_rigidity, positive>(
+        "fibers.bending_rigidity", "-", "> 0", "B~ = EI / (eta gamma_dot L^4)"));
+    keys.push_back(real_key<fibers, &FiberParams::rotational_coupling, up_to_0_75>(
+        "fibers.rotational_coupling", "-", "in [0, 0.75]",
+        "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
+        "0 = fibers rotate as material lines (docs/fibers.md)"));
+    keys.push_back(choice_key<fibers, &FiberParams::placement>(
+        "fibers.placement", "placement at fibers.volume_fraction: nearly flow-aligned on a "
+                            "jittered lattice, or random sequential addition within "
+                            "fibers.orientation_spread of x"));
+    keys.push_back(real_key<fibers, &FiberParams::orientation_spread, up_to_half_pi>(
+        "fibers.orientation_spread", "rad", "in (0, pi/2]",
+        "half-angle of the cone of directions about x of fibers.placement = \"random\""));
+    KeySpec seed{"fibers.seed", "-", "an integer >= 0", "random placement seed"};
+    seed.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        if (const toml::node* n = r.find(leaf)) {
+            const long long value = as_integer(r.where(leaf), *n);
+            if (value < 0) {
+                out_of_range(r.key(leaf), std::to_string(value));
+            }
+            p.fibers.seed = static_cast<std::uint64_t>(value);
+        }
+    };
+    seed.write = [](const Parameters& p) { return std::to_string(p.fibers.seed); };
+    keys.push_back(seed);
+    KeySpec list{"fibers.list", "-", "an array of tables",
+                 "explicit fibers, replacing placement at fibers.volume_fraction"};
+    list.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        if (const toml::node* n = r.find(leaf)) {
+            const auto* arr = n->as_array();
+            if (arr == nullptr) {
+                wrong_type(r.where(leaf), "an array of tables ([[fibers.list]])", *n);
+            }
+            p.fibers.list.clear();
+            std::size_t i = 0;
+            for (const toml::node& item : *arr) {
+                p.fibers.list.push_back(read_fiber_spec(item, i++));
+            }
+        }
+    };
+    list.default_text = "[]";
+    keys.push_back(list);
+    keys.push_back({"fibers.list.center", "L", "3 numbers, inside the box",
+                    "centre of mass of an explicit fiber", "required"});
+    keys.push_back({"fibers.list.direction", "-", "3 numbers, not all zero",
+                    "end-to-end direction of an explicit fiber (normalised)", "required"});
+    keys.push_back({"fibers.list.shape", "-", "\"straight\" or \"arc\"",
+                    "shape of an explicit fiber", "\"straight\""});
+    keys.push_back({"fibers.list.curvature", "1/L", "in [0, 6.28) (below 2 pi)",
+                    "curvature of an \"arc\" fiber", "0.0"});
+
+    keys.push_back(real_key<contact, &ContactParams::shear_rate, positive>(
+        "contact.shear_rate", "-", "> 0",
+        "dimensionless shear rate Gamma = 6 pi eta d^2 gamma_dot / F0"));
+    keys.push_back(real_key<contact, &ContactParams::roughness, below_0_25>(
+        "contact.roughness", "-", "in (0, 0.25)", "asperity height eps_r = h_r / d"));
+    keys.push_back(choice_key<contact, &ContactParams::friction_law>(
+        "contact.friction",
+        "friction law: Brizmer's load-dependent mu, a constant mu, or frictionless"));
+    keys.push_back(real_key<contact, &ContactParams::friction_coefficient, non_negative>(
+        "contact.friction_coefficient", "-", ">= 0", "mu when contact.friction = \"constant\""));
+    KeySpec stiffness{"contact.stiffness", "-", "a number > 0 or \"paper\"",
+                      "Hertz scale K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5; \"paper\": "
+                      "F_n = F0 (|delta|/L)^1.5"};
+    stiffness.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        const toml::node* n = r.find(leaf);
+        if (n == nullptr) {
+            return;
+        }
+        if (const auto* s = n->as_string()) {
+            if (s->get() != choice_name(ContactStiffness::paper)) {
+                out_of_range(r.key(leaf), show(*n));
+            }
+            p.contact.stiffness_law = ContactStiffness::paper;
+        } else if (n->is_integer() || n->is_floating_point()) {
+            p.contact.stiffness_law = ContactStiffness::rate_independent;
+            p.contact.stiffness = as_real(r.where(leaf), *n);
+        } else {
+            wrong_type(r.where(leaf), "a number or \"paper\"", *n);
+        }
+    };
+    stiffness.write = [](const Parameters& p) {
+        return p.contact.stiffness_law == ContactStiffness::paper
+                   ? quoted(choice_name(ContactStiffness::paper))
+                   : format_real(p.contact.stiffness);
+    };
+    stiffness.check = [](const Parameters& p) -> std::optional<std::string> {
+        const ContactParams& c = p.contact;
+        return c.stiffness_law == ContactStiffness::paper || positive(c.stiffness)
+                   ? std::nullopt
+                   : std::optional(message_number(c.stiffness));
+    };
+    keys.push_back(stiffness);
+    keys.push_back(real_key<contact, &ContactParams::tangential_stiffness, positive>(
+        "contact.tangential_stiffness", "-", "> 0", "friction spring stiffness ratio k_t / k_n"));
+
+    keys.push_back(bool_key<lubrication, &LubricationParams::enabled>(
+        "lubrication.enabled", "lubrication correction on or off"));
+    keys.push_back(choice_key<lubrication, &LubricationParams::prefactor_set>(
+        "lubrication.prefactors",
+        "the seed paper's lubrication prefactors, or the theoretical ones"));
+
+    keys.push_back(choice_key<coupling, &CouplingParams::scheme>(
+        "coupling.scheme", "fiber-fluid coupling: converged no-slip (implicit), or the seed "
+                           "paper's direct forcing F = (U - U_ib)/dt, whose loads depend on dt"));
+
+    keys.push_back(real_key<walls, &WallParams::strength, non_negative>(
+        "walls.strength", "eta gamma_dot L^3", ">= 0", "Morse wall repulsion strength D_e"));
+    keys.push_back(real_key<walls, &WallParams::range, positive>(
+        "walls.range", "L", "> 0", "Morse wall repulsion range 1/beta"));
+    KeySpec cutoff = real_key<walls, &WallParams::cutoff, positive>(
+        "walls.cutoff", "L", "> 0 and < Ly/2",
+        "distance from a wall beyond which it does not push");
+    cutoff.check = nullptr; // against the box, in validate
+    keys.push_back(cutoff);
+
+    keys.push_back(real_key<output, &OutputParams::every, positive>(
+        "output.every", "strain", "> 0", "interval of timeseries.csv rows"));
+    keys.push_back(
+        bool_key<output, &OutputParams::trajectories>("output.trajectories", "write trajectories.csv"));
+    keys.push_back(real_key<output, &OutputParams::snapshot_every, non_negative>(
+        "output.snapshot_every", "strain", ">= 0", "fiber VTK snapshots interval; 0 = off"));
+    keys.push_back(real_key<output, &OutputParams::flow_snapshot_every, non_negative>(
+        "output.flow_snapshot_every", "strain", ">= 0",
+        "flow HDF5/XDMF snapshots interval; 0 = off"));
+    keys.push_back(real_key<output, &OutputParams::checkpoint_every, non_negative>(
+        "output.checkpoint_every", "strain", ">= 0", "checkpoint interval; 0 = off"));
+    keys.push_back(real_key<output, &OutputParams::checkpoint_wall, non_negative>(
+        "output.checkpoint_wall", "minutes", ">= 0", "checkpoint wall-clock interval; 0 = off"));
+
+    keys.push_back(real_key<limits, &LimitParams::cfl, up_to_1>(
+        "limits.cfl", "-", "in (0, 1]", "largest advective CFL number before the run stops"));
+    keys.push_back(real_key<limits, &LimitParams::max_stretch, positive>(
+        "limits.max_stretch", "-", "> 0", "largest relative fiber segment stretch"));
+    keys.push_back(real_key<limits, &LimitParams::max_overlap, positive>(
+        "limits.max_overlap", "d", "> 0", "largest fiber surface overlap"));
+
+    const Parameters defaults;
+    for (KeySpec& k : keys) {
+        if (k.default_text.empty() && k.write != nullptr) {
+            k.default_text = k.write(defaults);
+        }
+    }
+    return keys;
+}
+
+const std::vector<KeySpec>& key_specs() {
+    static const std::vector<KeySpec> keys = make_key_specs();
+    return keys;
+}
+
+const KeySpec& key_spec(std::string_view name) {
+    for (const KeySpec& k : key_specs()) {
+        if (k.name == name) {
+            return k;
+        }
+    }
+    throw std::logic_error("fibershear: no key " + std::string(name));
+}
+
+/// The section of a key ("fibers" for "fibers.list"), and its name within it.
+std::pair<std::string_view, std::string_view> split_key(std::string_view name) {
+    const std::size_t dot = name.find('.');
+    return {name.substr(0, dot), name.substr(dot + 1)};
+}
+
 void read_parameters(const toml::table& root, Parameters& p) {
     for (const auto& [name, node] : root) {
         const std::string_view s = name.str();
@@ -273,98 +616,18 @@ void read_parameters(const toml::table& root, Parameters& p) {
             throw InputError(message);
         }
     }
-    if (const toml::table* t = section(root, "flow")) {
-        const TableReader r(*t, "flow", "flow");
-        r.real("reynolds", p.flow.reynolds);
-        r.string("initial", p.flow.initial);
-    }
-    if (const toml::table* t = section(root, "domain")) {
-        const TableReader r(*t, "domain", "domain");
-        r.real3("size", p.domain.size);
-        r.int3("cells", p.domain.cells);
-    }
-    if (const toml::table* t = section(root, "time")) {
-        const TableReader r(*t, "time", "time");
-        r.real("dt", p.time.dt);
-        r.real("strain", p.time.strain);
-        if (const toml::node* n = r.find("average_from")) {
-            p.time.average_from = as_real("time.average_from", *n);
+    for (std::string_view name : k_sections) {
+        const toml::table* t = section(root, name);
+        if (t == nullptr) {
+            continue;
         }
-    }
-    if (const toml::table* t = section(root, "fibers")) {
-        const TableReader r(*t, "fibers", "fibers");
-        r.real("volume_fraction", p.fibers.volume_fraction);
-        r.real("aspect_ratio", p.fibers.aspect_ratio);
-        r.integer("points", p.fibers.points);
-        r.real("bending_rigidity", p.fibers.bending_rigidity);
-        r.real("rotational_coupling", p.fibers.rotational_coupling);
-        r.string("placement", p.fibers.placement);
-        r.real("orientation_spread", p.fibers.orientation_spread);
-        if (const toml::node* n = r.find("seed")) {
-            const long long seed = as_integer("fibers.seed", *n);
-            if (seed < 0) {
-                out_of_range("fibers.seed", std::to_string(seed));
-            }
-            p.fibers.seed = static_cast<std::uint64_t>(seed);
-        }
-        if (const toml::node* n = r.find("list")) {
-            const auto* arr = n->as_array();
-            if (arr == nullptr) {
-                wrong_type("fibers.list", "an array of tables ([[fibers.list]])", *n);
-            }
-            p.fibers.list.clear();
-            std::size_t i = 0;
-            for (const toml::node& item : *arr) {
-                p.fibers.list.push_back(read_fiber_spec(item, i++));
+        const TableReader r(*t, std::string(name), std::string(name));
+        for (const KeySpec& k : key_specs()) {
+            const auto [sec, leaf] = split_key(k.name);
+            if (sec == name && k.read != nullptr) {
+                k.read(r, leaf, p);
             }
         }
-    }
-    if (const toml::table* t = section(root, "contact")) {
-        const TableReader r(*t, "contact", "contact");
-        r.real("shear_rate", p.contact.shear_rate);
-        r.real("roughness", p.contact.roughness);
-        r.string("friction", p.contact.friction);
-        r.real("friction_coefficient", p.contact.friction_coefficient);
-        if (const toml::node* n = r.find("stiffness")) {
-            if (const auto* s = n->as_string()) {
-                if (s->get() != "paper") {
-                    out_of_range("contact.stiffness", show(*n));
-                }
-                p.contact.paper_stiffness = true;
-            } else if (n->is_integer() || n->is_floating_point()) {
-                p.contact.paper_stiffness = false;
-                p.contact.stiffness = as_real("contact.stiffness", *n);
-            } else {
-                wrong_type("contact.stiffness", "a number or \"paper\"", *n);
-            }
-        }
-        r.real("tangential_stiffness", p.contact.tangential_stiffness);
-    }
-    if (const toml::table* t = section(root, "lubrication")) {
-        const TableReader r(*t, "lubrication", "lubrication");
-        r.boolean("enabled", p.lubrication.enabled);
-        r.string("prefactors", p.lubrication.prefactors);
-    }
-    if (const toml::table* t = section(root, "walls")) {
-        const TableReader r(*t, "walls", "walls");
-        r.real("strength", p.walls.strength);
-        r.real("range", p.walls.range);
-        r.real("cutoff", p.walls.cutoff);
-    }
-    if (const toml::table* t = section(root, "output")) {
-        const TableReader r(*t, "output", "output");
-        r.real("every", p.output.every);
-        r.boolean("trajectories", p.output.trajectories);
-        r.real("snapshot_every", p.output.snapshot_every);
-        r.real("flow_snapshot_every", p.output.flow_snapshot_every);
-        r.real("checkpoint_every", p.output.checkpoint_every);
-        r.real("checkpoint_wall", p.output.checkpoint_wall);
-    }
-    if (const toml::table* t = section(root, "limits")) {
-        const TableReader r(*t, "limits", "limits");
-        r.real("cfl", p.limits.cfl);
-        r.real("max_stretch", p.limits.max_stretch);
-        r.real("max_overlap", p.limits.max_overlap);
     }
 }
 
@@ -548,70 +811,26 @@ nlohmann::json node_to_json(const toml::node& node) {
     return show(node);
 }
 
-std::string toml_array(const std::array<double, 3>& v) { return show(v); }
-std::string toml_array(const std::array<int, 3>& v) { return show(v); }
+/// The text members that mirror the choice enums, for the code that still reads them
+/// (Parameters.hpp), set from the enums.
+void mirror_choices(Parameters& p) {
+    p.flow.initial = std::string(choice_name(p.flow.initial_flow));
+    p.contact.friction = std::string(choice_name(p.contact.friction_law));
+    p.contact.paper_stiffness = p.contact.stiffness_law == ContactStiffness::paper;
+    p.lubrication.prefactors = std::string(choice_name(p.lubrication.prefactor_set));
+}
+
 
 } // namespace
 
 const std::vector<KeyInfo>& config_keys() {
-    static const std::vector<KeyInfo> keys{
-        {"flow.reynolds", "-", "> 0", "Reynolds number Re = rho gamma_dot L^2 / eta"},
-        {"flow.initial", "-", "\"couette\" or \"rest\"",
-         "initial flow: linear Couette profile, or rest with the walls moving from t = 0+"},
-        {"domain.size", "L", "3 numbers > 0", "box Lx, Ly, Lz (walls at y = 0 and y = Ly)"},
-        {"domain.cells", "-", "3 integers >= 2", "cells nx, ny, nz; Lx/nx = Ly/ny = Lz/nz"},
-        {"time.dt", "1/gamma_dot", "> 0 and <= the flow solver's stable limit", "time step"},
-        {"time.strain", "-", "> 0", "total strain gamma_dot t of the run"},
-        {"time.average_from", "-", "in [0, time.strain)",
-         "strain where the averaging window starts (default: time.strain / 2)"},
-        {"fibers.volume_fraction", "-", "in [0, 0.6)",
-         "phi = n (pi/4) (d/L)^2 / V of randomly placed fibers; 0 = no fibers"},
-        {"fibers.aspect_ratio", "-", "> 1", "AR = L/d"},
-        {"fibers.points", "-", "an integer in [3, 10000]", "Lagrangian points per fiber N_p"},
-        {"fibers.bending_rigidity", "-", "> 0", "B~ = EI / (eta gamma_dot L^4)"},
-        {"fibers.rotational_coupling", "-", "in [0, 0.75]",
-         "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
-         "0 = fibers rotate as material lines (docs/fibers.md)"},
-        {"fibers.seed", "-", "an integer >= 0", "random placement seed"},
-        {"fibers.placement", "-", "\"lattice\" or \"random\"",
-         "random placement: nearly flow-aligned on a jittered lattice, or random sequential "
-         "addition within fibers.orientation_spread of x"},
-        {"fibers.orientation_spread", "rad", "in (0, pi/2]",
-         "half-angle of the cone of directions about x of fibers.placement = \"random\""},
-        {"fibers.list", "-", "an array of tables", "explicit fibers, replacing random placement"},
-        {"fibers.list.center", "L", "3 numbers, inside the box",
-         "centre of mass of an explicit fiber"},
-        {"fibers.list.direction", "-", "3 numbers, not all zero",
-         "end-to-end direction of an explicit fiber (normalised)"},
-        {"fibers.list.shape", "-", "\"straight\" or \"arc\"", "shape of an explicit fiber"},
-        {"fibers.list.curvature", "1/L", "in [0, 6.28) (below 2 pi)",
-         "curvature of an \"arc\" fiber"},
-        {"contact.shear_rate", "-", "> 0", "dimensionless shear rate Gamma = 6 pi eta d^2 gamma_dot / F0"},
-        {"contact.roughness", "-", "in (0, 0.25)", "asperity height eps_r = h_r / d"},
-        {"contact.friction", "-", "\"load-dependent\", \"constant\" or \"none\"",
-         "friction law: Brizmer's load-dependent mu, a constant mu, or frictionless"},
-        {"contact.friction_coefficient", "-", ">= 0", "mu when contact.friction = \"constant\""},
-        {"contact.stiffness", "-", "a number > 0 or \"paper\"",
-         "Hertz scale K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5; \"paper\": "
-         "F_n = F0 (|delta|/L)^1.5"},
-        {"contact.tangential_stiffness", "-", "> 0", "friction spring stiffness ratio k_t / k_n"},
-        {"lubrication.enabled", "-", "true or false", "lubrication correction on or off"},
-        {"lubrication.prefactors", "-", "\"paper\" or \"theory\"",
-         "the seed paper's lubrication prefactors, or the theoretical ones"},
-        {"walls.strength", "eta gamma_dot L^3", ">= 0", "Morse wall repulsion strength D_e"},
-        {"walls.range", "L", "> 0", "Morse wall repulsion range 1/beta"},
-        {"walls.cutoff", "L", "> 0 and < Ly/2", "distance from a wall beyond which it does not push"},
-        {"output.every", "strain", "> 0", "interval of timeseries.csv rows"},
-        {"output.trajectories", "-", "true or false", "write trajectories.csv"},
-        {"output.snapshot_every", "strain", ">= 0", "fiber VTK snapshots interval; 0 = off"},
-        {"output.flow_snapshot_every", "strain", ">= 0",
-         "flow HDF5/XDMF snapshots interval; 0 = off"},
-        {"output.checkpoint_every", "strain", ">= 0", "checkpoint interval; 0 = off"},
-        {"output.checkpoint_wall", "minutes", ">= 0", "checkpoint wall-clock interval; 0 = off"},
-        {"limits.cfl", "-", "in (0, 1]", "largest advective CFL number before the run stops"},
-        {"limits.max_stretch", "-", "> 0", "largest relative fiber segment stretch"},
-        {"limits.max_overlap", "d", "> 0", "largest fiber surface overlap"},
-    };
+    static const std::vector<KeyInfo> keys = [] {
+        std::vector<KeyInfo> out;
+        for (const KeySpec& k : key_specs()) {
+            out.push_back({k.name, k.unit, k.range, k.meaning, k.default_text});
+        }
+        return out;
+    }();
     return keys;
 }
 
@@ -676,6 +895,7 @@ Parameters parse_config(std::string_view toml_text, const std::vector<std::strin
     }
     Parameters p;
     read_parameters(root, p);
+    mirror_choices(p);
     if (!p.time.average_from) {
         p.time.average_from = 0.5 * p.time.strain;
     }
@@ -692,7 +912,6 @@ cells = [32, 32, 32]
 [time]
 dt = 1e-4
 strain = 3.0
-average_from = 1.5
 
 [fibers]
 volume_fraction = 0.1
@@ -719,24 +938,21 @@ Parameters load_config(const std::optional<std::filesystem::path>& file,
 }
 
 double stable_dt_limit(const DomainParams& domain, double cfl_limit) {
-    // Advective limit (|u|/dx) dt <= cfl at the wall speed Ly/2. Redirect to
-    // NavierStokes::max_stable_dt once the io module may depend on the fluid module.
-    const double dx = domain.spacing();
-    return cfl_limit * dx / (0.5 * domain.size[1]);
+    return advective_dt_limit(domain.spacing(), domain.size[1], cfl_limit);
 }
 
 void validate(const Parameters& p) {
-    require(finite_positive(p.flow.reynolds), "flow.reynolds", p.flow.reynolds);
-    require_choice("flow.initial", p.flow.initial, {"couette", "rest"});
+    // Each key's own range, in table order, then what involves several keys.
+    for (const KeySpec& k : key_specs()) {
+        if (k.check != nullptr) {
+            if (const std::optional<std::string> value = k.check(p)) {
+                out_of_range(k.name, *value);
+            }
+        }
+    }
 
     const auto& size = p.domain.size;
     const auto& cells = p.domain.cells;
-    if (!std::all_of(size.begin(), size.end(), finite_positive)) {
-        out_of_range("domain.size", show(size));
-    }
-    if (!std::all_of(cells.begin(), cells.end(), [](int n) { return n >= 2; })) {
-        out_of_range("domain.cells", show(cells));
-    }
     // 1e9 cells is 8 GB per field, beyond any machine this runs on; the bound also keeps every
     // cell index within int.
     if (static_cast<double>(cells[0]) * cells[1] * cells[2] > 1e9) {
@@ -757,11 +973,6 @@ void validate(const Parameters& p) {
         }
     }
 
-    require(finite_positive(p.limits.cfl) && p.limits.cfl <= 1.0, "limits.cfl", p.limits.cfl);
-    require(finite_positive(p.limits.max_stretch), "limits.max_stretch", p.limits.max_stretch);
-    require(finite_positive(p.limits.max_overlap), "limits.max_overlap", p.limits.max_overlap);
-
-    require(finite_positive(p.time.dt), "time.dt", p.time.dt);
     const double dt_max = stable_dt_limit(p.domain, p.limits.cfl);
     if (p.time.dt > dt_max) {
         throw InputError("time.dt = " + format_real(p.time.dt) + ": must be <= " +
@@ -769,28 +980,8 @@ void validate(const Parameters& p) {
                          ", the flow solver's stable limit at limits.cfl = " +
                          format_real(p.limits.cfl) + " for this grid");
     }
-    require(finite_positive(p.time.strain), "time.strain", p.time.strain);
-    if (p.time.average_from) {
-        const double a = *p.time.average_from;
-        require(std::isfinite(a) && a >= 0.0 && a < p.time.strain, "time.average_from", a);
-    }
 
     const FiberParams& f = p.fibers;
-    require(finite_non_negative(f.volume_fraction) && f.volume_fraction < 0.6,
-            "fibers.volume_fraction", f.volume_fraction);
-    require(std::isfinite(f.aspect_ratio) && f.aspect_ratio > 1.0, "fibers.aspect_ratio",
-            f.aspect_ratio);
-    if (f.points < 3 || f.points > 10000) {
-        out_of_range("fibers.points", std::to_string(f.points));
-    }
-    require(finite_positive(f.bending_rigidity), "fibers.bending_rigidity", f.bending_rigidity);
-    require_choice("fibers.placement", f.placement, {"lattice", "random"});
-    require(std::isfinite(f.orientation_spread) && f.orientation_spread > 0.0 &&
-                f.orientation_spread <= 0.5 * std::numbers::pi,
-            "fibers.orientation_spread", f.orientation_spread);
-    require(std::isfinite(f.rotational_coupling) && f.rotational_coupling >= 0.0 &&
-                f.rotational_coupling <= 0.75,
-            "fibers.rotational_coupling", f.rotational_coupling);
     // n = phi V / ((pi/4) r_p^2), bounded before anything rounds it to an integer.
     const double requested = f.volume_fraction * p.domain.volume() / f.section();
     if (!(requested <= 1e7)) {
@@ -842,37 +1033,11 @@ void validate(const Parameters& p) {
         }
     }
 
-    const ContactParams& c = p.contact;
-    require(finite_positive(c.shear_rate), "contact.shear_rate", c.shear_rate);
-    require(finite_positive(c.roughness) && c.roughness < 0.25, "contact.roughness", c.roughness);
-    require_choice("contact.friction", c.friction, {"load-dependent", "constant", "none"});
-    require(finite_non_negative(c.friction_coefficient), "contact.friction_coefficient",
-            c.friction_coefficient);
-    if (!c.paper_stiffness) {
-        require(finite_positive(c.stiffness), "contact.stiffness", c.stiffness);
-    }
-    require(finite_positive(c.tangential_stiffness), "contact.tangential_stiffness",
-            c.tangential_stiffness);
-
-    require_choice("lubrication.prefactors", p.lubrication.prefactors, {"paper", "theory"});
-
-    require(finite_non_negative(p.walls.strength), "walls.strength", p.walls.strength);
-    require(finite_positive(p.walls.range), "walls.range", p.walls.range);
-    if (!(finite_positive(p.walls.cutoff) && p.walls.cutoff < 0.5 * size[1])) {
+    if (!(positive(p.walls.cutoff) && p.walls.cutoff < 0.5 * size[1])) {
         throw InputError("walls.cutoff = " + format_real(p.walls.cutoff) + ": must be " +
                          std::string(key_info("walls.cutoff").range) + " = " +
                          format_real(0.5 * size[1]));
     }
-
-    require(finite_positive(p.output.every), "output.every", p.output.every);
-    require(finite_non_negative(p.output.snapshot_every), "output.snapshot_every",
-            p.output.snapshot_every);
-    require(finite_non_negative(p.output.flow_snapshot_every), "output.flow_snapshot_every",
-            p.output.flow_snapshot_every);
-    require(finite_non_negative(p.output.checkpoint_every), "output.checkpoint_every",
-            p.output.checkpoint_every);
-    require(finite_non_negative(p.output.checkpoint_wall), "output.checkpoint_wall",
-            p.output.checkpoint_wall);
 }
 
 std::string format_real(double value) {
@@ -890,75 +1055,38 @@ std::string format_real(double value) {
 
 std::string to_toml(const Parameters& p) {
     std::ostringstream os;
-    auto line = [&os](std::string_view section_name, std::string_view name,
-                      const std::string& value) {
-        const KeyInfo& info = key_info(std::string(section_name) + "." + std::string(name));
-        os << name << " = " << value << "  # " << info.meaning;
-        if (info.unit != "-") {
-            os << " [" << info.unit << "]";
+    auto line = [&os](const KeySpec& k, std::string_view leaf, const std::string& value) {
+        os << leaf << " = " << value << "  # " << k.meaning;
+        if (k.unit != "-") {
+            os << " [" << k.unit << "]";
         }
         os << "\n";
     };
-    auto real = [](double v) { return format_real(v); };
-    auto boolean = [](bool v) { return std::string(v ? "true" : "false"); };
-
     os << "# fibershear resolved configuration: every key, defaults spelled out.\n"
           "# Units: length L (fiber length), time 1/gamma_dot. See docs/input.md.\n";
-    os << "\n[flow]\n";
-    line("flow", "reynolds", real(p.flow.reynolds));
-    line("flow", "initial", escape_string(p.flow.initial));
-    os << "\n[domain]\n";
-    line("domain", "size", toml_array(p.domain.size));
-    line("domain", "cells", toml_array(p.domain.cells));
-    os << "\n[time]\n";
-    line("time", "dt", real(p.time.dt));
-    line("time", "strain", real(p.time.strain));
-    line("time", "average_from", real(p.time.averaging_start()));
-    os << "\n[fibers]\n";
-    line("fibers", "volume_fraction", real(p.fibers.volume_fraction));
-    line("fibers", "aspect_ratio", real(p.fibers.aspect_ratio));
-    line("fibers", "points", std::to_string(p.fibers.points));
-    line("fibers", "bending_rigidity", real(p.fibers.bending_rigidity));
-    line("fibers", "rotational_coupling", real(p.fibers.rotational_coupling));
-    line("fibers", "placement", escape_string(p.fibers.placement));
-    line("fibers", "orientation_spread", real(p.fibers.orientation_spread));
-    line("fibers", "seed", std::to_string(p.fibers.seed));
-    if (p.fibers.list.empty()) {
-        line("fibers", "list", "[]");
+    std::string_view current;
+    for (const KeySpec& k : key_specs()) {
+        const auto [sec, leaf] = split_key(k.name);
+        if (sec != current) {
+            os << "\n[" << sec << "]\n";
+            current = sec;
+        }
+        if (k.write != nullptr) {
+            line(k, leaf, k.write(p));
+        } else if (k.name == "fibers.list") {
+            // The last key of [fibers]: its entries close the section.
+            if (p.fibers.list.empty()) {
+                line(k, leaf, "[]");
+            }
+            for (const FiberSpec& f : p.fibers.list) {
+                os << "\n[[fibers.list]]\n";
+                line(key_spec("fibers.list.center"), "center", show(f.center));
+                line(key_spec("fibers.list.direction"), "direction", show(f.direction));
+                line(key_spec("fibers.list.shape"), "shape", escape_string(f.shape));
+                line(key_spec("fibers.list.curvature"), "curvature", format_real(f.curvature));
+            }
+        }
     }
-    for (const FiberSpec& s : p.fibers.list) {
-        os << "\n[[fibers.list]]\n";
-        line("fibers.list", "center", toml_array(s.center));
-        line("fibers.list", "direction", toml_array(s.direction));
-        line("fibers.list", "shape", escape_string(s.shape));
-        line("fibers.list", "curvature", real(s.curvature));
-    }
-    os << "\n[contact]\n";
-    line("contact", "shear_rate", real(p.contact.shear_rate));
-    line("contact", "roughness", real(p.contact.roughness));
-    line("contact", "friction", escape_string(p.contact.friction));
-    line("contact", "friction_coefficient", real(p.contact.friction_coefficient));
-    line("contact", "stiffness",
-         p.contact.paper_stiffness ? std::string("\"paper\"") : real(p.contact.stiffness));
-    line("contact", "tangential_stiffness", real(p.contact.tangential_stiffness));
-    os << "\n[lubrication]\n";
-    line("lubrication", "enabled", boolean(p.lubrication.enabled));
-    line("lubrication", "prefactors", escape_string(p.lubrication.prefactors));
-    os << "\n[walls]\n";
-    line("walls", "strength", real(p.walls.strength));
-    line("walls", "range", real(p.walls.range));
-    line("walls", "cutoff", real(p.walls.cutoff));
-    os << "\n[output]\n";
-    line("output", "every", real(p.output.every));
-    line("output", "trajectories", boolean(p.output.trajectories));
-    line("output", "snapshot_every", real(p.output.snapshot_every));
-    line("output", "flow_snapshot_every", real(p.output.flow_snapshot_every));
-    line("output", "checkpoint_every", real(p.output.checkpoint_every));
-    line("output", "checkpoint_wall", real(p.output.checkpoint_wall));
-    os << "\n[limits]\n";
-    line("limits", "cfl", real(p.limits.cfl));
-    line("limits", "max_stretch", real(p.limits.max_stretch));
-    line("limits", "max_overlap", real(p.limits.max_overlap));
     return os.str();
 }
 
@@ -971,58 +1099,6 @@ long requested_fiber_count(const Parameters& p) {
         return static_cast<long>(p.fibers.list.size());
     }
     return std::lround(p.fibers.volume_fraction * p.domain.volume() / p.fibers.section());
-}
-
-std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
-    std::vector<DerivedQuantity> out;
-    const DomainParams& d = p.domain;
-    const long n_fibers = requested_fiber_count(p);
-    const double r_p = p.fibers.slenderness();
-    const double cells = static_cast<double>(d.cells[0]) * d.cells[1] * d.cells[2];
-    const double points = static_cast<double>(n_fibers) * p.fibers.points;
-
-    out.push_back({"fibers", std::to_string(n_fibers),
-                   p.fibers.list.empty() ? "random placement at fibers.volume_fraction"
-                                         : "explicit fibers.list"});
-    out.push_back({"volume fraction",
-                   format_real(static_cast<double>(n_fibers) * p.fibers.section() / d.volume()),
-                   "n (pi/4) r_p^2 / V of that count"});
-    out.push_back({"grid", show(d.cells), std::to_string(static_cast<long>(cells)) + " cells"});
-    out.push_back({"box", show(d.size), "L"});
-    out.push_back({"dx", format_real(d.spacing()), "L"});
-    out.push_back({"ds / dx", format_real(p.fibers.segment_length() / d.spacing()),
-                   "fiber point spacing over grid spacing"});
-    out.push_back({"steps", std::to_string(std::llround(std::ceil(p.time.strain / p.time.dt - 1e-9))),
-                   "time.strain / time.dt"});
-    out.push_back({"B", format_real(p.fibers.bending_rigidity / (p.fibers.section() * p.flow.reynolds)),
-                   "bending coefficient B~ / ((pi/4) r_p^2 Re), fiber force unit"});
-    out.push_back({"F0", format_real(24.0 / (p.contact.shear_rate * p.flow.reynolds)),
-                   "friction load scale 24 / (Gamma Re), fiber force unit rho (pi d^2/4) "
-                   "gamma_dot^2 L^2"});
-    out.push_back({"F0 (viscous units)",
-                   format_real(6.0 * std::numbers::pi * r_p * r_p / p.contact.shear_rate),
-                   "6 pi r_p^2 / Gamma, eta gamma_dot L^2"});
-    if (!p.contact.paper_stiffness) {
-        out.push_back({"Hertz scale",
-                       format_real(6.0 * std::numbers::pi * r_p * r_p * p.contact.stiffness),
-                       "6 pi r_p^2 K, eta gamma_dot L^2"});
-    }
-    // Fluid: u, v, w, p, body force (3), previous convection (3), right-hand sides and
-    // transform work arrays (about 8): some 18 doubles per cell. Fibers: some 40 per point.
-    const double bytes = 8.0 * (18.0 * cells + 40.0 * points);
-    out.push_back({"memory", format_real(std::round(bytes / 1048576.0 * 10.0) / 10.0),
-                   "MiB, estimate"});
-    out.push_back({"dt limit (flow)", format_real(stable_dt_limit(d, p.limits.cfl)),
-                   "advective CFL limit at limits.cfl and the wall speed Ly/2"});
-    if (n_fibers > 0 && !p.contact.paper_stiffness) {
-        // DESIGN.md section 4 point 5: spring of stiffness K against a segment's mass.
-        const double dt_contact = 1.5e-3 / std::sqrt(p.contact.stiffness) *
-                                  std::sqrt(p.contact.roughness / 0.05);
-        out.push_back({"dt limit (contact, estimate)", format_real(dt_contact),
-                       "1.5e-3 / sqrt(K) sqrt(eps_r / 0.05), a rough estimate"});
-    }
-    out.push_back({"time.dt", format_real(p.time.dt), "1/gamma_dot"});
-    return out;
 }
 
 } // namespace fibershear

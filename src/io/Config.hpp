@@ -1,7 +1,7 @@
 #pragma once
 /// \file Config.hpp
 /// The input file: TOML (toml++) to validated `Parameters`, `--set section.key=value`
-/// overrides, and the fully resolved configuration written back as TOML (DESIGN.md sections 2
+/// overrides, and the fully resolved configuration written back as TOML (docs/design.md sections 2
 /// and 6, docs/input.md). Every error is an `InputError` whose message names the key and the
 /// allowed range; nothing here writes a file.
 
@@ -17,15 +17,19 @@
 
 namespace fibershear {
 
-/// One documented input key (docs/input.md lists the same keys).
+/// One documented input key (docs/input.md lists the same keys with the same unit, range
+/// and default).
 struct KeyInfo {
-    std::string_view name;    ///< "section.key"
-    std::string_view unit;    ///< "L", "1/gamma_dot", "-" ...
-    std::string_view range;   ///< allowed values, as the error messages state them
-    std::string_view meaning; ///< one line
+    std::string_view name;          ///< "section.key"
+    std::string_view unit;          ///< "L", "1/gamma_dot", "-" ...
+    std::string_view range;         ///< allowed values, as the error messages state them
+    std::string_view meaning;       ///< one line
+    std::string_view default_value; ///< as config.toml writes it, or how it is derived
 };
 
-/// Every key the input file accepts, in the order of the resolved config.
+/// Every key the input file accepts, in the order of the resolved config. One table in
+/// Config.cpp gives each key its unit, range, default, member of Parameters, and how it is
+/// read, checked and written: parse_config, validate and to_toml all walk it.
 const std::vector<KeyInfo>& config_keys();
 
 /// The known key nearest to `key` (Levenshtein distance), for "did you mean" hints; empty
@@ -50,8 +54,9 @@ Parameters parse_config(std::string_view toml_text, const std::vector<std::strin
                         std::string_view source = "input");
 
 /// The built-in default case of `fibershear run` without a case file, as TOML: a small sheared
-/// suspension (phi = 0.05, AR 16, 2 x 2 x 2 L on 32^3 cells, strain 3) that runs in a couple
-/// of minutes on 2 cores. Keys it does not set keep their defaults (Parameters.hpp).
+/// suspension (phi = 0.1, AR 16, random placement, 2 x 2 x 2 L on 32^3 cells, strain 3) that
+/// runs in a couple of minutes on 2 cores. Keys it does not set keep their defaults
+/// (Parameters.hpp); time.average_from follows the strain (strain / 2) unless set.
 std::string_view default_case_toml();
 
 /// parse_config on the contents of `file`, or on default_case_toml() when `file` is empty.
@@ -62,8 +67,8 @@ Parameters load_config(const std::optional<std::filesystem::path>& file,
 /// Checks every range and cross-key constraint of `params`; throws InputError naming the key.
 void validate(const Parameters& params);
 
-/// The largest time step the flow solver is known to be stable with (advective CFL limit of
-/// AB2 + Crank-Nicolson at the Couette wall speed Ly/2), in 1/gamma_dot.
+/// The largest time step the flow solver is known to be stable with in this box
+/// (fluid/FluidKernels.hpp advective_dt_limit), in 1/gamma_dot.
 double stable_dt_limit(const DomainParams& domain, double cfl_limit);
 
 /// The resolved configuration as TOML, every key spelled out, in config_keys() order, floats
@@ -74,19 +79,8 @@ std::string to_toml(const Parameters& params);
 nlohmann::json to_json(const Parameters& params);
 
 /// Number of fibers a case asks for: the explicit list's size, or the nearest integer to
-/// phi V / ((pi/4) r_p^2) for random placement.
+/// phi V / ((pi/4) r_p^2) for a placement at fibers.volume_fraction.
 long requested_fiber_count(const Parameters& params);
-
-/// One derived quantity printed by `fibershear check`.
-struct DerivedQuantity {
-    std::string name;
-    std::string value;
-    std::string note; ///< unit and meaning
-};
-
-/// The derived quantities of a case (fiber count, grid, coefficients B and F0, memory estimate,
-/// stability limits), DESIGN.md section 2.
-std::vector<DerivedQuantity> derived_quantities(const Parameters& params);
 
 /// Shortest decimal text that reads back to exactly `value` (std::to_chars), with a ".0" added
 /// to integral values so that TOML reads them as floats.

@@ -1,6 +1,7 @@
 #include "simulation/Run.hpp"
 
 #include "core/Error.hpp"
+#include "core/Version.hpp"
 #include "io/Config.hpp"
 #include "io/Output.hpp"
 #include "io/Checkpoint.hpp"
@@ -8,6 +9,7 @@
 #include "io/Trajectories.hpp"
 #include "io/VtkWriter.hpp"
 #include "rheology/Averaging.hpp"
+#include "simulation/DerivedQuantities.hpp"
 #include "simulation/Model.hpp"
 #include "simulation/ModelCheckpoint.hpp"
 #include "simulation/Observables.hpp"
@@ -15,13 +17,9 @@
 
 #include <omp.h>
 
-#include <signal.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -36,17 +34,10 @@ namespace fibershear {
 
 namespace {
 
-constexpr const char* k_version = "0.1.0";
-
-/// The signal that asked the run to stop (0: none); set only by on_stop_signal.
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_stop_signal(int sig) {
-    if (g_stop_signal != 0) {
-        _exit(128 + sig); // a second signal: the user insists, stop without cleaning up
-    }
-    g_stop_signal = sig;
-}
+/// Fewer rows than this in the averaging window make the error bars untrustworthy.
+constexpr long k_min_averaging_rows = 10;
+const std::string few_rows_warning = "the averaging window holds fewer than 10 time-series "
+                                     "rows: the error bars are not trustworthy";
 
 /// The strain of a clock as written in the outputs: step dt rounded to 12 significant digits,
 /// so that 6 steps of 0.01 read "0.06" and not "0.060000000000000005" (step dt is exact to a
@@ -173,7 +164,7 @@ class TimeSeries {
         return out;
     }
 
-    /// DESIGN.md section 4.3: on average the wall shear stress is the bulk stress eta_r plus the
+    /// docs/design.md section 4 point 3: on average the wall shear stress is the bulk stress eta_r plus the
     /// Reynolds stress, so eta_r and wall_shear_stress - reynolds_stress must agree within
     /// their errors. Null without fibers (no eta_r column).
     nlohmann::json wall_stress_check(double from) const {
@@ -251,17 +242,6 @@ std::string format_seconds(double s) {
 
 } // namespace
 
-void install_stop_signals() {
-    struct sigaction action {};
-    action.sa_handler = on_stop_signal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-}
-
-int stop_signal() { return static_cast<int>(g_stop_signal); }
-
 RunResult run_case(const Parameters& params, const RunOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::filesystem::path& dir = options.directory;
@@ -299,7 +279,7 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
 
     write_file_atomic(dir / "config.toml", to_toml(params));
     LogFile log(dir / "log.txt", options.resume);
-    log.line(std::string("fibershear ") + k_version);
+    log.line(std::string("fibershear ") + version);
     if (!options.command_line.empty()) {
         log.line("command: " + options.command_line);
     }
@@ -343,7 +323,9 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         sim.set_clock(resumed_clock);
     }
     sim.set_progress(options.progress, options.progress_interval);
-    sim.set_stop_request([] { return g_stop_signal != 0; });
+    if (options.stop_signal) {
+        sim.set_stop_request([&options] { return options.stop_signal() != 0; });
+    }
     TimeSeries ts(model, dir / "timeseries.csv", options.resume, std::move(rows));
     Suspension* fibers = model.suspension();
     // The row comes before the check, so that the state that stopped the run is on record.
@@ -439,7 +421,7 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
              format_real(static_cast<double>(steps) * params.time.dt));
 
     nlohmann::json summary;
-    summary["fibershear_version"] = k_version;
+    summary["fibershear_version"] = version;
     summary["parameters"] = to_json(params);
     summary["fibers"] = {{"count", model.fiber_count()},
                          {"volume_fraction", model.fiber_volume_fraction()}};
@@ -453,6 +435,9 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         summary["strain"] = output_strain(sim.clock());
         summary["wall_seconds"] = sim.wall_seconds();
         summary["averages"] = ts.averages(from, samples, warnings);
+        if (samples < k_min_averaging_rows) {
+            warnings.insert(warnings.begin(), few_rows_warning);
+        }
         summary["wall_stress_check"] = ts.wall_stress_check(from);
         summary["averaging"] = {
             {"from", from},
@@ -487,7 +472,7 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     }
     RunResult result;
     if (sim.stopped_early()) {
-        result.signal = stop_signal();
+        result.signal = options.stop_signal ? options.stop_signal() : 0;
         log.line("stopped by signal " + std::to_string(result.signal) + " at step " +
                  std::to_string(sim.clock().step) + "; resume with `fibershear resume " +
                  dir.string() + "`");
@@ -497,13 +482,11 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     } else {
         finish_summary("done");
     }
-    if (summary["averaging"]["samples"].get<long>() < 10) {
-        warnings.push_back("the averaging window holds fewer than 10 time-series rows: the "
-                           "error bars are not trustworthy");
-    }
+    // Every warning goes to log.txt; the per-quantity ones (one or two for each column) are
+    // folded into the summary table's status column instead of crowding the terminal.
     for (const std::string& w : warnings) {
         log.warning(w);
-        if (options.progress != nullptr) {
+        if (options.progress != nullptr && w == few_rows_warning) {
             *options.progress << "warning: " << w << "\n";
         }
     }
@@ -529,6 +512,29 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     return result;
 }
 
+std::string averaging_advice(int quantities, int drifting, int short_window, double strain,
+                             long samples) {
+    std::ostringstream os;
+    if (drifting == 0 && short_window == 0 && samples >= k_min_averaging_rows) {
+        os << "all " << quantities << " quantities steady";
+        return os.str();
+    }
+    if (drifting > 0) {
+        os << drifting << " of " << quantities << " quantities still drift at strain "
+           << format_number(strain);
+    }
+    if (short_window > 0) {
+        os << (drifting > 0 ? ", " : "") << short_window << (drifting > 0 ? " more" : "")
+           << " of " << quantities << " have too short a window for their error bar";
+    }
+    if (samples < k_min_averaging_rows) {
+        os << (drifting + short_window > 0 ? "; " : "") << "the averaging window holds "
+           << samples << " rows (fewer than " << k_min_averaging_rows << ")";
+    }
+    os << ": raise time.strain (details in log.txt and summary.json)";
+    return os.str();
+}
+
 std::string summary_text(const nlohmann::json& summary) {
     std::ostringstream os;
     const long steps = summary.value("steps", 0L);
@@ -543,6 +549,9 @@ std::string summary_text(const nlohmann::json& summary) {
     const auto& averaging = summary["averaging"];
     os << "averages from strain " << averaging.value("from", 0.0) << " ("
        << averaging.value("samples", 0L) << " rows; block-averaged error bars):\n";
+    int quantities = 0;
+    int drifting = 0;
+    int short_window = 0;
     for (std::string_view name : column_names) {
         if (name == "strain" || !summary["averages"].contains(std::string(name))) {
             continue;
@@ -551,16 +560,31 @@ std::string summary_text(const nlohmann::json& summary) {
         if (a["mean"].is_null()) {
             continue;
         }
+        // steady: no trend and a trustworthy error bar; drifting: the trend test fails;
+        // short: no trend found, but the window is too short for its error bar.
+        const char* status = "steady";
+        if (a.value("drifting", false)) {
+            status = "drifting";
+            ++drifting;
+        } else if (a.value("too_short", false)) {
+            status = "short";
+            ++short_window;
+        }
+        ++quantities;
+        char value[64];
         if (a["stderr"].is_null()) {
-            std::snprintf(line, sizeof line, "  %-20s = %.8g\n", std::string(name).c_str(),
-                          a["mean"].get<double>());
+            std::snprintf(value, sizeof value, "%.8g", a["mean"].get<double>());
         } else {
-            std::snprintf(line, sizeof line, "  %-20s = %.8g +- %.2g\n",
-                          std::string(name).c_str(), a["mean"].get<double>(),
+            std::snprintf(value, sizeof value, "%.8g +- %.2g", a["mean"].get<double>(),
                           a["stderr"].get<double>());
         }
+        std::snprintf(line, sizeof line, "  %-20s = %-30s %s\n", std::string(name).c_str(), value,
+                      status);
         os << line;
     }
+    os << averaging_advice(quantities, drifting, short_window, summary.value("strain", 0.0),
+                           averaging.value("samples", 0L))
+       << "\n";
     const auto& check = summary.value("wall_stress_check", nlohmann::json());
     if (check.is_object() && check["eta_r"]["mean"].is_number() &&
         check["wall_minus_reynolds"]["mean"].is_number()) {

@@ -1,16 +1,16 @@
 #pragma once
 /// \file Run.hpp
-/// One complete run of a validated case into a run directory (DESIGN.md section 6): checks the
+/// One complete run of a validated case into a run directory (docs/design.md section 6): checks the
 /// directory and builds the model before writing anything, then writes config.toml, log.txt,
 /// timeseries.csv (a row every output.every strain and at the final strain), profile.csv and
-/// summary.json. The `fibershear run` command is a thin layer over run_case; resume and sweep
-/// (issues 5 and 6) reuse it.
+/// summary.json. The `fibershear run` and `resume` commands are thin layers over run_case.
 
 #include "core/Parameters.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 
@@ -27,6 +27,10 @@ struct RunOptions {
     /// timeseries.csv and trajectories.csv keep their rows up to the checkpoint's strain and
     /// are appended to, log.txt is appended to, config.toml rewritten (a longer time.strain).
     bool resume = false;
+    /// Asked after each step: the number of the signal that asks the run to stop (it finishes
+    /// the step, writes a checkpoint and summary.json with "status": "interrupted" and returns
+    /// with RunResult::signal set), 0 to go on. Empty: never stop.
+    std::function<int()> stop_signal;
 };
 
 /// What a finished run reports; `summary` is what summary.json holds.
@@ -39,26 +43,25 @@ struct RunResult {
     int signal = 0;
 };
 
-/// Installs the SIGINT/SIGTERM handler (sigaction) of a run: the first signal sets a flag that
-/// run_case reads after each step (it finishes the step, writes a checkpoint and summary.json
-/// with "status": "interrupted" and returns with RunResult::signal set); a second signal ends
-/// the process at once with _exit(128 + signal).
-void install_stop_signals();
-/// The signal received since install_stop_signals, 0 for none.
-int stop_signal();
-
 /// Runs `params` (validated) into options.directory. Throws InputError (a refused directory,
 /// a case this build cannot run) before writing anything; InstabilityError after logging the
 /// diagnosis in log.txt, writing a last fiber and flow snapshot and summary.json with
 /// "status": "instability"; IoError. summary.json "averages" are block averages
 /// (rheology/Averaging) from time.average_from, with their warnings (also in log.txt and on
 /// `progress`), and "wall_stress_check" compares eta_r with wall_shear_stress - reynolds_stress
-/// (DESIGN.md 4.3). A checkpoint goes to RUN/checkpoint every output.checkpoint_every strain,
-/// every output.checkpoint_wall minutes and at the end.
+/// (docs/design.md section 4 point 3). A checkpoint goes to RUN/checkpoint every
+/// output.checkpoint_every strain, every output.checkpoint_wall minutes and at the end.
 RunResult run_case(const Parameters& params, const RunOptions& options);
 
 /// The summary printed on stdout: steps, wall time, and every averaged quantity with its
-/// standard error.
+/// standard error and its state (steady, drifting, or short: too short a window for its error
+/// bar), then one line of advice (averaging_advice).
 std::string summary_text(const nlohmann::json& summary);
+
+/// The line after the summary table: "all M quantities steady", or how many of the
+/// `quantities` drift or have too short a window at `strain` (and whether the window holds
+/// fewer than 10 rows), with what to do about it.
+std::string averaging_advice(int quantities, int drifting, int short_window, double strain,
+                             long samples);
 
 } // namespace fibershear

@@ -1,4 +1,4 @@
-// The `fibershear` command as users run it (issue 2 items 3, 4 and 6): exit statuses, messages,
+// The `fibershear` command as users run it: exit statuses, messages,
 // the refused run directory, and a tiny flow-only run that writes every output file.
 #include "io/Config.hpp"
 
@@ -159,7 +159,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     EXPECT_NE(r.err.find("steps/s"), std::string::npos) << r.err;
     EXPECT_NE(r.out.find("wall_shear_stress"), std::string::npos) << r.out;
 
-    // timeseries.csv: the columns of DESIGN.md section 6 in that order, a row at strain 0, one
+    // timeseries.csv: the columns of docs/design.md section 6 in that order, a row at strain 0, one
     // every 0.05 and the last at the final strain 0.3.
     const auto rows = lines_of(read_file(out / "timeseries.csv"));
     ASSERT_EQ(rows.size(), 8U);
@@ -175,7 +175,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
         const auto fields = split(rows[i]);
         ASSERT_EQ(fields.size(), header.size()) << rows[i];
         EXPECT_NEAR(std::stod(fields[0]), 0.05 * static_cast<double>(i - 1), 1e-12);
-        // The divergence after a projection is at round-off (issue 2).
+        // The divergence after a projection is at round-off.
         EXPECT_LT(std::stod(fields[column("max_divergence")]), 1e-10) << rows[i];
         EXPECT_TRUE(fields[column("eta_r")].empty()); // no fiber stress in a flow-only build
     }
@@ -298,13 +298,47 @@ TEST(Examples, EveryExampleIsValid) {
     EXPECT_GE(count, 3);
 }
 
-TEST(Docs, EveryKeyIsDocumented) {
+/// The cells of a docs/input.md table row, markdown removed: backquotes, escaped bars, and
+/// the surrounding blanks.
+std::vector<std::string> table_cells(const std::string& row) {
+    std::vector<std::string> cells;
+    std::string cell;
+    for (std::size_t i = 1; i < row.size(); ++i) {
+        if (row[i] == '\\' && i + 1 < row.size() && row[i + 1] == '|') {
+            cell += '|';
+            ++i;
+        } else if (row[i] == '|') {
+            const auto first = cell.find_first_not_of(' ');
+            const auto last = cell.find_last_not_of(' ');
+            cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+            cell.clear();
+        } else if (row[i] != '`') {
+            cell += row[i];
+        }
+    }
+    return cells;
+}
+
+TEST(Docs, EveryKeyIsDocumentedWithItsUnitRangeAndDefault) {
+    // docs/input.md has one row per key: | `key` | unit | range | default | meaning |, with
+    // the unit, range and default of the key table (a note in parentheses may follow the
+    // default).
     const std::string docs = read_file(fs::path(FIBERSHEAR_SOURCE_DIR) / "docs" / "input.md");
     ASSERT_FALSE(docs.empty());
     for (const KeyInfo& key : config_keys()) {
-        // The table spells each key in full, in backquotes.
         const std::string name(key.name);
-        EXPECT_TRUE(docs.find("`" + name + "`") != std::string::npos) << name;
+        const std::size_t at = docs.find("\n| `" + name + "` |");
+        ASSERT_NE(at, std::string::npos) << name << " has no row in docs/input.md";
+        const std::string row = docs.substr(at + 1, docs.find('\n', at + 1) - at - 1);
+        const std::vector<std::string> cells = table_cells(row);
+        ASSERT_GE(cells.size(), 5U) << row;
+        EXPECT_EQ(cells[1], key.unit) << name;
+        EXPECT_EQ(cells[2], key.range) << name;
+        std::string documented = cells[3];
+        if (const auto note = documented.find(" ("); note != std::string::npos) {
+            documented.resize(note);
+        }
+        EXPECT_EQ(documented, key.default_value) << name;
     }
 }
 

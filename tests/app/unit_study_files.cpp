@@ -1,11 +1,12 @@
-// The study files of examples/studies (issue 5 item 8, docs/studies.md): every point of every
+// The study files of examples/studies (docs/studies.md): every point of every
 // sweep parses and validates as `fibershear check` would (so a study file cannot drift from
 // the input keys), the full-scale ones are at the seed paper's scale, the reduced ones at its
 // resolution, every point respects the contact step limit and stays below the paper's jamming
 // fraction, and the reduced set fits its budget under the documented cost model.
 #include "core/Parameters.hpp"
 #include "io/Config.hpp"
-#include "io/Sweep.hpp"
+#include "analysis/Sweep.hpp"
+#include "simulation/DerivedQuantities.hpp"
 
 #include <gtest/gtest.h>
 
@@ -56,11 +57,6 @@ double paper_phi_m(double aspect_ratio) {
     return phi_m.at(static_cast<int>(std::lround(aspect_ratio)));
 }
 
-/// `fibershear check`'s contact step estimate (DESIGN.md section 4 point 5).
-double contact_dt_limit(const Parameters& p) {
-    return 1.5e-3 / std::sqrt(p.contact.stiffness) * std::sqrt(p.contact.roughness / 0.05);
-}
-
 /// Planning cost of one point in core-seconds (docs/studies.md), measured on this machine
 /// (one thread, shared with other jobs) over the first 200 steps of the reduced base case:
 /// 100 ns per cell per step for the flow, and (1.2 + 8 phi) us per fiber point per step for the
@@ -79,7 +75,7 @@ void check_common(const fs::path& file, const Parameters& p) {
     EXPECT_EQ(p.fibers.points, 17);
     EXPECT_GT(p.fibers.volume_fraction, 0.0);
     EXPECT_LT(p.fibers.volume_fraction, paper_phi_m(p.fibers.aspect_ratio));
-    EXPECT_LE(p.time.dt, contact_dt_limit(p)) << "roughness " << p.contact.roughness;
+    EXPECT_LE(p.time.dt, contact_dt_estimate(p.contact)) << "roughness " << p.contact.roughness;
     EXPECT_LT(p.time.averaging_start(), p.time.strain);
     // The paper's resolution: dx = ds = L/16.
     EXPECT_DOUBLE_EQ(p.domain.spacing(), 1.0 / 16.0);

@@ -365,7 +365,7 @@ namespace {
 
 FiberParams sequential_fibers(double phi, double spread, std::uint64_t seed = 7) {
     FiberParams f = random_fibers(phi, 16.0, seed);
-    f.placement = "random";
+    f.placement = FiberPlacement::random;
     f.orientation_spread = spread;
     return f;
 }

@@ -1,4 +1,4 @@
-// The input file (issue 2 item 3, DESIGN.md sections 2 and 6): defaults, every class of input
+// The input file (docs/design.md sections 2 and 6): defaults, every class of input
 // error naming its key and range, --set parsing, and the resolved config round-trip.
 #include "core/Error.hpp"
 #include "io/Config.hpp"
@@ -26,17 +26,34 @@ TEST(Config, EmptyInputIsTheDefaultCase) {
     Parameters expected;
     expected.time.average_from = 0.5 * expected.time.strain; // resolved default
     EXPECT_EQ(p, expected);
-    // The defaults of DESIGN.md section 2.
+    // The defaults of docs/design.md section 2.
     EXPECT_EQ(p.flow.reynolds, 0.1);
+    EXPECT_EQ(p.flow.initial_flow, InitialFlow::couette);
     EXPECT_EQ(p.flow.initial, "couette");
+    EXPECT_EQ(p.fibers.placement, FiberPlacement::lattice);
+    EXPECT_EQ(p.coupling.scheme, CouplingScheme::implicit);
     EXPECT_EQ(p.fibers.aspect_ratio, 16.0);
     EXPECT_EQ(p.fibers.points, 17);
     EXPECT_EQ(p.fibers.bending_rigidity, 0.07);
     EXPECT_EQ(p.contact.shear_rate, 10.0);
     EXPECT_EQ(p.contact.roughness, 0.05);
+    EXPECT_EQ(p.contact.friction_law, FrictionModel::load_dependent);
     EXPECT_EQ(p.contact.friction, "load-dependent");
+    EXPECT_EQ(p.contact.stiffness_law, ContactStiffness::rate_independent);
+    EXPECT_EQ(p.lubrication.prefactor_set, LubricationPrefactors::paper);
     EXPECT_EQ(p.time.dt, 1e-4);
     EXPECT_TRUE(p.lubrication.enabled);
+}
+
+TEST(Config, DefaultCaseAveragesFromHalfItsStrainUnlessSet) {
+    const Parameters p = parse_config(default_case_toml(), {}, "default");
+    EXPECT_EQ(p.time.averaging_start(), 0.5 * p.time.strain);
+    // A shorter run keeps a valid window: it follows the strain.
+    const Parameters shorter = parse_config(default_case_toml(), {"time.strain=1"}, "default");
+    EXPECT_EQ(shorter.time.averaging_start(), 0.5);
+    const Parameters set =
+        parse_config(default_case_toml(), {"time.strain=1", "time.average_from=0.25"}, "default");
+    EXPECT_EQ(set.time.averaging_start(), 0.25);
 }
 
 TEST(Config, IntegerWhereARealIsExpectedIsFine) {
@@ -113,6 +130,8 @@ TEST(Config, EveryErrorClassNamesTheKeyAndTheRange) {
         {"roughness", "[contact]\nroughness = 0.3\n", {}, {"contact.roughness = 0.3: must be in (0, 0.25)"}},
         {"initial flow", "[flow]\ninitial = \"turbulent\"\n", {},
          {"flow.initial", "\"couette\" or \"rest\""}},
+        {"coupling scheme", "[coupling]\nscheme = \"semi\"\n", {},
+         {"coupling.scheme = \"semi\": must be \"implicit\" or \"explicit\""}},
         {"wall cutoff", "[walls]\ncutoff = 5\n", {}, {"walls.cutoff = 5.0", "< Ly/2"}},
         {"output interval", "[output]\nevery = 0\n", {}, {"output.every = 0: must be > 0"}},
         {"cfl limit", "[limits]\ncfl = 2\n", {}, {"limits.cfl = 2: must be in (0, 1]"}},
@@ -172,18 +191,23 @@ TEST(Config, SetParsesTomlValuesAndBareWords) {
          "flow.initial=\"rest\"", "fibers.seed=7", "output.every = 0.25",
          "fibers.list=[{center=[0.5,0.5,0.5], direction=[1,0,0]}]"});
     EXPECT_EQ(p.domain.cells, (std::array<int, 3>{16, 16, 16}));
+    EXPECT_EQ(p.contact.friction_law, FrictionModel::constant);
     EXPECT_EQ(p.contact.friction, "constant");
+    EXPECT_EQ(p.contact.stiffness_law, ContactStiffness::paper);
     EXPECT_TRUE(p.contact.paper_stiffness);
     EXPECT_FALSE(p.lubrication.enabled);
     EXPECT_EQ(p.flow.reynolds, 0.5); // the override wins over the file
+    EXPECT_EQ(p.flow.initial_flow, InitialFlow::rest);
     EXPECT_EQ(p.flow.initial, "rest");
     EXPECT_EQ(p.fibers.seed, 7U);
     EXPECT_EQ(p.output.every, 0.25);
     ASSERT_EQ(p.fibers.list.size(), 1U);
     EXPECT_EQ(p.fibers.list[0].center[0], 0.5);
     // A bare word with a dash is a string too.
-    EXPECT_EQ(parse_config("", {"contact.friction=load-dependent"}).contact.friction,
-              "load-dependent");
+    EXPECT_EQ(parse_config("", {"contact.friction=load-dependent"}).contact.friction_law,
+              FrictionModel::load_dependent);
+    EXPECT_EQ(parse_config("", {"coupling.scheme=explicit"}).coupling.scheme,
+              CouplingScheme::explicit_);
     // The later of two overrides of one key wins.
     EXPECT_EQ(parse_config("", {"flow.reynolds=2", "flow.reynolds=3"}).flow.reynolds, 3.0);
 }
@@ -196,7 +220,7 @@ TEST(Config, ParseOverrideSplitsAtTheFirstEquals) {
 
 TEST(Config, ResolvedConfigRoundTrips) {
     Parameters p;
-    p.flow = {0.37, "rest"};
+    p.flow = {0.37, InitialFlow::rest, "rest"};
     p.domain.size = {1.5, 3.0, 0.75};
     p.domain.cells = {20, 40, 10};
     p.time.dt = 3.0e-4;
@@ -208,8 +232,11 @@ TEST(Config, ResolvedConfigRoundTrips) {
     p.fibers.seed = 123456789012345ULL;
     p.fibers.list = {FiberSpec{{0.1, 1.5, 0.2}, {1.0, 0.1, 0.0}, "straight", 0.0},
                      FiberSpec{{1.0, 1.0, 0.5}, {0.0, 0.0, 1.0}, "arc", 1.0 / 3.0}};
-    p.contact = {100.0, 0.005, "constant", 0.3, false, 42.5, 0.3};
-    p.lubrication = {false, "theory"};
+    p.fibers.placement = FiberPlacement::random;
+    p.contact = {100.0, 0.005, FrictionModel::constant, 0.3, ContactStiffness::rate_independent,
+                 42.5, 0.3, "constant", false};
+    p.lubrication = {false, LubricationPrefactors::theory, "theory"};
+    p.coupling.scheme = CouplingScheme::explicit_;
     p.walls = {2.0, 0.01, 0.1};
     p.output = {0.05, true, 1.0, 2.0, 3.0, 15.0};
     p.limits = {0.3, 0.02, 0.25};
@@ -239,27 +266,6 @@ TEST(Config, ClosestKeySuggestsTyposOnly) {
     EXPECT_EQ(closest_key("completely.unrelated.thing"), "");
 }
 
-TEST(Config, DerivedCoefficientsFollowDesign) {
-    const Parameters p = parse_config("[flow]\nreynolds = 0.1\n[fibers]\naspect_ratio = 16\n"
-                                      "bending_rigidity = 0.07\nvolume_fraction = 0.01\n"
-                                      "[contact]\nshear_rate = 10\n");
-    auto value = [&](const std::string& name) {
-        for (const DerivedQuantity& q : derived_quantities(p)) {
-            if (q.name == name) {
-                return std::stod(q.value);
-            }
-        }
-        ADD_FAILURE() << name << " not reported";
-        return 0.0;
-    };
-    // B = B~ / ((pi/4) r_p^2 Re) = 0.07 / (pi/4 / 256 * 0.1) = 228.1645...
-    EXPECT_NEAR(value("B"), 0.07 * 256.0 * 4.0 / (std::numbers::pi * 0.1), 1e-9);
-    // F0 = 24 / (Gamma Re) = 24
-    EXPECT_NEAR(value("F0"), 24.0, 1e-12);
-    // n = phi V / ((pi/4) r_p^2) = 0.01 * 8 / (pi / 1024) = 26.07... -> 26
-    EXPECT_EQ(value("fibers"), 26.0);
-    EXPECT_EQ(requested_fiber_count(p), 26);
-}
 
 } // namespace
 } // namespace fibershear

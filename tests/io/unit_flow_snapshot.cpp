@@ -176,14 +176,56 @@ TEST_F(FlowSnapshotTest, XdmfFilesAreWellFormedWithTheRightDimensions) {
     for (const auto& entry : fs::directory_iterator(m_dir)) {
         EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
     }
-    // Well-formed XML: checked by xmllint where it is installed.
-    if (std::system("xmllint --version > /dev/null 2>&1") != 0) {
-        GTEST_SKIP() << "xmllint not installed: XML well-formedness not checked";
+}
+
+TEST_F(FlowSnapshotTest, ReadableByH5pyThroughTheXdmfReferences) {
+    // What ParaView does with flow.xmf: parse the XML, follow each DataItem's "file.h5:/set"
+    // reference and read the dataset; here with Python's XML parser and h5py (Debian's
+    // python3-h5py, which `make deps` installs for /usr/bin/python3). Missing h5py fails the
+    // test: a skipped check proves nothing.
+    const std::string python = "/usr/bin/python3";
+    Flow f;
+    FlowSnapshotWriter writer(m_dir, f.grid);
+    writer.write(f.u, f.v, f.w, f.p, 0.0);
+    writer.write(f.u, f.v, f.w, f.p, 0.25);
+    const fs::path script = m_dir / "read.py";
+    std::ofstream(script)
+        << "import os, sys\n"
+           "import xml.etree.ElementTree as ET\n"
+           "import h5py\n"
+           "xmf = sys.argv[1]\n"
+           "for single in sys.argv[2:]:\n"
+           "    ET.parse(single)  # each step's own file is well-formed XML too\n"
+           "grids = [g for g in ET.parse(xmf).getroot().iter('Grid')\n"
+           "         if g.get('GridType') == 'Uniform']\n"
+           "assert len(grids) == 2, len(grids)\n"
+           "for n, grid in enumerate(grids):\n"
+           "    assert float(grid.find('Time').get('Value')) == 0.25 * n\n"
+           "    dims = [int(x) for x in grid.find('Topology').get('Dimensions').split()]\n"
+           "    assert dims == [5, 4, 6], dims\n"
+           "    values = {}\n"
+           "    for attr in grid.findall('Attribute'):\n"
+           "        for item in attr.iter('DataItem'):\n"
+           "            if item.get('Format') != 'HDF':\n"
+           "                continue\n"
+           "            name, path = item.text.strip().split(':')\n"
+           "            with h5py.File(os.path.join(os.path.dirname(xmf), name), 'r') as h5:\n"
+           "                data = h5[path][()]\n"
+           "            assert list(data.shape) == dims, (path, data.shape)\n"
+           "            assert [int(x) for x in item.get('Dimensions').split()] == dims\n"
+           "            values[attr.get('Name') + path] = data\n"
+           "    assert sorted(values) == ['p/p', 'u/u', 'v/v', 'velocity/u', 'velocity/v',\n"
+           "                              'velocity/w', 'w/w'], sorted(values)\n"
+           "    # Cell (i, j, k) = (2, 3, 4), stored [k][j][i]: the values of Flow at the centre.\n"
+           "    assert values['u/u'][4][3][2] == 2.5 + 30.0 + 400.0\n"
+           "    assert values['p/p'][4][3][2] == 0.625 * 0.875 * 1.125\n"
+           "    assert (values['velocity/v'] == values['v/v']).all()\n";
+    std::string cmd = python + " '" + script.string() + "'";
+    for (const char* name : {"flow.xmf", "flow_000000.xmf", "flow_000001.xmf"}) {
+        cmd += " '" + (m_dir / name).string() + "'";
     }
-    for (const char* name : {"flow_000000.xmf", "flow_000001.xmf", "flow.xmf"}) {
-        const std::string cmd = "xmllint --noout '" + (m_dir / name).string() + "'";
-        EXPECT_EQ(std::system(cmd.c_str()), 0) << name;
-    }
+    EXPECT_EQ(std::system(cmd.c_str()), 0)
+        << cmd << " (needs h5py for " << python << ": install python3-h5py, make deps)";
 }
 
 TEST_F(FlowSnapshotTest, ContinuesNumberingFromGivenEntries) {

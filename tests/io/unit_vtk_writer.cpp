@@ -222,27 +222,17 @@ TEST_F(VtkWriterTest, SnapshotsAndCollectionOnDisk) {
 }
 
 TEST_F(VtkWriterTest, ReadableByVtkItselfWhenAvailable) {
-    // VTK's own XML reader, through its Python bindings, where some python3 has them (the
-    // Debian package python3-vtk9 installs them for /usr/bin/python3).
+    // VTK's own XML reader, through its Python bindings: Debian's python3-vtk9, which `make
+    // deps` installs for /usr/bin/python3 (the python3 first on a PATH may be another build
+    // without them). Missing bindings fail the test: a skipped check proves nothing.
+    const std::string python = "/usr/bin/python3";
     const std::string imports = "from vtkmodules.vtkIOXML import vtkXMLPolyDataReader\n"
                                 "from vtkmodules.vtkCommonCore import vtkIdList\n";
     fs::create_directories(m_dir);
     const fs::path probe = m_dir / "probe.py";
     std::ofstream(probe) << imports;
-    std::string python;
-    for (const char* candidate : {"python3", "/usr/bin/python3"}) {
-        std::string cmd = candidate;
-        cmd += " '";
-        cmd += probe.string();
-        cmd += "' > /dev/null 2>&1";
-        if (std::system(cmd.c_str()) == 0) {
-            python = candidate;
-            break;
-        }
-    }
-    if (python.empty()) {
-        GTEST_SKIP() << "no python3 with vtk: VTK's own reader not tried";
-    }
+    ASSERT_EQ(std::system((python + " '" + probe.string() + "' > /dev/null 2>&1").c_str()), 0)
+        << python << " cannot import VTK: install python3-vtk9 (make deps)";
     const fs::path script = m_dir / "read.py";
     std::ofstream(script) << "import sys\n"
                           << imports

@@ -1,8 +1,8 @@
-// Bulk stress (DESIGN.md 4.3, 4.4): the pair virial of a repelling pair, the stresslet of a
+// Bulk stress (docs/design.md section 4 points 3 and 4): the pair virial of a repelling pair, the stresslet of a
 // prescribed force dipole on one fiber, symmetry, and the sign of a rigid rod's stress in shear.
 #include "rheology/Stress.hpp"
 
-#include "PairRecord.hpp"
+#include "interactions/PairForce.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,6 @@
 #include <vector>
 
 using namespace fibershear;
-using rheology_test::PairForce;
 
 namespace {
 

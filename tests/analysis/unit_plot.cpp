@@ -1,6 +1,6 @@
 // Figures through gnuplot: PNG files are produced (non-empty, PNG signature), atomically (no
 // temporary left behind), and a missing column gives an error naming it.
-#include "io/Plot.hpp"
+#include "analysis/Plot.hpp"
 
 #include "core/Error.hpp"
 

@@ -1,4 +1,4 @@
-#include "io/Sweep.hpp"
+#include "analysis/Sweep.hpp"
 
 #include "core/Error.hpp"
 #include "io/Config.hpp"
@@ -373,14 +373,8 @@ bool point_finished(const fs::path& point_dir) {
     if (summary.is_discarded() || !summary.is_object()) {
         return false; // a summary cut short by the interruption
     }
-    if (const auto it = summary.find("status"); it != summary.end() && it->is_string()) {
-        const std::string status = it->get<std::string>();
-        return status == "done" || status == "completed";
-    }
-    if (const auto it = summary.find("completed"); it != summary.end() && it->is_boolean()) {
-        return it->get<bool>();
-    }
-    return false;
+    const auto it = summary.find("status");
+    return it != summary.end() && it->is_string() && it->get<std::string>() == "done";
 }
 
 std::string describe_point(const SweepPoint& point) {

@@ -1,6 +1,6 @@
 // Sweeps: expansion (product and zip), errors, the base case, resume of an interrupted sweep
 // with a fake run function, and the contents of sweep.csv.
-#include "io/Sweep.hpp"
+#include "analysis/Sweep.hpp"
 
 #include "core/Error.hpp"
 #include "io/CsvTable.hpp"
@@ -253,8 +253,13 @@ TEST(Sweep, FinishedMeansACompletedSummary) {
     EXPECT_FALSE(point_finished(dir));
     std::ofstream(dir / "summary.json") << R"({"status": "done"})";
     EXPECT_TRUE(point_finished(dir));
+    std::ofstream(dir / "summary.json") << R"({"status": "interrupted"})";
+    EXPECT_FALSE(point_finished(dir));
+    // Only what `fibershear run` writes counts: no other spelling of "finished".
+    std::ofstream(dir / "summary.json") << R"({"status": "completed"})";
+    EXPECT_FALSE(point_finished(dir));
     std::ofstream(dir / "summary.json") << R"({"completed": true})";
-    EXPECT_TRUE(point_finished(dir));
+    EXPECT_FALSE(point_finished(dir));
     fs::remove_all(dir);
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Sweep.hpp
-/// Parameter sweeps for `fibershear sweep SWEEP.toml [--jobs N]` (DESIGN.md section 6):
+/// Parameter sweeps for `fibershear sweep SWEEP.toml [--jobs N]` (docs/design.md section 6):
 /// a base case and lists of values for any keys, expanded into points (their full product or
 /// zipped), one run directory per point under the sweep's directory, finished points skipped
 /// on a rerun (an interrupted sweep resumes), and sweep.csv with one row per point: each swept
@@ -77,8 +77,9 @@ SweepSpec load_sweep(const std::filesystem::path& file);
 /// the last point fails at once. Throws InputError naming the point.
 void validate_sweep_points(const SweepSpec& spec);
 
-/// True when `point_dir`/summary.json exists, parses, and reports a completed run:
-/// "status": "done" (what `fibershear run` writes) or "completed", or "completed": true.
+/// True when `point_dir`/summary.json exists, parses, and reports a finished run: "status":
+/// "done", which `fibershear run` writes (its other statuses are "instability" and
+/// "interrupted").
 bool point_finished(const std::filesystem::path& point_dir);
 
 /// Whether a point's directory is new or left by an interrupted run.

@@ -1,4 +1,4 @@
-#include "io/Plot.hpp"
+#include "analysis/Plot.hpp"
 
 #include "core/Error.hpp"
 #include "io/CsvTable.hpp"

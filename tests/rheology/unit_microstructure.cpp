@@ -1,7 +1,6 @@
-// Microstructure observables on hand-built fibers and pair records (DESIGN.md 4.6, 4.8).
-#include "rheology/Observables.hpp"
+// Microstructure observables on hand-built fibers (docs/design.md section 4 point 8).
+#include "rheology/Microstructure.hpp"
 
-#include "PairRecord.hpp"
 #include "core/Error.hpp"
 
 #include <gtest/gtest.h>
@@ -10,7 +9,6 @@
 #include <vector>
 
 using namespace fibershear;
-using rheology_test::PairForce;
 
 namespace {
 
@@ -37,13 +35,13 @@ double orbit_constant_from_angles(const Vec3& p, double re) {
 
 } // namespace
 
-TEST(Observables, CoxEquivalentAspectRatio) {
+TEST(Microstructure, CoxEquivalentAspectRatio) {
     // 1.24 * 16 / sqrt(ln 16) = 19.84 / 1.665109 = 11.9151 (hand value).
     EXPECT_NEAR(cox_equivalent_aspect_ratio(16.0), 11.9151, 1e-4);
     EXPECT_THROW(cox_equivalent_aspect_ratio(1.0), InputError);
 }
 
-TEST(Observables, OrbitConstantMatchesTheAngleDefinitionAndItsLimits) {
+TEST(Microstructure, OrbitConstantMatchesTheAngleDefinitionAndItsLimits) {
     const double re = 11.9;
     EXPECT_NEAR(orbit_constant_b({1.0, 0.0, 0.0}, re), 1.0, tight); // in the shear plane
     EXPECT_NEAR(orbit_constant_b({0.0, 1.0, 0.0}, re), 1.0, tight);
@@ -61,7 +59,7 @@ TEST(Observables, OrbitConstantMatchesTheAngleDefinitionAndItsLimits) {
                 std::sin(t) / (std::sin(t) + std::cos(t)), tight);
 }
 
-TEST(Observables, EndToEndAndMeanOrbitConstantOfHandBuiltFibers) {
+TEST(Microstructure, EndToEndAndMeanOrbitConstantOfHandBuiltFibers) {
     FiberSet fibers(3, 17);
     place_straight(fibers, 0, {0.0, 0.0, 0.0}, {1.0, 0.0, 0.0});
     place_straight(fibers, 1, {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0});
@@ -78,24 +76,4 @@ TEST(Observables, EndToEndAndMeanOrbitConstantOfHandBuiltFibers) {
     EXPECT_NEAR(mean_end_to_end(fibers), (1.0 + 1.0 + chord) / 3.0, tight);
     EXPECT_NEAR(mean_orbit_constant(fibers, 10.0), (1.0 + 0.0 + 1.0) / 3.0, tight);
     EXPECT_EQ(mean_end_to_end(FiberSet(0, 5)), 0.0);
-}
-
-TEST(Observables, ContactStatisticsFromPairRecords) {
-    std::vector<PairForce> pairs(4);
-    pairs[0] = {0, 1, {}, {}, {}, 2.0, 0.5, 0.4, 0.01, true};
-    pairs[1] = {1, 2, {}, {}, {}, 1.0, 0.3, 0.6, 0.03, true};
-    pairs[2] = {2, 3, {}, {}, {}, 0.0, 0.0, 0.0, -0.2, false}; // lubrication only
-    pairs[3] = {3, 0, {}, {}, {}, -1.0, -0.2, 0.2, 0.02, true}; // signs do not matter
-    const ContactStatistics s = contact_statistics(pairs, 4);
-    EXPECT_EQ(s.contacts, 3u);
-    EXPECT_NEAR(s.mu_avg, (0.4 + 0.6 + 0.2) / 3.0, tight);
-    EXPECT_NEAR(s.friction_ratio, (0.5 + 0.3 + 0.2) / (2.0 + 1.0 + 1.0), tight);
-    EXPECT_NEAR(s.contacts_per_fiber, 2.0 * 3.0 / 4.0, tight);
-    EXPECT_NEAR(s.max_overlap, 0.03, tight);
-
-    const ContactStatistics none = contact_statistics(std::vector<PairForce>{}, 4);
-    EXPECT_EQ(none.contacts, 0u);
-    EXPECT_EQ(none.mu_avg, 0.0);
-    EXPECT_EQ(none.friction_ratio, 0.0);
-    EXPECT_EQ(none.contacts_per_fiber, 0.0);
 }

@@ -1,7 +1,7 @@
 #pragma once
 /// \file Plot.hpp
 /// PNG figures through gnuplot (Debian package gnuplot-nox, installed by `make deps`), for
-/// `fibershear plot` (DESIGN.md section 6): the time series of a run directory and eta_r
+/// `fibershear plot` (docs/design.md section 6): the time series of a run directory and eta_r
 /// against the swept parameter of a sweep.csv, with error bars and optional fitted curves.
 /// Each figure's gnuplot script is kept next to it (NAME.gp, data inline), so that users can
 /// restyle it: `gnuplot -e "set output 'NAME.png'" NAME.gp`. PNGs are written atomically (a

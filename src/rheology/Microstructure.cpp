@@ -1,4 +1,4 @@
-#include "rheology/Observables.hpp"
+#include "rheology/Microstructure.hpp"
 
 #include "core/Error.hpp"
 

@@ -1,0 +1,197 @@
+// `fibershear sweep` (docs/design.md section 6, docs/rheology.md "Commands"): every point of
+// a sweep file runs as a child process `fibershear run` (ChildProcess.hpp), and sweep.csv
+// collects their averages.
+#include "AnalysisCommands.hpp"
+#include "ChildProcess.hpp"
+
+#include "analysis/Sweep.hpp"
+#include "core/Error.hpp"
+#include "io/Config.hpp"
+#include "io/Output.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace fibershear {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string last_line(const fs::path& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::string last;
+    while (std::getline(in, line)) {
+        if (!line.empty()) {
+            last = line;
+        }
+    }
+    return last;
+}
+
+std::string read_text(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// The resolved case of each point (config.toml form), after validate_sweep_points.
+std::vector<std::string> resolved_cases(const SweepSpec& spec) {
+    std::vector<std::string> cases;
+    for (const SweepPoint& point : spec.points) {
+        std::ostringstream text;
+        text << point.case_table(spec.base);
+        cases.push_back(to_toml(parse_config(text.str(), {}, spec.source + " " + point.directory)));
+    }
+    return cases;
+}
+
+std::string point_name(const SweepSpec& spec, const SweepPoint& point) {
+    return "point " + std::to_string(point.index + 1) + " of " +
+           std::to_string(spec.points.size()) + " (" + point.directory + ": " +
+           describe_point(point) + ")";
+}
+
+} // namespace
+
+int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& err) {
+    const fs::path file(command.file);
+    const SweepSpec spec = load_sweep(file);
+    validate_sweep_points(spec);
+    const std::vector<std::string> cases = resolved_cases(spec);
+    const fs::path dir =
+        command.out.empty() ? fs::path("runs") / file.stem() : fs::path(command.out);
+    if (command.dry_run) {
+        out << spec.source << ": " << spec.points.size() << " valid points (" << spec.mode
+            << "), into " << dir.string() << "\n";
+        for (const SweepPoint& point : spec.points) {
+            const Parameters params = parse_config(cases[point.index]);
+            const auto& cells = params.domain.cells;
+            const double cell_count = static_cast<double>(cells[0]) * cells[1] * cells[2];
+            out << "  " << point_name(spec, point) << ": " << requested_fiber_count(params)
+                << " fibers, " << format_number(cell_count) << " cells, "
+                << std::llround(params.time.strain / params.time.dt) << " steps"
+                << (point_finished(dir / point.directory) ? ", finished" : "") << "\n";
+        }
+        return 0;
+    }
+    if (command.jobs < 1 || static_cast<std::size_t>(command.jobs) > k_max_jobs) {
+        throw InputError("sweep: --jobs must be in 1.." + std::to_string(k_max_jobs));
+    }
+
+    // A finished point run with another case would be skipped and mixed into the table.
+    if (!command.force) {
+        for (const SweepPoint& point : spec.points) {
+            const fs::path point_dir = dir / point.directory;
+            const fs::path stored = point_dir / "case.toml";
+            if (point_finished(point_dir) && fs::exists(stored) &&
+                read_text(stored) != cases[point.index]) {
+                throw InputError("sweep: " + point_name(spec, point) +
+                                 " finished with a different case (" + stored.string() +
+                                 "); --force reruns every point, or choose another --out");
+            }
+        }
+    }
+
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        throw IoError("cannot create " + dir.string() + ": " + ec.message());
+    }
+    write_file_atomic(dir / "sweep.toml", read_text(file));
+
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) {
+        throw IoError("cannot find the fibershear executable (/proc/self/exe): " + ec.message());
+    }
+    const int threads =
+        command.threads > 0 ? command.threads : std::max(1, omp_get_max_threads() / command.jobs);
+
+    std::mutex mutex;
+    std::map<std::size_t, int> statuses; // exit status of each point that failed
+    const RunPointFn run = [&](const SweepPoint& point, const toml::table&,
+                               const fs::path& point_dir, PointState) {
+        fs::create_directories(point_dir);
+        write_file_atomic(point_dir / "case.toml", cases[point.index]);
+        const fs::path stdout_file = point_dir / "run.stdout";
+        const fs::path stderr_file = point_dir / "run.stderr";
+        const int status =
+            spawn_and_wait({exe.string(), "run", (point_dir / "case.toml").string(), "--out",
+                            point_dir.string(), "--force", "--threads", std::to_string(threads)},
+                           stdout_file, stderr_file);
+        if (status == static_cast<int>(ExitStatus::ok)) {
+            return;
+        }
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            statuses[point.index] = status;
+        }
+        std::string why = last_line(stderr_file);
+        why = "exit status " + std::to_string(status) + (why.empty() ? "" : ": " + why) + " (" +
+              stderr_file.string() + ")";
+        switch (static_cast<ExitStatus>(status)) {
+        case ExitStatus::bad_input:
+            throw InputError(why);
+        case ExitStatus::instability:
+            throw InstabilityError(why);
+        case ExitStatus::io_failure:
+            throw IoError(why);
+        default:
+            throw std::runtime_error(why);
+        }
+    };
+
+    SweepRunOptions options;
+    options.jobs = command.jobs;
+    options.redo_finished = command.force;
+    options.progress = &err;
+    options.stop_requested = [] { return forwarded_signal() != 0; };
+    err << "sweep: " << spec.points.size() << " points into " << dir.string() << ", "
+        << command.jobs << " at once, " << threads << " thread" << (threads == 1 ? "" : "s")
+        << " each" << std::endl;
+    SweepOutcome outcome;
+    int stop_signal = 0;
+    {
+        SignalForwarding forwarding;
+        outcome = run_sweep(spec, dir, run, options);
+        stop_signal = forwarded_signal();
+    }
+
+    out << "fibershear sweep: " << dir.string() << ": " << spec.points.size() << " points, "
+        << outcome.ran.size() << " run, " << outcome.skipped.size()
+        << " skipped (finished before), " << outcome.failed.size() << " failed, "
+        << outcome.not_started.size() << " not started\n"
+        << "table: " << outcome.csv.string() << "\n";
+    // The status of the first failed point, when it is one of a run's own; else internal.
+    ExitStatus status = ExitStatus::ok;
+    for (const auto& [index, message] : outcome.failed) {
+        err << "error: " << point_name(spec, spec.points[index]) << " failed: " << message << "\n";
+        if (status == ExitStatus::ok) {
+            const auto it = statuses.find(index);
+            const auto code = static_cast<ExitStatus>(
+                it == statuses.end() ? static_cast<int>(ExitStatus::internal_error) : it->second);
+            const bool known = code == ExitStatus::bad_input ||
+                               code == ExitStatus::instability || code == ExitStatus::io_failure;
+            status = known ? code : ExitStatus::internal_error;
+        }
+    }
+    if (stop_signal != 0) {
+        err << "sweep: interrupted by signal " << stop_signal << "; rerun the same command to "
+            << "resume (finished points are skipped)\n";
+        return interrupted_status(stop_signal);
+    }
+    return static_cast<int>(status);
+}
+
+} // namespace fibershear

@@ -1,0 +1,84 @@
+#include "simulation/DerivedQuantities.hpp"
+
+#include "fibers/FiberKernels.hpp"
+#include "fluid/FluidKernels.hpp"
+#include "interactions/ForceLaws.hpp"
+#include "io/Config.hpp"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+
+namespace fibershear {
+
+namespace {
+
+std::string show(const std::array<double, 3>& v) {
+    return "[" + format_real(v[0]) + ", " + format_real(v[1]) + ", " + format_real(v[2]) + "]";
+}
+
+std::string show(const std::array<int, 3>& v) {
+    std::ostringstream os;
+    os << '[' << v[0] << ", " << v[1] << ", " << v[2] << ']';
+    return os.str();
+}
+
+} // namespace
+
+double contact_dt_estimate(const ContactParams& contact) {
+    return 1.5e-3 / std::sqrt(contact.stiffness) * std::sqrt(contact.roughness / 0.05);
+}
+
+std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
+    std::vector<DerivedQuantity> out;
+    const DomainParams& d = p.domain;
+    const long n_fibers = requested_fiber_count(p);
+    const double r_p = p.fibers.slenderness();
+    const double cells = static_cast<double>(d.cells[0]) * d.cells[1] * d.cells[2];
+    const double points = static_cast<double>(n_fibers) * p.fibers.points;
+
+    out.push_back({"fibers", std::to_string(n_fibers),
+                   p.fibers.list.empty() ? "placed at fibers.volume_fraction"
+                                         : "explicit fibers.list"});
+    out.push_back({"volume fraction",
+                   format_real(static_cast<double>(n_fibers) * p.fibers.section() / d.volume()),
+                   "n (pi/4) r_p^2 / V of that count"});
+    out.push_back({"grid", show(d.cells), std::to_string(static_cast<long>(cells)) + " cells"});
+    out.push_back({"box", show(d.size), "L"});
+    out.push_back({"dx", format_real(d.spacing()), "L"});
+    out.push_back({"ds / dx", format_real(p.fibers.segment_length() / d.spacing()),
+                   "fiber point spacing over grid spacing"});
+    out.push_back({"steps", std::to_string(std::llround(std::ceil(p.time.strain / p.time.dt - 1e-9))),
+                   "time.strain / time.dt"});
+    const double re = p.flow.reynolds;
+    const double f0 = friction_load_scale(re, r_p, p.contact.shear_rate);
+    out.push_back({"B", format_real(bending_coefficient(p.fibers.bending_rigidity, r_p, re)),
+                   "bending coefficient B~ / ((pi/4) r_p^2 Re), fiber force unit"});
+    out.push_back({"F0", format_real(f0),
+                   "friction load scale 24 / (Gamma Re), fiber force unit rho (pi d^2/4) "
+                   "gamma_dot^2 L^2"});
+    out.push_back({"F0 (viscous units)", format_real(f0 / viscous_to_fiber_force(re, r_p)),
+                   "6 pi r_p^2 / Gamma, eta gamma_dot L^2"});
+    if (p.contact.stiffness_law == ContactStiffness::rate_independent) {
+        out.push_back({"Hertz scale",
+                       format_real(p.contact.stiffness * hydrodynamic_force_scale(re, r_p) /
+                                   viscous_to_fiber_force(re, r_p)),
+                       "6 pi r_p^2 K, eta gamma_dot L^2"});
+    }
+    // Fluid: u, v, w, p, body force (3), previous convection (3), right-hand sides and
+    // transform work arrays (about 8): some 18 doubles per cell. Fibers: some 40 per point.
+    const double bytes = 8.0 * (18.0 * cells + 40.0 * points);
+    out.push_back({"memory", format_real(std::round(bytes / 1048576.0 * 10.0) / 10.0),
+                   "MiB, estimate"});
+    out.push_back({"dt limit (flow)", format_real(stable_dt_limit(d, p.limits.cfl)),
+                   "advective CFL limit at limits.cfl and the wall speed Ly/2"});
+    if (n_fibers > 0 && p.contact.stiffness_law == ContactStiffness::rate_independent) {
+        out.push_back({"dt limit (contact, estimate)",
+                       format_real(contact_dt_estimate(p.contact)),
+                       "1.5e-3 / sqrt(K) sqrt(eps_r / 0.05), a rough estimate"});
+    }
+    out.push_back({"time.dt", format_real(p.time.dt), "1/gamma_dot"});
+    return out;
+}
+
+} // namespace fibershear

@@ -1,0 +1,48 @@
+// The derived quantities of `fibershear check` (docs/design.md section 2): each coefficient
+// against its value by hand, and the contact step estimate against its formula.
+#include "simulation/DerivedQuantities.hpp"
+
+#include "io/Config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace fibershear {
+namespace {
+
+TEST(DerivedQuantities, CoefficientsFollowTheDesign) {
+    const Parameters p = parse_config("[flow]\nreynolds = 0.1\n[fibers]\naspect_ratio = 16\n"
+                                      "bending_rigidity = 0.07\nvolume_fraction = 0.01\n"
+                                      "[contact]\nshear_rate = 10\n");
+    auto value = [&](const std::string& name) {
+        for (const DerivedQuantity& q : derived_quantities(p)) {
+            if (q.name == name) {
+                return std::stod(q.value);
+            }
+        }
+        ADD_FAILURE() << name << " not reported";
+        return 0.0;
+    };
+    // B = B~ / ((pi/4) r_p^2 Re) = 0.07 / (pi/4 / 256 * 0.1) = 228.1645...
+    EXPECT_NEAR(value("B"), 0.07 * 256.0 * 4.0 / (std::numbers::pi * 0.1), 1e-9);
+    // F0 = 24 / (Gamma Re) = 24
+    EXPECT_NEAR(value("F0"), 24.0, 1e-12);
+    // n = phi V / ((pi/4) r_p^2) = 0.01 * 8 / (pi / 1024) = 26.07... -> 26
+    EXPECT_EQ(value("fibers"), 26.0);
+    EXPECT_EQ(requested_fiber_count(p), 26);
+}
+
+TEST(DerivedQuantities, ContactStepEstimate) {
+    ContactParams c;
+    c.stiffness = 100.0;
+    c.roughness = 0.05;
+    EXPECT_NEAR(contact_dt_estimate(c), 1.5e-4, 1e-18); // 1.5e-3 / sqrt(100)
+    c.roughness = 0.0125;                               // sqrt(eps_r / 0.05) = 1/2
+    EXPECT_NEAR(contact_dt_estimate(c), 0.75e-4, 1e-18);
+}
+
+} // namespace
+} // namespace fibershear
