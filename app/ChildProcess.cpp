@@ -54,7 +54,9 @@ SignalForwarding::~SignalForwarding() {
     sigaction(SIGTERM, &m_old_term, nullptr);
 }
 
-int forwarded_signal() { return static_cast<int>(g_stop_signal); }
+int forwarded_signal() {
+    return static_cast<int>(g_stop_signal);
+}
 
 int spawn_and_wait(const std::vector<std::string>& args, const fs::path& out_file,
                    const fs::path& err_file) {

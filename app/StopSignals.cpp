@@ -32,6 +32,8 @@ void install_stop_signals() {
     sigaction(SIGTERM, &action, nullptr);
 }
 
-int stop_signal() { return static_cast<int>(g_stop_signal); }
+int stop_signal() {
+    return static_cast<int>(g_stop_signal);
+}
 
 } // namespace fibershear

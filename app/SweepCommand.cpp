@@ -181,8 +181,8 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             const auto it = statuses.find(index);
             const auto code = static_cast<ExitStatus>(
                 it == statuses.end() ? static_cast<int>(ExitStatus::internal_error) : it->second);
-            const bool known = code == ExitStatus::bad_input ||
-                               code == ExitStatus::instability || code == ExitStatus::io_failure;
+            const bool known = code == ExitStatus::bad_input || code == ExitStatus::instability ||
+                               code == ExitStatus::io_failure;
             status = known ? code : ExitStatus::internal_error;
         }
     }

@@ -60,6 +60,16 @@ int report(const RunResult& result, const char* command, const std::filesystem::
     return static_cast<int>(ExitStatus::ok);
 }
 
+/// Runs the case (progress on stderr, SIGINT and SIGTERM stop it after a checkpoint) and
+/// prints its summary; the exit status.
+int run_and_report(const Parameters& params, RunOptions options, const char* command) {
+    options.progress = &std::cerr;
+    options.stop_signal = stop_signal;
+    install_stop_signals();
+    const RunResult result = run_case(params, options);
+    return report(result, command, options.directory);
+}
+
 int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
     const Parameters params = load_config(std::filesystem::path(case_file), sets);
     std::cout << case_file << ": valid\n";
@@ -88,11 +98,7 @@ int command_run(const std::string& case_file, const std::vector<std::string>& se
     options.directory = out.empty() ? default_run_directory(file) : std::filesystem::path(out);
     options.force = force;
     options.command_line = line;
-    options.progress = &std::cerr;
-    options.stop_signal = stop_signal;
-    install_stop_signals();
-    const RunResult result = run_case(params, options);
-    return report(result, "run", options.directory);
+    return run_and_report(params, options, "run");
 }
 
 int command_resume(const std::string& directory, std::optional<double> strain, int threads,
@@ -115,11 +121,7 @@ int command_resume(const std::string& directory, std::optional<double> strain, i
     options.directory = dir;
     options.resume = true;
     options.command_line = line;
-    options.progress = &std::cerr;
-    options.stop_signal = stop_signal;
-    install_stop_signals();
-    const RunResult result = run_case(params, options);
-    return report(result, "resume", dir);
+    return run_and_report(params, options, "resume");
 }
 
 } // namespace
@@ -154,13 +156,11 @@ int main(int argc, char** argv) {
     std::string resume_dir;
     std::optional<double> resume_strain;
     int resume_threads = 0;
-    CLI::App* resume =
-        app.add_subcommand("resume", "continue a run from its newest checkpoint");
+    CLI::App* resume = app.add_subcommand("resume", "continue a run from its newest checkpoint");
     resume->add_option("dir", resume_dir, "run directory")->required();
     resume->add_option("--strain", resume_strain, "new final strain (extends time.strain)")
         ->check(CLI::PositiveNumber);
-    resume->add_option("--threads", resume_threads, "OpenMP threads")
-        ->check(CLI::PositiveNumber);
+    resume->add_option("--threads", resume_threads, "OpenMP threads")->check(CLI::PositiveNumber);
 
     int analysis_status = 0;
     register_analysis_commands(app, &analysis_status);

@@ -20,7 +20,9 @@ enum class ExitStatus : int {
 
 /// The exit status of a command stopped by signal `signal_number`: 128 + N (SIGINT 130,
 /// SIGTERM 143), as a shell reports it.
-constexpr int interrupted_status(int signal_number) { return 128 + signal_number; }
+constexpr int interrupted_status(int signal_number) {
+    return 128 + signal_number;
+}
 
 /// Bad input: an unknown key, a wrong type, an out-of-range value, a refused run directory.
 /// The message names the key and the allowed range. Exit status 2.

@@ -63,7 +63,7 @@ template <typename Enum> constexpr std::string_view choice_name(Enum value) {
 
 /// [flow]
 struct FlowParams {
-    double reynolds = 0.1;           ///< Re = rho gamma_dot L^2 / eta, > 0
+    double reynolds = 0.1; ///< Re = rho gamma_dot L^2 / eta, > 0
     InitialFlow initial_flow = InitialFlow::couette;
     /// The same choice as text, for the code that has not moved to `initial_flow` yet
     /// (simulation/Model.cpp); io keeps the two equal.
@@ -85,9 +85,9 @@ struct DomainParams {
 
 /// [time]
 struct TimeParams {
-    double dt = 1e-4;                         ///< time step in 1/gamma_dot
-    double strain = 1.0;                      ///< total strain gamma_dot t
-    std::optional<double> average_from;       ///< start of the averaging window; default strain/2
+    double dt = 1e-4;                   ///< time step in 1/gamma_dot
+    double strain = 1.0;                ///< total strain gamma_dot t
+    std::optional<double> average_from; ///< start of the averaging window; default strain/2
 
     double averaging_start() const { return average_from.value_or(0.5 * strain); }
 
@@ -96,21 +96,21 @@ struct TimeParams {
 
 /// One explicitly placed fiber ([[fibers.list]]).
 struct FiberSpec {
-    std::array<double, 3> center{};     ///< centre of mass in L
-    std::array<double, 3> direction{};  ///< end-to-end direction (normalised on input)
-    std::string shape = "straight";     ///< "straight" or "arc" (bent, for relaxation studies)
-    double curvature = 0.0;             ///< arc curvature in 1/L when shape = "arc"
+    std::array<double, 3> center{};    ///< centre of mass in L
+    std::array<double, 3> direction{}; ///< end-to-end direction (normalised on input)
+    std::string shape = "straight";    ///< "straight" or "arc" (bent, for relaxation studies)
+    double curvature = 0.0;            ///< arc curvature in 1/L when shape = "arc"
 
     bool operator==(const FiberSpec&) const = default;
 };
 
 /// [fibers]
 struct FiberParams {
-    double volume_fraction = 0.0;    ///< phi = n (pi/4) r_p^2 / V, in [0, 0.6)
-    double aspect_ratio = 16.0;      ///< AR = L/d, r_p = 1/AR
-    int points = 17;                 ///< N_p Lagrangian points per fiber, >= 3
-    double bending_rigidity = 0.07;  ///< B~ = EI / (eta gamma_dot L^4)
-    std::uint64_t seed = 1;          ///< random placement seed
+    double volume_fraction = 0.0;   ///< phi = n (pi/4) r_p^2 / V, in [0, 0.6)
+    double aspect_ratio = 16.0;     ///< AR = L/d, r_p = 1/AR
+    int points = 17;                ///< N_p Lagrangian points per fiber, >= 3
+    double bending_rigidity = 0.07; ///< B~ = EI / (eta gamma_dot L^4)
+    std::uint64_t seed = 1;         ///< random placement seed
     /// lattice: nearly flow-aligned on a jittered lattice (reaches the paper's densest
     /// cases); random: random sequential addition with directions within
     /// `orientation_spread` of x (a disordered start, jams at lower phi).
@@ -121,10 +121,10 @@ struct FiberParams {
     /// removing the share beta of the rotational slip per step. It gives the fiber a finite
     /// hydrodynamic thickness, so that it flips in Jeffery orbits; 0: a material line.
     double rotational_coupling = 0.5;
-    std::vector<FiberSpec> list;     ///< explicit fibers; replaces random placement
+    std::vector<FiberSpec> list; ///< explicit fibers; replaces random placement
 
-    double slenderness() const { return 1.0 / aspect_ratio; } ///< r_p = d/L
-    double diameter() const { return 1.0 / aspect_ratio; }    ///< d in L
+    double slenderness() const { return 1.0 / aspect_ratio; }    ///< r_p = d/L
+    double diameter() const { return 1.0 / aspect_ratio; }       ///< d in L
     double segment_length() const { return 1.0 / (points - 1); } ///< ds in L
     /// Cross-section factor (pi/4) r_p^2 that multiplies forces in spreading and stress.
     double section() const { return 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio); }
@@ -134,12 +134,12 @@ struct FiberParams {
 
 /// [contact]
 struct ContactParams {
-    double shear_rate = 10.0;          ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
-    double roughness = 0.05;           ///< eps_r = h_r / d, in (0, 0.25)
+    double shear_rate = 10.0; ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
+    double roughness = 0.05;  ///< eps_r = h_r / d, in (0, 0.25)
     FrictionModel friction_law = FrictionModel::load_dependent; ///< contact.friction
-    double friction_coefficient = 0.5; ///< mu when friction = "constant"
+    double friction_coefficient = 0.5;                          ///< mu when friction = "constant"
     ContactStiffness stiffness_law = ContactStiffness::rate_independent;
-    double stiffness = 100.0;          ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
+    double stiffness = 100.0; ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
     double tangential_stiffness = 2.0 / 7.0; ///< k_t / k_n
     /// `friction_law` and `stiffness_law` again, for the code that has not moved to the enums
     /// yet (interactions/ForceLaws.hpp); io keeps them equal.
@@ -164,21 +164,21 @@ struct LubricationParams {
 /// (docs/interactions.md: the defaults hold a point beyond 1.5 dx = 0.094 L, dx = L/16, under
 /// loads up to about 10 eta gamma_dot L^2 per point, and are stable at dt = 1e-4).
 struct WallParams {
-    double strength = 0.01;    ///< D_e in eta gamma_dot L^3 (force eta gamma_dot L^2 times L)
-    double range = 0.02;       ///< 1/beta in L
-    double cutoff = 0.15;      ///< r_e in L: the force vanishes beyond this distance
+    double strength = 0.01; ///< D_e in eta gamma_dot L^3 (force eta gamma_dot L^2 times L)
+    double range = 0.02;    ///< 1/beta in L
+    double cutoff = 0.15;   ///< r_e in L: the force vanishes beyond this distance
 
     bool operator==(const WallParams&) const = default;
 };
 
 /// [output]
 struct OutputParams {
-    double every = 0.1;                  ///< time-series interval in strain
-    bool trajectories = false;           ///< write trajectories.csv
-    double snapshot_every = 0.0;         ///< fiber VTK snapshots, strain; 0 = off
-    double flow_snapshot_every = 0.0;    ///< flow HDF5/XDMF snapshots, strain; 0 = off
-    double checkpoint_every = 0.0;       ///< checkpoints, strain; 0 = off
-    double checkpoint_wall = 30.0;       ///< checkpoints, wall-clock minutes; 0 = off
+    double every = 0.1;               ///< time-series interval in strain
+    bool trajectories = false;        ///< write trajectories.csv
+    double snapshot_every = 0.0;      ///< fiber VTK snapshots, strain; 0 = off
+    double flow_snapshot_every = 0.0; ///< flow HDF5/XDMF snapshots, strain; 0 = off
+    double checkpoint_every = 0.0;    ///< checkpoints, strain; 0 = off
+    double checkpoint_wall = 30.0;    ///< checkpoints, wall-clock minutes; 0 = off
 
     bool operator==(const OutputParams&) const = default;
 };

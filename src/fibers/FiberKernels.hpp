@@ -30,7 +30,9 @@ inline double bending_coefficient(double bending_rigidity, double slenderness, d
 }
 
 /// Trapezoidal weight of point p of n, in units of ds: 1/2 at the ends, 1 inside.
-inline double point_weight(int p, int n) { return (p == 0 || p == n - 1) ? 0.5 : 1.0; }
+inline double point_weight(int p, int n) {
+    return (p == 0 || p == n - 1) ? 0.5 : 1.0;
+}
 
 /// Adds `coefficient` times the free-free bending stiffness A^T A (A: the (n-2) x n second
 /// difference) to a symmetric pentadiagonal matrix of size n stored as its diagonal d[n],
@@ -148,8 +150,8 @@ inline void cholesky_solve(int n, const double* l, double* x) {
 
 /// Discrete bending energy (B/2) sum_{i=1}^{n-2} |kappa_i|^2 ds of one fiber whose point
 /// coordinates are x[n], y[n], z[n] (contiguous), in the fiber's energy unit.
-inline double bending_energy(int n, const double* x, const double* y, const double* z,
-                             double ds, double bending) {
+inline double bending_energy(int n, const double* x, const double* y, const double* z, double ds,
+                             double bending) {
     double sum = 0.0;
     for (int i = 1; i < n - 1; ++i) {
         const double kx = x[i + 1] - 2.0 * x[i] + x[i - 1];

@@ -62,13 +62,13 @@ class FiberSet {
     /// End-to-end vector X_{N-1} - X_0 of fiber f.
     Vec3 end_to_end(int fiber) const;
 
-    PointArrays position;          ///< X^n, [3 x total_points]
-    PointArrays previous_position; ///< X^(n-1)
-    PointArrays velocity;          ///< U = (X^n - X^(n-1)) / dt
-    PointArrays fluid_velocity;    ///< U_ib^n, the fluid velocity interpolated at the points
+    PointArrays position;                ///< X^n, [3 x total_points]
+    PointArrays previous_position;       ///< X^(n-1)
+    PointArrays velocity;                ///< U = (X^n - X^(n-1)) / dt
+    PointArrays fluid_velocity;          ///< U_ib^n, the fluid velocity interpolated at the points
     PointArrays previous_fluid_velocity; ///< U_ib^(n-1), for the fluid acceleration term
-    PointArrays coupling_force;    ///< F = (U - U_ib) / dt: force of the fiber on the fluid
-    PointArrays interaction_force; ///< F^f: lubrication + contact + wall, per unit length
+    PointArrays coupling_force;          ///< F = (U - U_ib) / dt: force of the fiber on the fluid
+    PointArrays interaction_force;       ///< F^f: lubrication + contact + wall, per unit length
     /// Torque of the fiber on the fluid at each point through the rotational coupling (the
     /// strength of the point's rotlet), in the fluid's unit rho gamma_dot^2 L^5; zero when off.
     PointArrays coupling_torque;
@@ -76,7 +76,7 @@ class FiberSet {
     /// two points of each segment; zero when fibers.rotational_coupling is off). Recomputed
     /// every step before the fiber solve reads it, so not part of a checkpoint.
     PointArrays rotation_force;
-    std::vector<double> tension;   ///< T on the half-points, (N_p - 1) per fiber
+    std::vector<double> tension; ///< T on the half-points, (N_p - 1) per fiber
 
   private:
     int m_count = 0;

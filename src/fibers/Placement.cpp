@@ -110,10 +110,10 @@ std::uint64_t uniform_index(std::mt19937_64& rng, std::uint64_t n) {
 /// The geometry every placement shares.
 struct Box {
     double lx, ly, lz;
-    double diameter;       ///< d in L
-    double roughness;      ///< h_r in L
-    double wall_margin;    ///< smallest allowed distance of a point from a wall, 1.5 dx + d/2
-    double contact;        ///< smallest allowed axis-to-axis distance d + h_r, a hair above
+    double diameter;    ///< d in L
+    double roughness;   ///< h_r in L
+    double wall_margin; ///< smallest allowed distance of a point from a wall, 1.5 dx + d/2
+    double contact;     ///< smallest allowed axis-to-axis distance d + h_r, a hair above
 };
 
 Box make_box(const FiberParams& fibers, const DomainParams& domain, double roughness) {
@@ -145,8 +145,8 @@ struct Lattice {
     double y_first = 0.0;   ///< y of the first row of sites
     double spacing_y = 0.0; ///< 0 when rows_y = 1
     double spacing_z = 0.0;
-    double lateral = 0.0;   ///< largest lateral deviation of any point from its site's line
-    double axial = 0.0;     ///< largest x deviation of a fiber centre from its slot
+    double lateral = 0.0; ///< largest lateral deviation of any point from its site's line
+    double axial = 0.0;   ///< largest x deviation of a fiber centre from its slot
 
     long capacity() const { return static_cast<long>(per_row) * rows_y * rows_z; }
 };
@@ -217,7 +217,9 @@ int max_per_row(const Box& box) {
     return static_cast<int>(std::floor(box.lx / (1.0 + box.contact)));
 }
 
-int max_rows_z(const Box& box) { return static_cast<int>(std::floor(box.lz / box.contact)); }
+int max_rows_z(const Box& box) {
+    return static_cast<int>(std::floor(box.lz / box.contact));
+}
 
 long max_capacity(const Box& box) {
     long best = 0;
@@ -309,9 +311,8 @@ Placement place_lattice(const FiberParams& fibers, const DomainParams& domain, c
         slot[static_cast<std::size_t>(i)] = i;
     }
     for (long i = 0; i < n; ++i) {
-        const auto j = static_cast<long>(
-            static_cast<std::uint64_t>(i) +
-            uniform_index(rng, static_cast<std::uint64_t>(slots - i)));
+        const auto j = static_cast<long>(static_cast<std::uint64_t>(i) +
+                                         uniform_index(rng, static_cast<std::uint64_t>(slots - i)));
         std::swap(slot[static_cast<std::size_t>(i)], slot[static_cast<std::size_t>(j)]);
     }
     slot.resize(static_cast<std::size_t>(n));
@@ -364,8 +365,7 @@ Placement place_lattice(const FiberParams& fibers, const DomainParams& domain, c
 /// if its axis is at least d + h_r from every fiber placed before (exact segment distance,
 /// minimum image), else redrawn. The neighbours are found on a grid of cells at least one
 /// fiber length plus d + h_r wide: two fibers whose centres are farther apart cannot touch.
-Placement place_sequential(const FiberParams& fibers, const DomainParams& domain,
-                           const Box& box) {
+Placement place_sequential(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
     Placement result = unplaced(fibers, domain);
     const long n = result.fibers.count();
     if (n == 0) {
@@ -438,8 +438,7 @@ Placement place_sequential(const FiberParams& fibers, const DomainParams& domain
                                         continue;
                                     }
                                     const double dist = placement_geometry::segment_distance(
-                                        c - 0.5 * t, c + 0.5 * t, c + r - 0.5 * a,
-                                        c + r + 0.5 * a);
+                                        c - 0.5 * t, c + 0.5 * t, c + r - 0.5 * a, c + r + 0.5 * a);
                                     clear = dist >= box.contact;
                                 }
                             }
@@ -493,8 +492,7 @@ void set_from_spec(FiberSet& set, int f, const FiberSpec& spec) {
         return;
     }
     if (spec.shape != "arc") {
-        throw InputError(name + ".shape = \"" + spec.shape +
-                         "\": must be \"straight\" or \"arc\"");
+        throw InputError(name + ".shape = \"" + spec.shape + "\": must be \"straight\" or \"arc\"");
     }
     const double kappa = spec.curvature;
     if (!(std::abs(kappa) < 2.0 * std::numbers::pi)) {

@@ -35,11 +35,11 @@ struct Placement {
 ///
 /// Lattice placement (`fibers.list` empty, fibers.placement = lattice): n = round(phi V /
 /// ((pi/4) r_p^2)) fibers, straight, nearly aligned with x on a lattice: rows of m fibers
-/// along x (random phase per row), rows on a staggered (hexagon-like) lattice in the y-z cross-section spread over the whole
-/// channel, n of the lattice slots chosen at random, and each fiber given a random tilt and a
-/// random offset (x and y-z) within the clearance the lattice leaves, so that no jitter can
-/// close a gap below h_r. Of all lattices that hold n fibers the one with the largest
-/// clearance is used. Deterministic for a given `fibers.seed` (std::mt19937_64).
+/// along x (random phase per row), rows on a staggered (hexagon-like) lattice in the y-z
+/// cross-section spread over the whole channel, n of the lattice slots chosen at random, and each
+/// fiber given a random tilt and a random offset (x and y-z) within the clearance the lattice
+/// leaves, so that no jitter can close a gap below h_r. Of all lattices that hold n fibers the one
+/// with the largest clearance is used. Deterministic for a given `fibers.seed` (std::mt19937_64).
 /// Throws InputError if n fibers cannot be placed, naming the largest phi that can.
 ///
 /// Random placement (fibers.placement = random): random sequential addition of n straight

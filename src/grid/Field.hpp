@@ -14,8 +14,7 @@
 
 namespace fibershear {
 
-template <Location Loc>
-class Field {
+template <Location Loc> class Field {
   public:
     static constexpr Location location = Loc;
     static constexpr int ghost = 1;
@@ -36,7 +35,9 @@ class Field {
     long index(int i, int j, int k) const {
         return (k + ghost) * m_stride_k + (j + ghost) * m_stride_j + (i + ghost);
     }
-    double& operator()(int i, int j, int k) { return m_data[static_cast<std::size_t>(index(i, j, k))]; }
+    double& operator()(int i, int j, int k) {
+        return m_data[static_cast<std::size_t>(index(i, j, k))];
+    }
     double operator()(int i, int j, int k) const {
         return m_data[static_cast<std::size_t>(index(i, j, k))];
     }

@@ -28,8 +28,7 @@ std::string hex64(std::uint64_t value) {
     return buf;
 }
 
-template <class T>
-std::uint64_t checksum_of(std::span<const T> values) {
+template <class T> std::uint64_t checksum_of(std::span<const T> values) {
     return fnv1a64(std::as_bytes(values));
 }
 
@@ -83,8 +82,7 @@ std::optional<std::int64_t> step_of(const std::string& filename, std::string_vie
 
 /// Reads dataset `name` of kind `kind` from a verified or unverified file and checks its
 /// checksum; returns the values. IoError on any damage.
-template <class T>
-std::vector<T> read_checked(const Hdf5File& file, const std::string& name) {
+template <class T> std::vector<T> read_checked(const Hdf5File& file, const std::string& name) {
     std::vector<T> values;
     if constexpr (std::is_same_v<T, double>) {
         values = file.read_double(name);
@@ -361,8 +359,7 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& directory)
               try {
                   CheckpointReader reader = verified(entry.path);
                   if (reader.m_step != entry.step) {
-                      damaged(entry.path, "its step attribute is " +
-                                              std::to_string(reader.m_step));
+                      damaged(entry.path, "its step attribute is " + std::to_string(reader.m_step));
                   }
                   for (const std::string& p : problems) {
                       reader.m_warnings.push_back(p + "; resuming from the older '" +
@@ -416,8 +413,8 @@ T single(const std::filesystem::path& path, const std::string& name, const std::
 }
 
 template <class T>
-void copy_exact(const std::filesystem::path& path, const std::string& name,
-                const std::vector<T>& v, std::span<T> out) {
+void copy_exact(const std::filesystem::path& path, const std::string& name, const std::vector<T>& v,
+                std::span<T> out) {
     if (v.size() != out.size()) {
         throw InputError("checkpoint '" + path.string() + "': dataset '" + name + "' holds " +
                          std::to_string(v.size()) + " values, this case needs " +

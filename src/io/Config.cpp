@@ -9,8 +9,8 @@
 #include <array>
 #include <charconv>
 #include <climits>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -45,8 +45,7 @@ std::string show(const toml::node& node) {
 
 std::string show(const std::array<double, 3>& v) {
     std::ostringstream os;
-    os << '[' << format_real(v[0]) << ", " << format_real(v[1]) << ", " << format_real(v[2])
-       << ']';
+    os << '[' << format_real(v[0]) << ", " << format_real(v[1]) << ", " << format_real(v[2]) << ']';
     return os.str();
 }
 
@@ -79,7 +78,6 @@ std::string message_number(double value) {
     return text;
 }
 
-
 /// The enum value spelled `text` in the input file; anything else is out of range.
 template <typename Enum> Enum parse_choice(std::string_view key, const std::string& text) {
     const auto& names = Choices<Enum>::names;
@@ -90,8 +88,9 @@ template <typename Enum> Enum parse_choice(std::string_view key, const std::stri
     return static_cast<Enum>(at - names.begin());
 }
 
-std::string quoted(std::string_view choice) { return "\"" + std::string(choice) + "\""; }
-
+std::string quoted(std::string_view choice) {
+    return "\"" + std::string(choice) + "\"";
+}
 
 double as_real(std::string_view key, const toml::node& node) {
     if (const auto* f = node.as_floating_point()) {
@@ -138,7 +137,8 @@ class TableReader {
             const bool known = std::any_of(config_keys().begin(), config_keys().end(),
                                            [&](const KeyInfo& k) { return k.name == full; });
             if (!known) {
-                std::string message = "unknown key '" + m_where + "." + std::string(name.str()) + "'";
+                std::string message =
+                    "unknown key '" + m_where + "." + std::string(name.str()) + "'";
                 const std::string hint = closest_key(full);
                 if (!hint.empty()) {
                     message += " (did you mean '" + hint + "'?)";
@@ -279,17 +279,35 @@ struct KeySpec {
     std::string default_text; ///< the default as docs/input.md states it (empty: write()'s)
 };
 
-bool positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
-bool below_0_6(double v) { return non_negative(v) && v < 0.6; }
-bool above_1(double v) { return std::isfinite(v) && v > 1.0; }
-bool up_to_0_75(double v) { return non_negative(v) && v <= 0.75; }
-bool up_to_half_pi(double v) { return positive(v) && v <= 0.5 * std::numbers::pi; }
-bool below_0_25(double v) { return positive(v) && v < 0.25; }
-bool up_to_1(double v) { return positive(v) && v <= 1.0; }
+bool positive(double v) {
+    return std::isfinite(v) && v > 0.0;
+}
+bool non_negative(double v) {
+    return std::isfinite(v) && v >= 0.0;
+}
+bool below_0_6(double v) {
+    return non_negative(v) && v < 0.6;
+}
+bool above_1(double v) {
+    return std::isfinite(v) && v > 1.0;
+}
+bool up_to_0_75(double v) {
+    return non_negative(v) && v <= 0.75;
+}
+bool up_to_half_pi(double v) {
+    return positive(v) && v <= 0.5 * std::numbers::pi;
+}
+bool below_0_25(double v) {
+    return positive(v) && v < 0.25;
+}
+bool up_to_1(double v) {
+    return positive(v) && v <= 1.0;
+}
 
 /// A key whose value is `(p.*section).*member`.
-template <auto section, auto member> auto& field(Parameters& p) { return (p.*section).*member; }
+template <auto section, auto member> auto& field(Parameters& p) {
+    return (p.*section).*member;
+}
 template <auto section, auto member> const auto& field(const Parameters& p) {
     return (p.*section).*member;
 }
@@ -308,8 +326,7 @@ KeySpec real_key(std::string name, std::string unit, std::string range, std::str
     return k;
 }
 
-template <auto section, auto member>
-KeySpec bool_key(std::string name, std::string meaning) {
+template <auto section, auto member> KeySpec bool_key(std::string name, std::string meaning) {
     KeySpec k{std::move(name), "-", "true or false", std::move(meaning)};
     k.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
         r.boolean(leaf, field<section, member>(p));
@@ -330,8 +347,7 @@ template <typename Enum> std::string choice_range() {
     return text;
 }
 
-template <auto section, auto member>
-KeySpec choice_key(std::string name, std::string meaning) {
+template <auto section, auto member> KeySpec choice_key(std::string name, std::string meaning) {
     using Enum = std::remove_cvref_t<decltype(field<section, member>(std::declval<Parameters&>()))>;
     KeySpec k{std::move(name), "-", choice_range<Enum>(), std::move(meaning)};
     k.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
@@ -369,7 +385,8 @@ std::vector<KeySpec> make_key_specs() {
         return std::all_of(s.begin(), s.end(), positive) ? std::nullopt : std::optional(show(s));
     };
     keys.push_back(size);
-    KeySpec cells{"domain.cells", "-", "3 integers >= 2", "cells nx, ny, nz; Lx/nx = Ly/ny = Lz/nz"};
+    KeySpec cells{"domain.cells", "-", "3 integers >= 2",
+                  "cells nx, ny, nz; Lx/nx = Ly/ny = Lz/nz"};
     cells.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
         r.int3(leaf, p.domain.cells);
     };
@@ -396,9 +413,8 @@ std::vector<KeySpec> make_key_specs() {
     from.write = [](const Parameters& p) { return format_real(p.time.averaging_start()); };
     from.check = [](const Parameters& p) -> std::optional<std::string> {
         const double a = p.time.averaging_start();
-        return std::isfinite(a) && a >= 0.0 && a < p.time.strain
-                   ? std::nullopt
-                   : std::optional(message_number(a));
+        return std::isfinite(a) && a >= 0.0 && a < p.time.strain ? std::nullopt
+                                                                 : std::optional(message_number(a));
     };
     from.default_text = "time.strain / 2";
     keys.push_back(from);
@@ -406,8 +422,8 @@ std::vector<KeySpec> make_key_specs() {
     keys.push_back(real_key<fibers, &FiberParams::volume_fraction, below_0_6>(
         "fibers.volume_fraction", "-", "in [0, 0.6)",
         "phi = n (pi/4) (d/L)^2 / V of the placed fibers; 0 = no fibers"));
-    keys.push_back(real_key<fibers, &FiberParams::aspect_ratio, above_1>(
-        "fibers.aspect_ratio", "-", "> 1", "AR = L/d"));
+    keys.push_back(real_key<fibers, &FiberParams::aspect_ratio, above_1>("fibers.aspect_ratio", "-",
+                                                                         "> 1", "AR = L/d"));
     KeySpec points{"fibers.points", "-", "an integer in [3, 10000]",
                    "Lagrangian points per fiber N_p"};
     points.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
@@ -537,8 +553,8 @@ std::vector<KeySpec> make_key_specs() {
 
     keys.push_back(real_key<output, &OutputParams::every, positive>(
         "output.every", "strain", "> 0", "interval of timeseries.csv rows"));
-    keys.push_back(
-        bool_key<output, &OutputParams::trajectories>("output.trajectories", "write trajectories.csv"));
+    keys.push_back(bool_key<output, &OutputParams::trajectories>("output.trajectories",
+                                                                 "write trajectories.csv"));
     keys.push_back(real_key<output, &OutputParams::snapshot_every, non_negative>(
         "output.snapshot_every", "strain", ">= 0", "fiber VTK snapshots interval; 0 = off"));
     keys.push_back(real_key<output, &OutputParams::flow_snapshot_every, non_negative>(
@@ -646,10 +662,11 @@ void require_ascii(std::string_view text, std::string_view source) {
         const auto next = [&](std::string_view s) { return text.substr(i, s.size()) == s; };
         if (static_cast<unsigned char>(c) > 0x7f && state != State::comment) {
             char hex[8];
-            std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+            std::snprintf(hex, sizeof hex, "0x%02x",
+                          static_cast<unsigned>(static_cast<unsigned char>(c)));
             std::ostringstream os;
-            os << source << ":" << line << ":" << column << ": invalid TOML: non-ASCII byte "
-               << hex << " outside a comment (a case file is ASCII except in its comments)";
+            os << source << ":" << line << ":" << column << ": invalid TOML: non-ASCII byte " << hex
+               << " outside a comment (a case file is ASCII except in its comments)";
             throw InputError(os.str());
         }
         if (c == '\n') {
@@ -756,8 +773,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
         row[0] = i;
         for (std::size_t j = 1; j <= b.size(); ++j) {
             const std::size_t above = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1,
-                               diagonal + (a[i - 1] == b[j - 1] ? 0U : 1U)});
+            row[j] =
+                std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0U : 1U)});
             diagonal = above;
         }
     }
@@ -819,7 +836,6 @@ void mirror_choices(Parameters& p) {
     p.contact.paper_stiffness = p.contact.stiffness_law == ContactStiffness::paper;
     p.lubrication.prefactors = std::string(choice_name(p.lubrication.prefactor_set));
 }
-
 
 } // namespace
 
@@ -961,24 +977,23 @@ void validate(const Parameters& p) {
     if (!std::isfinite(size[0] * size[1] * size[2])) {
         throw InputError("domain.size = " + show(size) + ": the box volume is not finite");
     }
-    const std::array<double, 3> spacing{size[0] / cells[0], size[1] / cells[1],
-                                        size[2] / cells[2]};
+    const std::array<double, 3> spacing{size[0] / cells[0], size[1] / cells[1], size[2] / cells[2]};
     for (int d = 1; d < 3; ++d) {
         if (std::abs(spacing[d] - spacing[0]) > 1e-12 * spacing[0]) {
-            throw InputError("domain.size = " + show(size) + " and domain.cells = " +
-                             show(cells) + ": the grid spacing must be the same in every "
-                             "direction to 1e-12 relative (Lx/nx = " + format_real(spacing[0]) +
-                             ", Ly/ny = " + format_real(spacing[1]) +
+            throw InputError("domain.size = " + show(size) + " and domain.cells = " + show(cells) +
+                             ": the grid spacing must be the same in every "
+                             "direction to 1e-12 relative (Lx/nx = " +
+                             format_real(spacing[0]) + ", Ly/ny = " + format_real(spacing[1]) +
                              ", Lz/nz = " + format_real(spacing[2]) + ")");
         }
     }
 
     const double dt_max = stable_dt_limit(p.domain, p.limits.cfl);
     if (p.time.dt > dt_max) {
-        throw InputError("time.dt = " + format_real(p.time.dt) + ": must be <= " +
-                         format_real(dt_max) +
-                         ", the flow solver's stable limit at limits.cfl = " +
-                         format_real(p.limits.cfl) + " for this grid");
+        throw InputError(
+            "time.dt = " + format_real(p.time.dt) + ": must be <= " + format_real(dt_max) +
+            ", the flow solver's stable limit at limits.cfl = " + format_real(p.limits.cfl) +
+            " for this grid");
     }
 
     const FiberParams& f = p.fibers;
@@ -991,21 +1006,18 @@ void validate(const Parameters& p) {
     }
     if (!f.list.empty() && f.volume_fraction > 0.0) {
         throw InputError("fibers.list (" + std::to_string(f.list.size()) +
-                         " fibers) and fibers.volume_fraction = " +
-                         format_real(f.volume_fraction) +
+                         " fibers) and fibers.volume_fraction = " + format_real(f.volume_fraction) +
                          " > 0 are exclusive: give explicit fibers or a volume fraction");
     }
     for (std::size_t i = 0; i < f.list.size(); ++i) {
         const FiberSpec& s = f.list[i];
         const std::string where = "fibers.list[" + std::to_string(i) + "].";
         const bool inside = std::isfinite(s.center[0]) && std::isfinite(s.center[2]) &&
-                            s.center[0] >= 0.0 && s.center[0] < size[0] &&
-                            s.center[1] > 0.0 && s.center[1] < size[1] &&
-                            s.center[2] >= 0.0 && s.center[2] < size[2];
+                            s.center[0] >= 0.0 && s.center[0] < size[0] && s.center[1] > 0.0 &&
+                            s.center[1] < size[1] && s.center[2] >= 0.0 && s.center[2] < size[2];
         if (!inside) {
             throw InputError(where + "center = " + show(s.center) + ": must be " +
-                             std::string(key_info("fibers.list.center").range) + " " +
-                             show(size));
+                             std::string(key_info("fibers.list.center").range) + " " + show(size));
         }
         const double norm = std::hypot(s.direction[0], s.direction[1], s.direction[2]);
         if (!std::isfinite(norm) || norm == 0.0) {
@@ -1016,11 +1028,11 @@ void validate(const Parameters& p) {
         const double half_height = 0.5 * std::abs(s.direction[1]) / norm;
         if (s.shape == "straight" &&
             (s.center[1] - half_height <= 0.0 || s.center[1] + half_height >= size[1])) {
-            throw InputError(where + "center = " + show(s.center) + ", direction = " +
-                             show(s.direction) + ": the fiber crosses a wall (y ends " +
-                             format_real(s.center[1] - half_height) + " and " +
-                             format_real(s.center[1] + half_height) + ", walls at 0 and " +
-                             format_real(size[1]) + ")");
+            throw InputError(
+                where + "center = " + show(s.center) + ", direction = " + show(s.direction) +
+                ": the fiber crosses a wall (y ends " + format_real(s.center[1] - half_height) +
+                " and " + format_real(s.center[1] + half_height) + ", walls at 0 and " +
+                format_real(size[1]) + ")");
         }
         if (s.shape != "straight" && s.shape != "arc") {
             throw InputError(where + "shape = \"" + s.shape + "\": must be " +

@@ -146,8 +146,8 @@ std::size_t CsvTable::column_index(std::string_view name) const {
     for (const auto& c : m_columns) {
         available += (available.empty() ? "" : ", ") + c;
     }
-    throw InputError(m_source + ": no column '" + std::string(name) + "' (columns: " +
-                     available + ")");
+    throw InputError(m_source + ": no column '" + std::string(name) + "' (columns: " + available +
+                     ")");
 }
 
 const std::string& CsvTable::cell(std::size_t row, std::size_t column) const {

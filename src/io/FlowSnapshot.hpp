@@ -31,8 +31,7 @@ namespace fibershear {
 /// w_c = (w(k) + w(k+1))/2 periodic in z. Second-order accurate at the centre.
 /// `uc`, `vc`, `wc` must hold nx*ny*nz values.
 void velocity_at_centers(const FaceXField& u, const FaceYField& v, const FaceZField& w,
-                         std::vector<double>& uc, std::vector<double>& vc,
-                         std::vector<double>& wc);
+                         std::vector<double>& uc, std::vector<double>& vc, std::vector<double>& wc);
 
 /// One entry of the temporal collection.
 struct SnapshotEntry {

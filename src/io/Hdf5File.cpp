@@ -113,7 +113,9 @@ Hdf5File& Hdf5File::operator=(Hdf5File&& other) noexcept {
     return *this;
 }
 
-Hdf5File::~Hdf5File() { close_quietly(); }
+Hdf5File::~Hdf5File() {
+    close_quietly();
+}
 
 void Hdf5File::close_quietly() noexcept {
     if (m_file < 0) {
@@ -200,9 +202,9 @@ void Hdf5File::write_raw(const std::string& name, hid_t type, const void* data,
     const Handle space(H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr),
                        H5Sclose);
     const Handle lcpl = intermediate_groups();
-    const Handle set(H5Dcreate2(m_file, name.c_str(), type, space.get(), lcpl.get(),
-                                H5P_DEFAULT, H5P_DEFAULT),
-                     H5Dclose);
+    const Handle set(
+        H5Dcreate2(m_file, name.c_str(), type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose);
     if (!space.valid() || !set.valid()) {
         fail("cannot create dataset '" + name + "' (exists already?)");
     }
@@ -325,8 +327,7 @@ void Hdf5File::write_attribute(const std::string& object, const std::string& nam
     write_scalar_attribute(object, name, H5T_NATIVE_INT64, &value);
 }
 
-void Hdf5File::write_attribute(const std::string& object, const std::string& name,
-                               double value) {
+void Hdf5File::write_attribute(const std::string& object, const std::string& name, double value) {
     write_scalar_attribute(object, name, H5T_NATIVE_DOUBLE, &value);
 }
 
@@ -335,9 +336,8 @@ std::string Hdf5File::read_string_attribute(const std::string& object,
     if (m_file < 0 || H5Aexists_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT) <= 0) {
         fail("no attribute '" + name + "' on '" + object + "'");
     }
-    const Handle attr(H5Aopen_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT,
-                                      H5P_DEFAULT),
-                      H5Aclose);
+    const Handle attr(
+        H5Aopen_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     const Handle type(H5Aget_type(attr.get()), H5Tclose);
     if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING) {
         fail("attribute '" + name + "' on '" + object + "' is not a string");
@@ -360,14 +360,12 @@ std::string Hdf5File::read_string_attribute(const std::string& object,
 }
 
 void Hdf5File::read_scalar_attribute(const std::string& object, const std::string& name,
-                                     H5T_class_t type_class, hid_t memory_type,
-                                     void* value) const {
+                                     H5T_class_t type_class, hid_t memory_type, void* value) const {
     if (m_file < 0 || H5Aexists_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT) <= 0) {
         fail("no attribute '" + name + "' on '" + object + "'");
     }
-    const Handle attr(H5Aopen_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT,
-                                      H5P_DEFAULT),
-                      H5Aclose);
+    const Handle attr(
+        H5Aopen_by_name(m_file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     const Handle type(H5Aget_type(attr.get()), H5Tclose);
     const Handle space(H5Aget_space(attr.get()), H5Sclose);
     if (!type.valid() || H5Tget_class(type.get()) != type_class || !space.valid() ||

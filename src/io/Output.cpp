@@ -15,7 +15,9 @@ namespace fibershear {
 
 namespace {
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+    return std::strerror(errno);
+}
 
 } // namespace
 
@@ -173,6 +175,8 @@ void LogFile::line(std::string_view text) {
     }
 }
 
-void LogFile::warning(std::string_view text) { line("warning: " + std::string(text)); }
+void LogFile::warning(std::string_view text) {
+    line("warning: " + std::string(text));
+}
 
 } // namespace fibershear

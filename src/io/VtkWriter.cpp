@@ -18,8 +18,8 @@ std::string base64_encode(const unsigned char* data, std::size_t size) {
     out.reserve((size + 2) / 3 * 4);
     std::size_t i = 0;
     for (; i + 2 < size; i += 3) {
-        const std::uint32_t w = (std::uint32_t{data[i]} << 16) |
-                                (std::uint32_t{data[i + 1]} << 8) | std::uint32_t{data[i + 2]};
+        const std::uint32_t w = (std::uint32_t{data[i]} << 16) | (std::uint32_t{data[i + 1]} << 8) |
+                                std::uint32_t{data[i + 2]};
         out += alphabet[(w >> 18) & 63u];
         out += alphabet[(w >> 12) & 63u];
         out += alphabet[(w >> 6) & 63u];
@@ -40,29 +40,31 @@ std::string base64_encode(const unsigned char* data, std::size_t size) {
 
 namespace {
 
-template <class T>
-const char* vtk_type_name();
-template <>
-const char* vtk_type_name<double>() {
+template <class T> const char* vtk_type_name();
+template <> const char* vtk_type_name<double>() {
     return "Float64";
 }
-template <>
-const char* vtk_type_name<std::int32_t>() {
+template <> const char* vtk_type_name<std::int32_t>() {
     return "Int32";
 }
-template <>
-const char* vtk_type_name<std::int64_t>() {
+template <> const char* vtk_type_name<std::int64_t>() {
     return "Int64";
 }
 
-std::string ascii_value(double v) { return format_number(v); }
-std::string ascii_value(std::int32_t v) { return std::to_string(v); }
-std::string ascii_value(std::int64_t v) { return std::to_string(v); }
+std::string ascii_value(double v) {
+    return format_number(v);
+}
+std::string ascii_value(std::int32_t v) {
+    return std::to_string(v);
+}
+std::string ascii_value(std::int64_t v) {
+    return std::to_string(v);
+}
 
 /// One <DataArray> element with its values (components interleaved).
 template <class T>
-void append_array(std::string& out, const char* name, int components,
-                  const std::vector<T>& values, VtkEncoding encoding, const char* indent) {
+void append_array(std::string& out, const char* name, int components, const std::vector<T>& values,
+                  VtkEncoding encoding, const char* indent) {
     out += indent;
     out += "<DataArray type=\"";
     out += vtk_type_name<T>();

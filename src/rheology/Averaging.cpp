@@ -149,11 +149,11 @@ WindowAverage block_average(std::span<const double> series, const AveragingOptio
             n, out.stderr_mean));
     } else if (out.blocks < options.min_blocks) {
         out.too_short = true;
-        out.warnings.push_back(format(
-            "only %.0f blocks of %.0f samples in the averaging window (want >= %.0f): the "
-            "error bar is uncertain",
-            static_cast<double>(out.blocks), static_cast<double>(out.block_length),
-            static_cast<double>(options.min_blocks)));
+        out.warnings.push_back(
+            format("only %.0f blocks of %.0f samples in the averaging window (want >= %.0f): the "
+                   "error bar is uncertain",
+                   static_cast<double>(out.blocks), static_cast<double>(out.block_length),
+                   static_cast<double>(options.min_blocks)));
     }
 
     // Trend test on the (nearly independent) block means of the chosen level.

@@ -33,12 +33,12 @@ struct BlockingLevel {
 
 /// The average of a window of a time series.
 struct WindowAverage {
-    double mean = 0.0;          ///< mean of all samples of the window
-    double stderr_mean = 0.0;   ///< standard error of the mean (chosen blocking level)
-    double stderr_error = 0.0;  ///< uncertainty of stderr_mean
-    std::size_t samples = 0;    ///< samples in the window
+    double mean = 0.0;            ///< mean of all samples of the window
+    double stderr_mean = 0.0;     ///< standard error of the mean (chosen blocking level)
+    double stderr_error = 0.0;    ///< uncertainty of stderr_mean
+    std::size_t samples = 0;      ///< samples in the window
     std::size_t block_length = 0; ///< samples per block at the chosen level
-    std::size_t blocks = 0;     ///< blocks at the chosen level
+    std::size_t blocks = 0;       ///< blocks at the chosen level
     /// Statistical inefficiency s = n stderr^2 / var = 1 + 2 sum_k rho_k (twice the integrated
     /// autocorrelation time, in samples): 1 for independent samples, (1 + r)/(1 - r) for AR(1).
     double statistical_inefficiency = 1.0;

@@ -38,9 +38,9 @@ struct FitParameter {
 struct FitResult {
     FitModel model = FitModel::power_law;
     std::vector<FitParameter> parameters; ///< power law: k, m; Maron-Pierce: alpha, phi_m, beta
-    double chi2 = 0.0;       ///< sum of squared (weighted) residuals at the optimum
-    int dof = 0;             ///< points - free parameters
-    bool weighted = false;   ///< y_stderr was used
+    double chi2 = 0.0;                    ///< sum of squared (weighted) residuals at the optimum
+    int dof = 0;                          ///< points - free parameters
+    bool weighted = false;                ///< y_stderr was used
     int iterations = 0;
     std::vector<double> x;         ///< the points fitted, in input order
     std::vector<double> residuals; ///< y_i - f(x_i)
@@ -55,9 +55,9 @@ struct FitResult {
 
 /// Settings of the Maron-Pierce fit.
 struct MaronPierceOptions {
-    std::optional<double> beta;          ///< fixed exponent (e.g. 1, the seed paper's); free if empty
-    std::optional<double> phi_m_start;   ///< starting guess; must exceed every phi of the data
-    std::optional<double> alpha_start;   ///< starting guess, > 0
+    std::optional<double> beta;        ///< fixed exponent (e.g. 1, the seed paper's); free if empty
+    std::optional<double> phi_m_start; ///< starting guess; must exceed every phi of the data
+    std::optional<double> alpha_start; ///< starting guess, > 0
 };
 
 /// k Gamma^-m.

@@ -8,13 +8,17 @@ namespace fibershear {
 
 double cox_equivalent_aspect_ratio(double aspect_ratio) {
     if (!(aspect_ratio > 1.0)) {
-        throw InputError("equivalent aspect ratio: the Cox formula needs an aspect ratio > 1, got " +
-                         std::to_string(aspect_ratio));
+        throw InputError(
+            "equivalent aspect ratio: the Cox formula needs an aspect ratio > 1, got " +
+            std::to_string(aspect_ratio));
     }
     return 1.24 * aspect_ratio / std::sqrt(std::log(aspect_ratio));
 }
 
-double mean_end_to_end(const FiberSet& fibers) {
+namespace {
+
+/// The mean over all fibers of value(f) (0 for an empty set), summed in parallel.
+template <typename Value> double mean_over_fibers(const FiberSet& fibers, const Value& value) {
     const int nf = fibers.count();
     if (nf == 0) {
         return 0.0;
@@ -22,26 +26,25 @@ double mean_end_to_end(const FiberSet& fibers) {
     double sum = 0.0;
 #pragma omp parallel for reduction(+ : sum) schedule(static)
     for (int f = 0; f < nf; ++f) {
-        sum += norm(fibers.end_to_end(f));
+        sum += value(f);
     }
     return sum / nf;
 }
 
+} // namespace
+
+double mean_end_to_end(const FiberSet& fibers) {
+    return mean_over_fibers(fibers, [&](int f) { return norm(fibers.end_to_end(f)); });
+}
+
 double mean_orbit_constant(const FiberSet& fibers, double equivalent_aspect_ratio) {
-    const int nf = fibers.count();
-    if (nf == 0) {
-        return 0.0;
-    }
-    double sum = 0.0;
-#pragma omp parallel for reduction(+ : sum) schedule(static)
-    for (int f = 0; f < nf; ++f) {
+    return mean_over_fibers(fibers, [&](int f) {
         const Vec3 r = fibers.end_to_end(f);
         const double length = norm(r);
         // A fiber folded onto itself has no end-to-end direction: count it as the neutral
         // C_b = 1/2 (C = 1) rather than dividing by zero.
-        sum += length > 0.0 ? orbit_constant_b(r / length, equivalent_aspect_ratio) : 0.5;
-    }
-    return sum / nf;
+        return length > 0.0 ? orbit_constant_b(r / length, equivalent_aspect_ratio) : 0.5;
+    });
 }
 
 } // namespace fibershear

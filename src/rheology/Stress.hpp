@@ -1,7 +1,7 @@
 #pragma once
 /// \file Stress.hpp
-/// Bulk stress of the fiber suspension in units of eta gamma_dot (docs/design.md section 4, points 3
-/// and 4; docs/rheology.md):
+/// Bulk stress of the fiber suspension in units of eta gamma_dot (docs/design.md section 4, points
+/// 3 and 4; docs/rheology.md):
 ///   Sigma^h_ij = -(Re (pi/4) r_p^2 / V) sum_fibers sum_points F_i (X_j - X_c,j) w_p ds
 ///   Sigma^p_ij = -(Re (pi/4) r_p^2 / V) sum_pairs F_ab,i (X_c,a - X_c,b)_j
 /// with F the force of the fiber on the fluid per unit length (FiberSet::coupling_force, the
@@ -48,7 +48,9 @@ struct Tensor3 {
     double second_normal_difference() const { return c[1][1] - c[2][2]; } ///< N2 = yy - zz
 };
 
-inline Tensor3 operator+(Tensor3 a, const Tensor3& b) { return a += b; }
+inline Tensor3 operator+(Tensor3 a, const Tensor3& b) {
+    return a += b;
+}
 
 /// Outer-product kernel: t_ij += w a_i b_j.
 inline void add_outer(Tensor3& t, const Vec3& a, const Vec3& b, double w) {
@@ -101,11 +103,13 @@ Vec3 unwrapped_point(const FiberSet& fibers, int fiber, int point, const StressS
 Vec3 unwrapped_center(const FiberSet& fibers, int fiber, const StressScales& scales);
 
 /// Sigma^h_ij = -(Re (pi/4) r_p^2 / V) sum_f sum_p F_i (X_j - X_c,j) w_p ds from
-/// fibers.coupling_force and fibers.position (seed paper, stresslet of Sigma^f; docs/design.md section 4 point 3).
+/// fibers.coupling_force and fibers.position (seed paper, stresslet of Sigma^f; docs/design.md
+/// section 4 point 3).
 Tensor3 hydrodynamic_moment_stress(const FiberSet& fibers, const StressScales& scales);
 
 /// Adds -(Re (pi/4) r_p^2 / V) F_ab (x) branch of every record to `stress.contact` and
-/// `stress.lubrication` (docs/design.md section 4 point 3). Each record is one contact, counted once.
+/// `stress.lubrication` (docs/design.md section 4 point 3). Each record is one contact, counted
+/// once.
 template <class PairRange>
 void add_pair_virial(BulkStress& stress, const PairRange& pairs, const StressScales& scales) {
     // Serial on purpose: 18 multiply-adds per record on output steps only, far below the cost
@@ -119,16 +123,16 @@ void add_pair_virial(BulkStress& stress, const PairRange& pairs, const StressSca
 
 /// The whole fiber stress: hydrodynamic moment plus the pair virial.
 template <class PairRange>
-BulkStress bulk_stress(const FiberSet& fibers, const PairRange& pairs,
-                       const StressScales& scales) {
+BulkStress bulk_stress(const FiberSet& fibers, const PairRange& pairs, const StressScales& scales) {
     BulkStress stress;
     stress.hydrodynamic_moment = hydrodynamic_moment_stress(fibers, scales);
     add_pair_virial(stress, pairs, scales);
     return stress;
 }
 
-/// eta_r, its parts and the normal stress differences (docs/design.md section 4 point 4). `reynolds_stress` is
-/// -Re <u'v'> from the fluid, reported in its own column and not added to eta_r.
+/// eta_r, its parts and the normal stress differences (docs/design.md section 4 point 4).
+/// `reynolds_stress` is -Re <u'v'> from the fluid, reported in its own column and not added to
+/// eta_r.
 StressSummary summarize_stress(const BulkStress& stress, double reynolds_stress);
 
 } // namespace fibershear

@@ -37,9 +37,9 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
     const double cells = static_cast<double>(d.cells[0]) * d.cells[1] * d.cells[2];
     const double points = static_cast<double>(n_fibers) * p.fibers.points;
 
-    out.push_back({"fibers", std::to_string(n_fibers),
-                   p.fibers.list.empty() ? "placed at fibers.volume_fraction"
-                                         : "explicit fibers.list"});
+    out.push_back(
+        {"fibers", std::to_string(n_fibers),
+         p.fibers.list.empty() ? "placed at fibers.volume_fraction" : "explicit fibers.list"});
     out.push_back({"volume fraction",
                    format_real(static_cast<double>(n_fibers) * p.fibers.section() / d.volume()),
                    "n (pi/4) r_p^2 / V of that count"});
@@ -48,7 +48,8 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
     out.push_back({"dx", format_real(d.spacing()), "L"});
     out.push_back({"ds / dx", format_real(p.fibers.segment_length() / d.spacing()),
                    "fiber point spacing over grid spacing"});
-    out.push_back({"steps", std::to_string(std::llround(std::ceil(p.time.strain / p.time.dt - 1e-9))),
+    out.push_back({"steps",
+                   std::to_string(std::llround(std::ceil(p.time.strain / p.time.dt - 1e-9))),
                    "time.strain / time.dt"});
     const double re = p.flow.reynolds;
     const double f0 = friction_load_scale(re, r_p, p.contact.shear_rate);
@@ -68,13 +69,12 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
     // Fluid: u, v, w, p, body force (3), previous convection (3), right-hand sides and
     // transform work arrays (about 8): some 18 doubles per cell. Fibers: some 40 per point.
     const double bytes = 8.0 * (18.0 * cells + 40.0 * points);
-    out.push_back({"memory", format_real(std::round(bytes / 1048576.0 * 10.0) / 10.0),
-                   "MiB, estimate"});
+    out.push_back(
+        {"memory", format_real(std::round(bytes / 1048576.0 * 10.0) / 10.0), "MiB, estimate"});
     out.push_back({"dt limit (flow)", format_real(stable_dt_limit(d, p.limits.cfl)),
                    "advective CFL limit at limits.cfl and the wall speed Ly/2"});
     if (n_fibers > 0 && p.contact.stiffness_law == ContactStiffness::rate_independent) {
-        out.push_back({"dt limit (contact, estimate)",
-                       format_real(contact_dt_estimate(p.contact)),
+        out.push_back({"dt limit (contact, estimate)", format_real(contact_dt_estimate(p.contact)),
                        "1.5e-3 / sqrt(K) sqrt(eps_r / 0.05), a rough estimate"});
     }
     out.push_back({"time.dt", format_real(p.time.dt), "1/gamma_dot"});

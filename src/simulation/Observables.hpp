@@ -65,8 +65,7 @@ inline constexpr std::array<ColumnName, column_count> column_table{{
 /// Whether entry i of column_table is Column i with a name, for every i.
 constexpr bool column_table_in_enum_order() {
     for (std::size_t i = 0; i < column_count; ++i) {
-        if (static_cast<std::size_t>(column_table[i].column) != i ||
-            column_table[i].name.empty()) {
+        if (static_cast<std::size_t>(column_table[i].column) != i || column_table[i].name.empty()) {
             return false;
         }
     }

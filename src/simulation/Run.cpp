@@ -2,10 +2,10 @@
 
 #include "core/Error.hpp"
 #include "core/Version.hpp"
-#include "io/Config.hpp"
-#include "io/Output.hpp"
 #include "io/Checkpoint.hpp"
+#include "io/Config.hpp"
 #include "io/FlowSnapshot.hpp"
+#include "io/Output.hpp"
 #include "io/Trajectories.hpp"
 #include "io/VtkWriter.hpp"
 #include "rheology/Averaging.hpp"
@@ -90,7 +90,9 @@ Observables parse_row(const std::string& row) {
     return o;
 }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json number(double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 /// The time-series observer: computes the observables, appends a flushed CSV row, and keeps
 /// the rows for the averages.
@@ -146,8 +148,8 @@ class TimeSeries {
             const std::string name(column_names[c]);
             const std::optional<WindowAverage> a = average(from, c);
             if (!a) {
-                out[name] = {{"mean", nullptr}, {"stderr", nullptr}, {"block_length", 0},
-                             {"blocks", 0}};
+                out[name] = {
+                    {"mean", nullptr}, {"stderr", nullptr}, {"block_length", 0}, {"blocks", 0}};
                 continue;
             }
             samples = std::max(samples, static_cast<long>(a->samples));
@@ -164,8 +166,8 @@ class TimeSeries {
         return out;
     }
 
-    /// docs/design.md section 4 point 3: on average the wall shear stress is the bulk stress eta_r plus the
-    /// Reynolds stress, so eta_r and wall_shear_stress - reynolds_stress must agree within
+    /// docs/design.md section 4 point 3: on average the wall shear stress is the bulk stress eta_r
+    /// plus the Reynolds stress, so eta_r and wall_shear_stress - reynolds_stress must agree within
     /// their errors. Null without fibers (no eta_r column).
     nlohmann::json wall_stress_check(double from) const {
         const auto eta = average(from, static_cast<std::size_t>(Column::eta_r));
@@ -184,8 +186,7 @@ class TimeSeries {
                 {"wall_minus_reynolds",
                  {{"mean", number(wall->mean)}, {"stderr", number(wall->stderr_mean)}}},
                 {"difference", number(eta->mean - wall->mean)},
-                {"difference_stderr",
-                 number(std::hypot(eta->stderr_mean, wall->stderr_mean))}};
+                {"difference_stderr", number(std::hypot(eta->stderr_mean, wall->stderr_mean))}};
     }
 
   private:
@@ -224,7 +225,7 @@ std::vector<SnapshotEntry> get_entries(const CheckpointReader& in, const std::st
     return entries;
 }
 
-void write_profile(const Model& model, const std::filesystem::path& path) {
+void write_profile_csv(const Model& model, const std::filesystem::path& path) {
     const std::vector<double> u = model.flow().mean_profile();
     std::vector<std::vector<double>> rows;
     rows.reserve(u.size());
@@ -240,45 +241,45 @@ std::string format_seconds(double s) {
     return buf;
 }
 
-} // namespace
-
-RunResult run_case(const Parameters& params, const RunOptions& options) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::filesystem::path& dir = options.directory;
-    // Nothing is written before the directory is accepted and the model is built (and, for a
-    // resume, the checkpoint loaded): a refused directory, a case this build cannot run or a
-    // checkpoint of another case leaves the disk as it was.
-    if (!options.resume) {
-        check_run_directory(dir, options.force);
-    }
-    Model model(params);
-    Clock resumed_clock;
-    resumed_clock.dt = params.time.dt;
+/// What a resumed run takes from its checkpoint; an empty state for a new run.
+struct ResumeState {
+    Clock clock;
     std::vector<SnapshotEntry> fiber_entries;
     std::vector<SnapshotEntry> flow_entries;
-    std::string resumed_from;
-    if (options.resume) {
-        if (list_checkpoints(dir / "checkpoint").empty()) {
-            throw InputError("cannot resume " + dir.string() + ": no checkpoint in " +
-                             (dir / "checkpoint").string());
-        }
-        const CheckpointReader in(dir / "checkpoint");
-        load_model(model, resumed_clock, in);
-        if (resumed_clock.step > Simulation::steps_for(params.time.strain, params.time.dt)) {
-            throw InputError("cannot resume " + dir.string() + " to time.strain = " +
-                             format_real(params.time.strain) + ": its checkpoint is at strain " +
-                             format_number(output_strain(resumed_clock)) +
-                             ", past it (give --strain S with a larger S)");
-        }
-        fiber_entries = get_entries(in, "run/fiber_snapshots");
-        flow_entries = get_entries(in, "run/flow_snapshots");
-        resumed_from = in.path().string();
-    } else {
-        create_run_directory(dir, options.force);
-    }
+    std::string checkpoint; ///< the file it was loaded from
+};
 
-    write_file_atomic(dir / "config.toml", to_toml(params));
-    LogFile log(dir / "log.txt", options.resume);
+/// The run directory: a new run checks and creates it; a resumed one loads its newest
+/// checkpoint into `model` (InputError when there is none or it lies past time.strain).
+ResumeState open_run_directory(const Parameters& params, const RunOptions& options, Model& model) {
+    const std::filesystem::path& dir = options.directory;
+    ResumeState state;
+    state.clock.dt = params.time.dt;
+    if (!options.resume) {
+        create_run_directory(dir, options.force);
+        return state;
+    }
+    if (list_checkpoints(dir / "checkpoint").empty()) {
+        throw InputError("cannot resume " + dir.string() + ": no checkpoint in " +
+                         (dir / "checkpoint").string());
+    }
+    const CheckpointReader in(dir / "checkpoint");
+    load_model(model, state.clock, in);
+    if (state.clock.step > Simulation::steps_for(params.time.strain, params.time.dt)) {
+        throw InputError("cannot resume " + dir.string() + " to time.strain = " +
+                         format_real(params.time.strain) + ": its checkpoint is at strain " +
+                         format_number(output_strain(state.clock)) +
+                         ", past it (give --strain S with a larger S)");
+    }
+    state.fiber_entries = get_entries(in, "run/fiber_snapshots");
+    state.flow_entries = get_entries(in, "run/flow_snapshots");
+    state.checkpoint = in.path().string();
+    return state;
+}
+
+/// The head of log.txt: version, command, threads, derived quantities, resolved parameters.
+void log_header(LogFile& log, const Parameters& params, const Model& model,
+                const RunOptions& options) {
     log.line(std::string("fibershear ") + version);
     if (!options.command_line.empty()) {
         log.line("command: " + options.command_line);
@@ -299,28 +300,220 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     }
     log.line("fibers: " + std::to_string(model.fiber_count()) + " placed, volume fraction " +
              format_real(model.fiber_volume_fraction()));
+}
 
-    // A resumed run drops the rows written after its checkpoint (the run that wrote them went
-    // on past it) and continues the files from there, so that its rows are those of a run that
-    // never stopped.
+/// A resumed run drops the rows written after its checkpoint (the run that wrote them went
+/// on past it) and continues the files from there, so that its rows are those of a run that
+/// never stopped. Returns the time-series rows kept.
+std::vector<Observables> keep_rows_until_checkpoint(const Parameters& params,
+                                                    const RunOptions& options,
+                                                    const ResumeState& state, LogFile& log) {
     std::vector<Observables> rows;
-    const double resumed_strain = output_strain(resumed_clock);
-    if (options.resume) {
-        for (const std::string& row : truncate_rows_after(dir / "timeseries.csv", resumed_strain)) {
-            rows.push_back(parse_row(row));
-        }
-        if (params.output.trajectories && std::filesystem::exists(dir / "trajectories.csv")) {
-            truncate_rows_after(dir / "trajectories.csv", resumed_strain);
-        }
-        log.line("resumed from " + resumed_from + " at step " +
-                 std::to_string(resumed_clock.step) + ", strain " + format_number(resumed_strain) +
-                 " (" + std::to_string(rows.size()) + " time-series rows kept)");
+    if (!options.resume) {
+        return rows;
     }
+    const std::filesystem::path& dir = options.directory;
+    const double strain = output_strain(state.clock);
+    for (const std::string& row : truncate_rows_after(dir / "timeseries.csv", strain)) {
+        rows.push_back(parse_row(row));
+    }
+    if (params.output.trajectories && std::filesystem::exists(dir / "trajectories.csv")) {
+        truncate_rows_after(dir / "trajectories.csv", strain);
+    }
+    log.line("resumed from " + state.checkpoint + " at step " + std::to_string(state.clock.step) +
+             ", strain " + format_number(strain) + " (" + std::to_string(rows.size()) +
+             " time-series rows kept)");
+    return rows;
+}
+
+/// The scheduled outputs of a run besides the time series: snapshots, trajectories,
+/// checkpoints and the profile, registered on the simulation by `wire`.
+class RunOutputs {
+  public:
+    RunOutputs(const Parameters& params, const RunOptions& options, Model& model,
+               const ResumeState& state, LogFile& log)
+        : m_params(params), m_dir(options.directory), m_model(model), m_log(log),
+          m_fiber_entries(state.fiber_entries), m_flow_entries(state.flow_entries),
+          m_checkpoint_step(options.resume ? state.clock.step : -1) {
+        Suspension* fibers = model.suspension();
+        if (fibers != nullptr && params.output.snapshot_every > 0.0) {
+            m_fiber_snapshots = std::make_unique<FiberSnapshotWriter>(
+                m_dir / "snapshots", VtkEncoding::binary, m_fiber_entries);
+        }
+        if (params.output.flow_snapshot_every > 0.0) {
+            m_flow_snapshots = std::make_unique<FlowSnapshotWriter>(m_dir / "snapshots",
+                                                                    model.grid(), m_flow_entries);
+        }
+        if (fibers != nullptr && params.output.trajectories) {
+            m_trajectories =
+                std::make_unique<TrajectoryWriter>(m_dir / "trajectories.csv", options.resume);
+        }
+    }
+
+    /// Adds the outputs to `sim`. Checkpoints come after the stability check (never one of a
+    /// blown-up state) and always at the end, so that a finished run can be extended with
+    /// `fibershear resume --strain`.
+    void wire(Simulation& sim) {
+        const OutputParams& out = m_params.output;
+        if (m_fiber_snapshots) {
+            sim.add_output({"fiber snapshots", Schedule::every_strain(out.snapshot_every), true,
+                            true, [this](const Clock& c) { write_fiber_snapshot(c); }});
+        }
+        if (m_flow_snapshots) {
+            sim.add_output({"flow snapshots", Schedule::every_strain(out.flow_snapshot_every), true,
+                            true, [this](const Clock& c) { write_flow_snapshot(c); }});
+        }
+        if (m_trajectories) {
+            sim.add_output({"trajectories.csv", Schedule::every_strain(out.every), true, true,
+                            [this](const Clock& c) {
+                                m_trajectories->write(m_model.suspension()->fibers(),
+                                                      output_strain(c));
+                            }});
+        }
+        sim.add_output({"checkpoint",
+                        out.checkpoint_every > 0.0 ? Schedule::every_strain(out.checkpoint_every)
+                                                   : Schedule::never(),
+                        false, true, [this](const Clock& c) { write_checkpoint(c); }});
+        if (out.checkpoint_wall > 0.0) {
+            sim.add_output({"checkpoint (wall clock)",
+                            Schedule::every_wall_seconds(60.0 * out.checkpoint_wall), false, false,
+                            [this](const Clock& c) { write_checkpoint(c); }});
+        }
+        sim.add_output({"profile.csv", Schedule::never(), false, true,
+                        [this](const Clock&) { write_profile(); }});
+    }
+
+    void write_fiber_snapshot(const Clock& c) {
+        if (m_fiber_snapshots && m_fiber_snapshot_step != c.step) {
+            m_fiber_snapshots->write(m_model.suspension()->fibers(), output_strain(c));
+            m_fiber_snapshot_step = c.step;
+        }
+    }
+
+    void write_flow_snapshot(const Clock& c) {
+        if (m_flow_snapshots && m_flow_snapshot_step != c.step) {
+            const VectorField& u = m_model.flow().velocity();
+            m_flow_snapshots->write(u.x, u.y, u.z, m_model.flow().pressure(), output_strain(c));
+            m_flow_snapshot_step = c.step;
+        }
+    }
+
+    void write_checkpoint(const Clock& c) {
+        if (m_checkpoint_step == c.step) {
+            return;
+        }
+        CheckpointWriter out(m_dir / "checkpoint", c.step);
+        save_model(m_model, c, out);
+        put_entries(out, "run/fiber_snapshots",
+                    m_fiber_snapshots ? m_fiber_snapshots->entries() : m_fiber_entries);
+        put_entries(out, "run/flow_snapshots",
+                    m_flow_snapshots ? m_flow_snapshots->entries() : m_flow_entries);
+        const std::filesystem::path path = out.commit();
+        m_checkpoint_step = c.step;
+        m_log.line("checkpoint " + path.string() + " at step " + std::to_string(c.step) +
+                   ", strain " + format_number(output_strain(c)));
+    }
+
+    void write_profile() const { write_profile_csv(m_model, m_dir / "profile.csv"); }
+
+  private:
+    const Parameters& m_params;
+    std::filesystem::path m_dir;
+    Model& m_model;
+    LogFile& m_log;
+    std::vector<SnapshotEntry> m_fiber_entries;
+    std::vector<SnapshotEntry> m_flow_entries;
+    std::unique_ptr<FiberSnapshotWriter> m_fiber_snapshots;
+    std::unique_ptr<FlowSnapshotWriter> m_flow_snapshots;
+    std::unique_ptr<TrajectoryWriter> m_trajectories;
+    long m_fiber_snapshot_step = -1;
+    long m_flow_snapshot_step = -1;
+    long m_checkpoint_step;
+};
+
+/// summary.json (written atomically) and its warnings: `status` ("done", "interrupted",
+/// "instability"), clock, averages from time.average_from with the warnings of each column,
+/// the wall-stress check, the averaging method, and the timings of the step and the outputs.
+nlohmann::json write_summary(const std::string& status, const Parameters& params,
+                             const Model& model, const Simulation& sim, const TimeSeries& ts,
+                             const std::filesystem::path& dir, std::vector<std::string>& warnings) {
+    nlohmann::json summary;
+    summary["fibershear_version"] = version;
+    summary["parameters"] = to_json(params);
+    summary["fibers"] = {{"count", model.fiber_count()},
+                         {"volume_fraction", model.fiber_volume_fraction()}};
+    long samples = 0;
+    warnings.clear();
+    const double from = params.time.averaging_start();
+    summary["status"] = status;
+    summary["steps"] = sim.clock().step;
+    summary["strain"] = output_strain(sim.clock());
+    summary["wall_seconds"] = sim.wall_seconds();
+    summary["averages"] = ts.averages(from, samples, warnings);
+    if (samples < k_min_averaging_rows) {
+        warnings.insert(warnings.begin(), few_rows_warning);
+    }
+    summary["wall_stress_check"] = ts.wall_stress_check(from);
+    summary["averaging"] = {
+        {"from", from},
+        {"samples", samples},
+        {"method", "block averaging (Flyvbjerg-Petersen), block length by the criterion of "
+                   "Lee, Kusnetsov and Needs (rheology/Averaging)"},
+        {"warnings", warnings}};
+    nlohmann::json timings = nlohmann::json::object();
+    for (const auto& [name, seconds] : model.timings()) {
+        timings[name] = seconds;
+    }
+    for (const Simulation::Output& o : sim.outputs()) {
+        timings["output: " + o.name] = timings.value("output: " + o.name, 0.0) + o.seconds;
+    }
+    summary["timings"] = timings;
+    write_json_atomic(dir / "summary.json", summary);
+    return summary;
+}
+
+/// The tail of log.txt: the wall time of each part of the step and of each output, and the
+/// totals.
+void log_timings(LogFile& log, const nlohmann::json& summary, const Simulation& sim,
+                 std::chrono::steady_clock::time_point start) {
+    double accounted = 0.0;
+    log.line("timings (wall seconds):");
+    for (const auto& [name, seconds] : summary["timings"].items()) {
+        log.line("  " + name + ": " + format_seconds(seconds.get<double>()));
+        accounted += seconds.get<double>();
+    }
+    log.line("  other: " + format_seconds(sim.wall_seconds() - accounted));
+    log.line("  time loop: " + format_seconds(sim.wall_seconds()));
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    log.line(std::string(sim.stopped_early() ? "interrupted" : "done") + ": " +
+             std::to_string(sim.clock().step) + " steps, strain " +
+             format_number(output_strain(sim.clock())) + ", " + format_seconds(total) + " in all");
+}
+
+} // namespace
+
+RunResult run_case(const Parameters& params, const RunOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path& dir = options.directory;
+    // Nothing is written before the directory is accepted and the model is built (and, for a
+    // resume, the checkpoint loaded): a refused directory, a case this build cannot run or a
+    // checkpoint of another case leaves the disk as it was.
+    if (!options.resume) {
+        check_run_directory(dir, options.force);
+    }
+    Model model(params);
+    const ResumeState resumed = open_run_directory(params, options, model);
+
+    write_file_atomic(dir / "config.toml", to_toml(params));
+    LogFile log(dir / "log.txt", options.resume);
+    log_header(log, params, model, options);
+    std::vector<Observables> rows = keep_rows_until_checkpoint(params, options, resumed, log);
 
     const long steps = Simulation::steps_for(params.time.strain, params.time.dt);
     Simulation sim(model, steps);
     if (options.resume) {
-        sim.set_clock(resumed_clock);
+        sim.set_clock(resumed.clock);
     }
     sim.set_progress(options.progress, options.progress_interval);
     if (options.stop_signal) {
@@ -338,150 +531,45 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
                                << ": contacts per fiber "
                                << row.get(Column::contacts_per_fiber).value_or(0.0)
                                << ", max overlap " << row.get(Column::max_overlap).value_or(0.0)
-                               << " d, inextensibility error "
-                               << fibers->inextensibility_error();
+                               << " d, inextensibility error " << fibers->inextensibility_error();
                             log.line(os.str());
                         }
                     }});
     sim.add_output({"stability check", Schedule::every_strain(params.output.every), false, true,
                     [&model](const Clock& c) { model.check_stability(c.step, c.strain()); }});
-
-    std::unique_ptr<FiberSnapshotWriter> fiber_snapshots;
-    std::unique_ptr<FlowSnapshotWriter> flow_snapshots;
-    std::unique_ptr<TrajectoryWriter> trajectories;
-    long fiber_snapshot_step = -1;
-    long flow_snapshot_step = -1;
-    auto write_fiber_snapshot = [&](const Clock& c) {
-        if (fiber_snapshots && fiber_snapshot_step != c.step) {
-            fiber_snapshots->write(fibers->fibers(), output_strain(c));
-            fiber_snapshot_step = c.step;
-        }
-    };
-    auto write_flow_snapshot = [&](const Clock& c) {
-        if (flow_snapshots && flow_snapshot_step != c.step) {
-            const VectorField& u = model.flow().velocity();
-            flow_snapshots->write(u.x, u.y, u.z, model.flow().pressure(), output_strain(c));
-            flow_snapshot_step = c.step;
-        }
-    };
-    if (fibers != nullptr && params.output.snapshot_every > 0.0) {
-        fiber_snapshots = std::make_unique<FiberSnapshotWriter>(
-            dir / "snapshots", VtkEncoding::binary, fiber_entries);
-        sim.add_output({"fiber snapshots", Schedule::every_strain(params.output.snapshot_every),
-                        true, true, write_fiber_snapshot});
-    }
-    if (params.output.flow_snapshot_every > 0.0) {
-        flow_snapshots =
-            std::make_unique<FlowSnapshotWriter>(dir / "snapshots", model.grid(), flow_entries);
-        sim.add_output({"flow snapshots",
-                        Schedule::every_strain(params.output.flow_snapshot_every), true, true,
-                        write_flow_snapshot});
-    }
-    if (fibers != nullptr && params.output.trajectories) {
-        trajectories = std::make_unique<TrajectoryWriter>(dir / "trajectories.csv", options.resume);
-        sim.add_output({"trajectories.csv", Schedule::every_strain(params.output.every), true,
-                        true, [&](const Clock& c) {
-                            trajectories->write(fibers->fibers(), output_strain(c));
-                        }});
-    }
-
-    long checkpoint_step = options.resume ? resumed_clock.step : -1;
-    auto write_checkpoint = [&](const Clock& c) {
-        if (checkpoint_step == c.step) {
-            return;
-        }
-        CheckpointWriter out(dir / "checkpoint", c.step);
-        save_model(model, c, out);
-        put_entries(out, "run/fiber_snapshots",
-                    fiber_snapshots ? fiber_snapshots->entries() : fiber_entries);
-        put_entries(out, "run/flow_snapshots",
-                    flow_snapshots ? flow_snapshots->entries() : flow_entries);
-        const std::filesystem::path path = out.commit();
-        checkpoint_step = c.step;
-        log.line("checkpoint " + path.string() + " at step " + std::to_string(c.step) +
-                 ", strain " + format_number(output_strain(c)));
-    };
-    // Checkpoints come after the stability check (never one of a blown-up state) and always at
-    // the end, so that a finished run can be extended with `fibershear resume --strain`.
-    if (params.output.checkpoint_every > 0.0) {
-        sim.add_output({"checkpoint", Schedule::every_strain(params.output.checkpoint_every),
-                        false, true, write_checkpoint});
-    } else {
-        sim.add_output({"checkpoint", Schedule::never(), false, true, write_checkpoint});
-    }
-    if (params.output.checkpoint_wall > 0.0) {
-        sim.add_output({"checkpoint (wall clock)",
-                        Schedule::every_wall_seconds(60.0 * params.output.checkpoint_wall), false,
-                        false, write_checkpoint});
-    }
-    sim.add_output({"profile.csv", Schedule::never(), false, true,
-                    [&model, &dir](const Clock&) { write_profile(model, dir / "profile.csv"); }});
-    log.line("running " + std::to_string(steps - sim.clock().step) + " steps of dt = " +
-             format_real(params.time.dt) + " to strain " +
+    RunOutputs outputs(params, options, model, resumed, log);
+    outputs.wire(sim);
+    log.line("running " + std::to_string(steps - sim.clock().step) +
+             " steps of dt = " + format_real(params.time.dt) + " to strain " +
              format_real(static_cast<double>(steps) * params.time.dt));
 
-    nlohmann::json summary;
-    summary["fibershear_version"] = version;
-    summary["parameters"] = to_json(params);
-    summary["fibers"] = {{"count", model.fiber_count()},
-                         {"volume_fraction", model.fiber_volume_fraction()}};
     std::vector<std::string> warnings;
-    auto finish_summary = [&](const std::string& status) {
-        long samples = 0;
-        warnings.clear();
-        const double from = params.time.averaging_start();
-        summary["status"] = status;
-        summary["steps"] = sim.clock().step;
-        summary["strain"] = output_strain(sim.clock());
-        summary["wall_seconds"] = sim.wall_seconds();
-        summary["averages"] = ts.averages(from, samples, warnings);
-        if (samples < k_min_averaging_rows) {
-            warnings.insert(warnings.begin(), few_rows_warning);
-        }
-        summary["wall_stress_check"] = ts.wall_stress_check(from);
-        summary["averaging"] = {
-            {"from", from},
-            {"samples", samples},
-            {"method", "block averaging (Flyvbjerg-Petersen), block length by the criterion of "
-                       "Lee, Kusnetsov and Needs (rheology/Averaging)"},
-            {"warnings", warnings}};
-        nlohmann::json timings = nlohmann::json::object();
-        for (const auto& [name, seconds] : model.timings()) {
-            timings[name] = seconds;
-        }
-        for (const Simulation::Output& o : sim.outputs()) {
-            timings["output: " + o.name] = timings.value("output: " + o.name, 0.0) + o.seconds;
-        }
-        summary["timings"] = timings;
-        write_json_atomic(dir / "summary.json", summary);
-    };
-
     try {
         sim.run();
     } catch (const InstabilityError& e) {
         log.line(std::string("stopped by an instability: ") + e.what());
         // The state that stopped the run, for a look in ParaView.
         try {
-            write_fiber_snapshot(sim.clock());
-            write_flow_snapshot(sim.clock());
+            outputs.write_fiber_snapshot(sim.clock());
+            outputs.write_flow_snapshot(sim.clock());
         } catch (const IoError& io) {
             log.warning(std::string("the last snapshot was not written: ") + io.what());
         }
-        finish_summary("instability");
+        write_summary("instability", params, model, sim, ts, dir, warnings);
         throw;
     }
     RunResult result;
+    std::string status = "done";
     if (sim.stopped_early()) {
         result.signal = options.stop_signal ? options.stop_signal() : 0;
         log.line("stopped by signal " + std::to_string(result.signal) + " at step " +
                  std::to_string(sim.clock().step) + "; resume with `fibershear resume " +
                  dir.string() + "`");
-        write_checkpoint(sim.clock());
-        write_profile(model, dir / "profile.csv");
-        finish_summary("interrupted");
-    } else {
-        finish_summary("done");
+        outputs.write_checkpoint(sim.clock());
+        outputs.write_profile();
+        status = "interrupted";
     }
+    result.summary = write_summary(status, params, model, sim, ts, dir, warnings);
     // Every warning goes to log.txt; the per-quantity ones (one or two for each column) are
     // folded into the summary table's status column instead of crowding the terminal.
     for (const std::string& w : warnings) {
@@ -490,25 +578,11 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
             *options.progress << "warning: " << w << "\n";
         }
     }
-
-    double accounted = 0.0;
-    log.line("timings (wall seconds):");
-    for (const auto& [name, seconds] : summary["timings"].items()) {
-        log.line("  " + name + ": " + format_seconds(seconds.get<double>()));
-        accounted += seconds.get<double>();
-    }
-    log.line("  other: " + format_seconds(sim.wall_seconds() - accounted));
-    log.line("  time loop: " + format_seconds(sim.wall_seconds()));
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    log.line(std::string(sim.stopped_early() ? "interrupted" : "done") + ": " +
-             std::to_string(sim.clock().step) + " steps, strain " +
-             format_number(output_strain(sim.clock())) + ", " + format_seconds(total) + " in all");
+    log_timings(log, result.summary, sim, start);
 
     result.steps = sim.clock().step;
     result.strain = output_strain(sim.clock());
     result.wall_seconds = sim.wall_seconds();
-    result.summary = summary;
     return result;
 }
 
@@ -524,12 +598,12 @@ std::string averaging_advice(int quantities, int drifting, int short_window, dou
            << format_number(strain);
     }
     if (short_window > 0) {
-        os << (drifting > 0 ? ", " : "") << short_window << (drifting > 0 ? " more" : "")
-           << " of " << quantities << " have too short a window for their error bar";
+        os << (drifting > 0 ? ", " : "") << short_window << (drifting > 0 ? " more" : "") << " of "
+           << quantities << " have too short a window for their error bar";
     }
     if (samples < k_min_averaging_rows) {
-        os << (drifting + short_window > 0 ? "; " : "") << "the averaging window holds "
-           << samples << " rows (fewer than " << k_min_averaging_rows << ")";
+        os << (drifting + short_window > 0 ? "; " : "") << "the averaging window holds " << samples
+           << " rows (fewer than " << k_min_averaging_rows << ")";
     }
     os << ": raise time.strain (details in log.txt and summary.json)";
     return os.str();

@@ -25,12 +25,13 @@ std::string clock_text(double seconds) {
 
 } // namespace
 
-Simulation::Simulation(Model& model, long stop_step)
-    : m_model(model), m_stop_step(stop_step) {
+Simulation::Simulation(Model& model, long stop_step) : m_model(model), m_stop_step(stop_step) {
     m_clock.dt = model.parameters().time.dt;
 }
 
-void Simulation::add_output(Output output) { m_outputs.push_back(std::move(output)); }
+void Simulation::add_output(Output output) {
+    m_outputs.push_back(std::move(output));
+}
 
 void Simulation::set_progress(std::ostream* stream, double interval) {
     m_progress = stream;
@@ -59,15 +60,16 @@ void Simulation::report_progress(bool final_line) {
     m_last_progress = wall;
     const long done = m_clock.step - m_start_step;
     const double rate = wall > 0.0 ? static_cast<double>(done) / wall : 0.0;
-    const double eta = rate > 0.0 ? static_cast<double>(m_stop_step - m_clock.step) / rate : std::numeric_limits<double>::quiet_NaN();
+    const double eta = rate > 0.0 ? static_cast<double>(m_stop_step - m_clock.step) / rate
+                                  : std::numeric_limits<double>::quiet_NaN();
     const double total = static_cast<double>(m_stop_step) * m_clock.dt;
     char line[200];
     std::snprintf(line, sizeof line,
                   "strain %.4g / %.4g (%3.0f%%)  %.1f steps/s  ETA %s  eta_r %.6g%s\n",
                   m_clock.strain(), total,
-                  m_stop_step > 0 ? 100.0 * static_cast<double>(m_clock.step) /
-                                        static_cast<double>(m_stop_step)
-                                  : 100.0,
+                  m_stop_step > 0
+                      ? 100.0 * static_cast<double>(m_clock.step) / static_cast<double>(m_stop_step)
+                      : 100.0,
                   rate, clock_text(eta).c_str(), m_model.progress_viscosity(),
                   // Flow-only runs show the wall shear stress; with fibers it is 1 + Sigma^f_xy.
                   m_model.suspension() != nullptr ? "" : " (wall)");

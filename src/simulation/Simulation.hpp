@@ -44,8 +44,9 @@ class Simulation {
     /// Whether run() returned before the stop step because of the stop request.
     bool stopped_early() const { return m_stopped_early; }
 
-    /// Steps until the stop step (or the stop request), firing the outputs. Exceptions from the model or an output
-    /// (InstabilityError, IoError) propagate after the clock shows the step reached.
+    /// Steps until the stop step (or the stop request), firing the outputs. Exceptions from the
+    /// model or an output (InstabilityError, IoError) propagate after the clock shows the step
+    /// reached.
     void run();
 
     /// Steps needed to reach `strain` with step `dt`: ceil(strain / dt), a strain that is a

@@ -19,14 +19,16 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_directory(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("fibershear_plot_" + name + "_" + std::to_string(::getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("fibershear_plot_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;
 }
 
-void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+void write(const fs::path& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
 
 bool is_png(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -102,10 +104,9 @@ TEST(Plot, MissingColumnIsAClearError) {
 TEST(Plot, SweepWithErrorBarsGroupsAndAFittedCurve) {
     const fs::path dir = fresh_directory("sweep");
     // Two groups, one unfinished point (empty cells) that must be skipped.
-    write(dir / "sweep.csv",
-          "contact.shear_rate,fibers.aspect_ratio,eta_r,eta_r_stderr\n"
-          "1,10,5.0,0.2\n10,10,3.9,0.2\n100,10,3.1,0.1\n1000,10,2.6,0.1\n"
-          "1,16,9.0,0.4\n10,16,6.5,0.3\n100,16,,\n1000,16,4.0,0.2\n");
+    write(dir / "sweep.csv", "contact.shear_rate,fibers.aspect_ratio,eta_r,eta_r_stderr\n"
+                             "1,10,5.0,0.2\n10,10,3.9,0.2\n100,10,3.1,0.1\n1000,10,2.6,0.1\n"
+                             "1,16,9.0,0.4\n10,16,6.5,0.3\n100,16,,\n1000,16,4.0,0.2\n");
     SweepPlotSpec spec;
     spec.group_column = "fibers.aspect_ratio";
     PlotCurve curve{"k Gamma^-m", {}, {}};

@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_directory(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("fibershear_sweep_" + name + "_" + std::to_string(::getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("fibershear_sweep_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;
@@ -152,9 +152,9 @@ TEST(Sweep, BaseFileWithInlineSectionsOverIt) {
                                          "[sweep.values]\n\"contact.shear_rate\" = [1, 2]\n";
     const SweepSpec spec = load_sweep(dir / "study.toml");
     const toml::table c = spec.points[1].case_table(spec.base);
-    EXPECT_DOUBLE_EQ(*c["contact"]["roughness"].value<double>(), 0.05); // inline wins
+    EXPECT_DOUBLE_EQ(*c["contact"]["roughness"].value<double>(), 0.05);   // inline wins
     EXPECT_DOUBLE_EQ(*c["fibers"]["aspect_ratio"].value<double>(), 12.0); // from the file
-    EXPECT_EQ(c["contact"]["shear_rate"].value<std::int64_t>(), 2);      // swept value
+    EXPECT_EQ(c["contact"]["shear_rate"].value<std::int64_t>(), 2);       // swept value
     fs::remove_all(dir);
 }
 
@@ -187,8 +187,7 @@ TEST(Sweep, InterruptedSweepResumesWithoutRedoingFinishedPoints) {
 
     calls.clear();
     std::vector<PointState> states;
-    auto resumed = [&](const SweepPoint& p, const toml::table& c, const fs::path& d,
-                       PointState s) {
+    auto resumed = [&](const SweepPoint& p, const toml::table& c, const fs::path& d, PointState s) {
         calls.push_back(p.index);
         states.push_back(s);
         fake_run(p, c, d, s);
@@ -220,8 +219,8 @@ TEST(Sweep, SweepCsvHasSweptKeysThenAveragesAndStderrs) {
     const SweepOutcome outcome = run_sweep(spec, dir, run, 2); // two at a time
     EXPECT_EQ(outcome.csv, dir / "sweep.csv");
     const CsvTable table = CsvTable::read(outcome.csv);
-    const std::vector<std::string> expected{"fibers.volume_fraction", "contact.shear_rate",
-                                            "eta_r", "eta_r_stderr", "N1", "N1_stderr"};
+    const std::vector<std::string> expected{
+        "fibers.volume_fraction", "contact.shear_rate", "eta_r", "eta_r_stderr", "N1", "N1_stderr"};
     EXPECT_EQ(table.columns(), expected);
     ASSERT_EQ(table.rows(), 6u);
     const auto gamma = table.numbers("contact.shear_rate");
@@ -265,8 +264,8 @@ TEST(Sweep, FinishedMeansACompletedSummary) {
 
 TEST(Sweep, EveryPointIsValidatedBeforeAnythingRuns) {
     const SweepSpec good = parse_sweep(
-        "[fibers]\nvolume_fraction = 0.01\n[sweep.values]\n\"contact.shear_rate\" = [1, 10]\n",
-        ".", "good");
+        "[fibers]\nvolume_fraction = 0.01\n[sweep.values]\n\"contact.shear_rate\" = [1, 10]\n", ".",
+        "good");
     EXPECT_NO_THROW(validate_sweep_points(good));
     const SweepSpec bad = parse_sweep(
         "[fibers]\nvolume_fraction = 0.01\n[sweep.values]\n\"contact.shear_rate\" = [1, -10]\n",
@@ -280,8 +279,8 @@ TEST(Sweep, EveryPointIsValidatedBeforeAnythingRuns) {
 }
 
 TEST(CsvTable, QuotesCommentsEmptyCellsAndErrors) {
-    const CsvTable t = CsvTable::parse("# a comment\nx,name,y\n1,\"a, b\",2.5\n2,,\n\n3,\"q\"\"\",nan\n",
-                                       "t.csv");
+    const CsvTable t =
+        CsvTable::parse("# a comment\nx,name,y\n1,\"a, b\",2.5\n2,,\n\n3,\"q\"\"\",nan\n", "t.csv");
     ASSERT_EQ(t.rows(), 3u);
     EXPECT_EQ(t.cell(0, 1), "a, b");
     EXPECT_EQ(t.cell(2, 1), "q\"");

@@ -71,8 +71,8 @@ class Command : public ::testing::Test {
     Result run(const std::string& args) {
         const fs::path out = m_dir / "stdout.txt";
         const fs::path err = m_dir / "stderr.txt";
-        const std::string command = "cd '" + m_dir.string() + "' && '" FIBERSHEAR_EXE "' " +
-                                    args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+        const std::string command = "cd '" + m_dir.string() + "' && '" FIBERSHEAR_EXE "' " + args +
+                                    " > '" + out.string() + "' 2> '" + err.string() + "'";
         const int raw = std::system(command.c_str());
         Result r;
         r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -88,9 +88,10 @@ class Command : public ::testing::Test {
 
 /// A flow-only case that runs in a fraction of a second: 8^3 cells, 300 steps (the built-in
 /// default case with its fibers taken out).
-const std::string k_tiny = "--set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
-                           "--set time.strain=0.3 --set output.every=0.05 "
-                           "--set time.average_from=0.2 --set flow.initial=rest";
+const std::string k_tiny =
+    "--set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
+    "--set time.strain=0.3 --set output.every=0.05 "
+    "--set time.average_from=0.2 --set flow.initial=rest";
 
 TEST_F(Command, BadKeyExitsTwoNamesTheKeyAndWritesNothing) {
     const Result r = run("run --set flow.reynold=1 --out out");
@@ -151,8 +152,8 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     const Result r = run("run " + k_tiny + " --out out --threads 1");
     ASSERT_EQ(r.status, 0) << r.err;
     const fs::path out = m_dir / "out";
-    for (const char* name : {"config.toml", "log.txt", "timeseries.csv", "profile.csv",
-                             "summary.json"}) {
+    for (const char* name :
+         {"config.toml", "log.txt", "timeseries.csv", "profile.csv", "summary.json"}) {
         EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
     }
     // Progress on stderr, summary on stdout.
@@ -216,11 +217,33 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     }
     EXPECT_NEAR(s["averages"]["wall_shear_stress"]["mean"].get<double>(), 1.0, 1e-8);
     EXPECT_TRUE(s["averages"]["eta_r"]["mean"].is_null());
+    // Three rows in the window: the warning reaches summary.json, stderr and the advice line.
+    ASSERT_FALSE(s["averaging"]["warnings"].empty());
+    EXPECT_NE(s["averaging"]["warnings"][0].get<std::string>().find("fewer than 10"),
+              std::string::npos);
+    EXPECT_NE(r.err.find("warning: the averaging window holds fewer than 10"), std::string::npos)
+        << r.err;
+    // The per-quantity diagnostics stay in log.txt and summary.json: the terminal gets a
+    // status column in the summary table and one line of advice after it.
+    EXPECT_EQ(r.err.find("does not plateau"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("still drifts"), std::string::npos) << r.err;
+    int table_rows = 0;
+    for (const std::string& text : lines_of(r.out)) {
+        if (text.rfind("  ", 0) == 0 && text.find(" = ") != std::string::npos) {
+            ++table_rows;
+            const std::string state = text.substr(text.find_last_of(' ') + 1);
+            EXPECT_TRUE(state == "steady" || state == "drifting" || state == "short") << text;
+        }
+    }
+    EXPECT_GE(table_rows, 5) << r.out;
+    EXPECT_NE(r.out.find("the averaging window holds 3 rows (fewer than 10): raise time.strain"),
+              std::string::npos)
+        << r.out;
 
     // config.toml is the resolved input: reading it back gives the same parameters.
-    const std::vector<std::string> sets{"fibers.volume_fraction=0", "domain.cells=[8,8,8]", "time.dt=0.001",
-                                        "time.strain=0.3",      "output.every=0.05",
-                                        "time.average_from=0.2", "flow.initial=rest"};
+    const std::vector<std::string> sets{
+        "fibers.volume_fraction=0", "domain.cells=[8,8,8]",  "time.dt=0.001",    "time.strain=0.3",
+        "output.every=0.05",        "time.average_from=0.2", "flow.initial=rest"};
     EXPECT_EQ(load_config(out / "config.toml"), load_config(std::nullopt, sets));
 
     const std::string log = read_file(out / "log.txt");
@@ -289,8 +312,8 @@ TEST_F(Command, CheckValidatesAndPrintsDerivedQuantities) {
 TEST(Examples, EveryExampleIsValid) {
     int count = 0;
     for (const auto& e : fs::directory_iterator(fs::path(FIBERSHEAR_SOURCE_DIR) / "examples")) {
-        if (e.path().extension() == ".toml" && e.path().filename().string().find("sweep") ==
-                                                   std::string::npos) {
+        if (e.path().extension() == ".toml" &&
+            e.path().filename().string().find("sweep") == std::string::npos) {
             EXPECT_NO_THROW(load_config(e.path())) << e.path();
             ++count;
         }
@@ -338,7 +361,15 @@ TEST(Docs, EveryKeyIsDocumentedWithItsUnitRangeAndDefault) {
         if (const auto note = documented.find(" ("); note != std::string::npos) {
             documented.resize(note);
         }
-        EXPECT_EQ(documented, key.default_value) << name;
+        // Numbers compare as numbers ("1e-4" in the docs, "1e-04" in config.toml).
+        char* end = nullptr;
+        const double number = std::strtod(documented.c_str(), &end);
+        const std::string written(key.default_value);
+        if (!documented.empty() && *end == '\0' && std::isfinite(number)) {
+            EXPECT_EQ(number, std::strtod(written.c_str(), nullptr)) << name;
+        } else {
+            EXPECT_EQ(documented, written) << name;
+        }
     }
 }
 

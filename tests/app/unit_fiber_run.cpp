@@ -72,9 +72,10 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
         EXPECT_TRUE(eta.contains(key)) << key;
     }
     EXPECT_EQ(s["averaging"]["samples"], 11); // strain 0.1 to 0.3
-    // docs/design.md section 4 point 3: the wall sees the bulk stress (no Reynolds stress at Re = 0.1 in laminar
-    // flow). The fibers add about 8e-6 to eta_r at phi = 0.01; the two estimates must agree to
-    // a quarter of that (they differ by the transient of the fluid between wall and bulk).
+    // docs/design.md section 4 point 3: the wall sees the bulk stress (no Reynolds stress at Re =
+    // 0.1 in laminar flow). The fibers add about 8e-6 to eta_r at phi = 0.01; the two estimates
+    // must agree to a quarter of that (they differ by the transient of the fluid between wall and
+    // bulk).
     const auto& check = s["wall_stress_check"];
     ASSERT_TRUE(check.is_object()) << s.dump(2);
     const double fiber_part = check["eta_r"]["mean"].get<double>() - 1.0;

@@ -57,8 +57,7 @@ class Resume : public CommandTest {
         write_text(dir() / "case.toml", case_text);
         const CommandResult full = run("run case.toml --out full");
         ASSERT_EQ(full.status, 0) << full.err;
-        const CommandResult half =
-            run("run case.toml --out half --set time.strain=" + half_strain);
+        const CommandResult half = run("run case.toml --out half --set time.strain=" + half_strain);
         ASSERT_EQ(half.status, 0) << half.err;
         ASSERT_FALSE(list_checkpoint_files(dir() / "half").empty());
         const CommandResult resumed = run("resume half --strain 0.3");

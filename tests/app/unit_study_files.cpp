@@ -3,9 +3,9 @@
 // the input keys), the full-scale ones are at the seed paper's scale, the reduced ones at its
 // resolution, every point respects the contact step limit and stays below the paper's jamming
 // fraction, and the reduced set fits its budget under the documented cost model.
+#include "analysis/Sweep.hpp"
 #include "core/Parameters.hpp"
 #include "io/Config.hpp"
-#include "analysis/Sweep.hpp"
 #include "simulation/DerivedQuantities.hpp"
 
 #include <gtest/gtest.h>

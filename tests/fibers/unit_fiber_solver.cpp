@@ -45,10 +45,14 @@ TEST(FiberKernels, BandedSolversHaveRoundOffResiduals) {
         solve_pentadiagonal(n, piv.data(), l1.data(), l2.data(), x.data());
         for (int i = 0; i < n; ++i) {
             double ax = d[i] * x[i];
-            if (i + 1 < n) ax += e[i] * x[i + 1];
-            if (i + 2 < n) ax += f[i] * x[i + 2];
-            if (i >= 1) ax += e[i - 1] * x[i - 1];
-            if (i >= 2) ax += f[i - 2] * x[i - 2];
+            if (i + 1 < n)
+                ax += e[i] * x[i + 1];
+            if (i + 2 < n)
+                ax += f[i] * x[i + 2];
+            if (i >= 1)
+                ax += e[i - 1] * x[i - 1];
+            if (i >= 2)
+                ax += f[i - 2] * x[i - 2];
             EXPECT_NEAR(ax, b[i], 1e-13) << "pentadiagonal n=" << n << " row " << i;
         }
         // Dense Cholesky of an SPD matrix (the tension system's solver).
@@ -66,7 +70,8 @@ TEST(FiberKernels, BandedSolversHaveRoundOffResiduals) {
         cholesky_solve(m, l.data(), x.data());
         for (int i = 0; i < m; ++i) {
             double ax = 0.0;
-            for (int j = 0; j < m; ++j) ax += a[static_cast<std::size_t>(i * m + j)] * x[j];
+            for (int j = 0; j < m; ++j)
+                ax += a[static_cast<std::size_t>(i * m + j)] * x[j];
             EXPECT_NEAR(ax, b[i], 1e-13) << "cholesky n=" << n << " row " << i;
         }
     }
@@ -81,10 +86,14 @@ TEST(FiberKernels, BendingOperatorIsTheFreeFreeFourthDerivative) {
         std::vector<double> y(n, 0.0);
         for (int i = 0; i < n; ++i) {
             y[i] = d[i] * x[i];
-            if (i + 1 < n) y[i] += e[i] * x[i + 1];
-            if (i + 2 < n) y[i] += f[i] * x[i + 2];
-            if (i >= 1) y[i] += e[i - 1] * x[i - 1];
-            if (i >= 2) y[i] += f[i - 2] * x[i - 2];
+            if (i + 1 < n)
+                y[i] += e[i] * x[i + 1];
+            if (i + 2 < n)
+                y[i] += f[i] * x[i + 2];
+            if (i >= 1)
+                y[i] += e[i - 1] * x[i - 1];
+            if (i >= 2)
+                y[i] += f[i - 2] * x[i - 2];
         }
         return y;
     };
@@ -95,17 +104,20 @@ TEST(FiberKernels, BendingOperatorIsTheFreeFreeFourthDerivative) {
         lin[i] = i * ds;
         quartic[i] = std::pow(i * ds - 0.3, 4);
     }
-    for (double v : apply(one)) EXPECT_NEAR(v, 0.0, 1e-14);
-    for (double v : apply(lin)) EXPECT_NEAR(v, 0.0, 1e-14);
+    for (double v : apply(one))
+        EXPECT_NEAR(v, 0.0, 1e-14);
+    for (double v : apply(lin))
+        EXPECT_NEAR(v, 0.0, 1e-14);
     // Inside (two points from the ends) A^T A / ds^4 is the 5-point X_ssss: exact for s^4 (= 24).
     const std::vector<double> q4 = apply(quartic);
     for (int i = 2; i < n - 2; ++i) {
         EXPECT_NEAR(q4[i] / std::pow(ds, 4), 24.0, 1e-8) << i;
     }
-    // The largest eigenvalue of the free-free operator, 16/ds^4 ~ 1e6 (docs/design.md section 3), by
-    // power iteration on the weighted operator W^-1 A^T A / ds^4.
+    // The largest eigenvalue of the free-free operator, 16/ds^4 ~ 1e6 (docs/design.md section 3),
+    // by power iteration on the weighted operator W^-1 A^T A / ds^4.
     std::vector<double> v(n);
-    for (int i = 0; i < n; ++i) v[i] = (i % 2 == 0 ? 1.0 : -1.0);
+    for (int i = 0; i < n; ++i)
+        v[i] = (i % 2 == 0 ? 1.0 : -1.0);
     double lambda = 0.0;
     for (int it = 0; it < 2000; ++it) {
         std::vector<double> w = apply(v);
@@ -117,9 +129,11 @@ TEST(FiberKernels, BendingOperatorIsTheFreeFreeFourthDerivative) {
         }
         lambda = nw / nv;
         double norm_w = 0.0;
-        for (double x : w) norm_w += x * x;
+        for (double x : w)
+            norm_w += x * x;
         norm_w = std::sqrt(norm_w);
-        for (int i = 0; i < n; ++i) v[i] = w[i] / norm_w;
+        for (int i = 0; i < n; ++i)
+            v[i] = w[i] / norm_w;
     }
     EXPECT_GT(lambda, 0.9e6);
     EXPECT_LT(lambda, 2.5e6);
@@ -192,8 +206,7 @@ TEST(FiberSolver, InternalForcesConserveMomentum) {
         for (int c = 0; c < 3; ++c) {
             // Accelerations are of order 1e2..1e6 (bending of a curved fiber, B ~ 3e2); the
             // solve's round-off relative to them is 1e-12.
-            EXPECT_NEAR(total_momentum(fibers, accel, c), total_momentum(fibers, external, c),
-                        1e-6)
+            EXPECT_NEAR(total_momentum(fibers, accel, c), total_momentum(fibers, external, c), 1e-6)
                 << "step " << step << " component " << c;
         }
     }

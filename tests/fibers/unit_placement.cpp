@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <limits>
-#include <numeric>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <string>
 
@@ -44,17 +44,16 @@ double point_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
 }
 
 struct GapReport {
-    double min_gap = std::numeric_limits<double>::infinity(); ///< smallest surface gap
+    double min_gap = std::numeric_limits<double>::infinity();  ///< smallest surface gap
     double min_wall = std::numeric_limits<double>::infinity(); ///< smallest point-wall distance
-    double max_length_error = 0.0; ///< largest | |X_N - X_0| - 1 |
+    double max_length_error = 0.0;                             ///< largest | |X_N - X_0| - 1 |
 };
 
 /// Brute force over all pairs of (straight) fibers: surface gap from the exact distance of
 /// the end-to-end segments, minimum image in x and z. Pairs whose centres are further apart
 /// than 1 + d + h_r are skipped: every point of a unit-length fiber lies within 1/2 of its
 /// centre, so they cannot be closer than d + h_r.
-GapReport inspect(const FiberSet& set, const DomainParams& domain, double diameter,
-                  double cutoff) {
+GapReport inspect(const FiberSet& set, const DomainParams& domain, double diameter, double cutoff) {
     GapReport r;
     const int n = set.count();
     const int last = set.points_per_fiber() - 1;
@@ -295,8 +294,7 @@ TEST(PlacementList, ArcHasExactChordsCurvatureAndCentre) {
         EXPECT_NEAR(norm(chord), ds, 1e-15);
         EXPECT_NEAR(chord.z, 0.0, 1e-15); // in the plane of direction (x) and n (y)
         if (p + 2 < np) {
-            const Vec3 next =
-                f.position.get(f.index(0, p + 2)) - f.position.get(f.index(0, p + 1));
+            const Vec3 next = f.position.get(f.index(0, p + 2)) - f.position.get(f.index(0, p + 1));
             // Turning angle kappa ds towards +y at every point: the discrete curvature.
             EXPECT_NEAR(std::atan2(cross(chord, next).z, dot(chord, next)), kappa * ds, 1e-14);
         }

@@ -32,16 +32,15 @@ class CheckpointTest : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() / ("fibershear_ckpt_" + std::string(info->name()) +
-                                             "_" + std::to_string(::getpid()));
+        m_dir = fs::temp_directory_path() /
+                ("fibershear_ckpt_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
         fs::remove_all(m_dir);
     }
     void TearDown() override { fs::remove_all(m_dir); }
     fs::path m_dir;
 };
 
-template <class E>
-std::string error_of(const std::function<void()>& action) {
+template <class E> std::string error_of(const std::function<void()>& action) {
     try {
         action();
     } catch (const E& e) {
@@ -100,8 +99,12 @@ TEST(Fnv1a64, KnownVectors) {
 
 TEST_F(CheckpointTest, RoundTripEveryKindBitForBit) {
     const double nan_payload = std::bit_cast<double>(0x7ff8dead'beef0001ULL);
-    const std::vector<double> doubles{0.0, -0.0, 1e-310, -std::numeric_limits<double>::max(),
-                                      std::numeric_limits<double>::infinity(), nan_payload,
+    const std::vector<double> doubles{0.0,
+                                      -0.0,
+                                      1e-310,
+                                      -std::numeric_limits<double>::max(),
+                                      std::numeric_limits<double>::infinity(),
+                                      nan_payload,
                                       0.1 + 0.2};
     const std::vector<std::int64_t> ints{std::numeric_limits<std::int64_t>::min(), -1, 0, 7};
     const std::vector<std::uint64_t> keys{0, 1ULL << 63, std::numeric_limits<std::uint64_t>::max()};
@@ -132,10 +135,10 @@ TEST_F(CheckpointTest, RoundTripEveryKindBitForBit) {
     EXPECT_TRUE(reader.warnings().empty());
     EXPECT_EQ(reader.step(), 42);
     EXPECT_EQ(reader.format_version(), k_checkpoint_format_version);
-    EXPECT_EQ(reader.names(), (std::vector<std::string>{
-                                  "fluid/u", "contacts/history", "contacts/keys",
-                                  "contacts/none", "clock/strain", "clock/step", "rng/calls",
-                                  "rng/state", "rng/seven", "rng/empty", "config/big"}));
+    EXPECT_EQ(reader.names(),
+              (std::vector<std::string>{"fluid/u", "contacts/history", "contacts/keys",
+                                        "contacts/none", "clock/strain", "clock/step", "rng/calls",
+                                        "rng/state", "rng/seven", "rng/empty", "config/big"}));
     const std::vector<double> u = reader.get_doubles("fluid/u");
     ASSERT_EQ(u.size(), doubles.size());
     for (std::size_t i = 0; i < u.size(); ++i) {
@@ -162,17 +165,21 @@ TEST_F(CheckpointTest, RoundTripEveryKindBitForBit) {
 
     // Mismatches are input errors that name the dataset.
     std::vector<double> wrong_size(doubles.size() + 1);
-    EXPECT_NE(error_of<InputError>([&] { reader.read("fluid/u", wrong_size); })
-                  .find("holds 7 values, this case needs 8"),
+    EXPECT_NE(error_of<InputError>([&] {
+                  reader.read("fluid/u", wrong_size);
+              }).find("holds 7 values, this case needs 8"),
               std::string::npos);
-    EXPECT_NE(error_of<InputError>([&] { (void)reader.get_doubles("fluid/v"); })
-                  .find("has no dataset 'fluid/v'"),
+    EXPECT_NE(error_of<InputError>([&] {
+                  (void)reader.get_doubles("fluid/v");
+              }).find("has no dataset 'fluid/v'"),
               std::string::npos);
-    EXPECT_NE(error_of<InputError>([&] { (void)reader.get_doubles("contacts/keys"); })
-                  .find("holds uint64 values, not double"),
+    EXPECT_NE(error_of<InputError>([&] {
+                  (void)reader.get_doubles("contacts/keys");
+              }).find("holds uint64 values, not double"),
               std::string::npos);
-    EXPECT_NE(error_of<InputError>([&] { (void)reader.get_double("fluid/u"); })
-                  .find("holds 7 values, not one"),
+    EXPECT_NE(error_of<InputError>([&] {
+                  (void)reader.get_double("fluid/u");
+              }).find("holds 7 values, not one"),
               std::string::npos);
     EXPECT_FALSE(reader.contains("_checkpoint/index"));
 }
@@ -246,7 +253,8 @@ TEST_F(CheckpointTest, OtherFormatVersionIsRefused) {
     }
     const std::string message = error_of<InputError>([&] { CheckpointReader reader(m_dir); });
     EXPECT_NE(message.find("checkpoint_200.h5' was written by format version 99, this build "
-                           "reads " + std::to_string(k_checkpoint_format_version)),
+                           "reads " +
+                           std::to_string(k_checkpoint_format_version)),
               std::string::npos)
         << message;
 }
@@ -272,8 +280,8 @@ TEST_F(CheckpointTest, FlippedByteInsideADatasetFallsBack) {
     std::vector<char> bytes = slurp(newest);
     const std::vector<double> marker = marker_values(200);
     const char* first = reinterpret_cast<const char*>(marker.data());
-    const auto begin = std::search(bytes.begin(), bytes.end(), first,
-                                   first + marker.size() * sizeof(double));
+    const auto begin =
+        std::search(bytes.begin(), bytes.end(), first, first + marker.size() * sizeof(double));
     ASSERT_NE(begin, bytes.end()) << "the dataset's raw bytes are not in the file";
     ASSERT_EQ(std::search(begin + 1, bytes.end(), first, first + marker.size() * sizeof(double)),
               bytes.end());
@@ -286,11 +294,11 @@ TEST_F(CheckpointTest, FlippedByteInsideADatasetFallsBack) {
     const CheckpointReader reader(m_dir);
     EXPECT_EQ(reader.step(), 100);
     ASSERT_EQ(reader.warnings().size(), 1U);
-    EXPECT_NE(reader.warnings()[0].find("dataset 'fluid/u' fails its checksum"),
-              std::string::npos)
+    EXPECT_NE(reader.warnings()[0].find("dataset 'fluid/u' fails its checksum"), std::string::npos)
         << reader.warnings()[0];
-    EXPECT_NE(error_of<InputError>([&] { (void)CheckpointReader::open_file(newest); })
-                  .find("fails its checksum"),
+    EXPECT_NE(error_of<InputError>([&] {
+                  (void)CheckpointReader::open_file(newest);
+              }).find("fails its checksum"),
               std::string::npos);
 }
 
@@ -308,15 +316,15 @@ TEST_F(CheckpointTest, AllDamagedIsAnError) {
 }
 
 TEST_F(CheckpointTest, NoCheckpointIsAnError) {
-    EXPECT_NE(error_of<InputError>([&] { CheckpointReader reader(m_dir); })
-                  .find("no checkpoint in"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of<InputError>([&] { CheckpointReader reader(m_dir); }).find("no checkpoint in"),
+        std::string::npos);
     fs::create_directories(m_dir);
     spill(m_dir / "checkpoint_7.h5.tmp", {'x'});
     spill(m_dir / "checkpoint_x.h5", {'x'});
-    EXPECT_NE(error_of<InputError>([&] { CheckpointReader reader(m_dir); })
-                  .find("no checkpoint in"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of<InputError>([&] { CheckpointReader reader(m_dir); }).find("no checkpoint in"),
+        std::string::npos);
 }
 
 TEST_F(CheckpointTest, ResumedRunReplacesTheDamagedCheckpoint) {
@@ -335,8 +343,9 @@ TEST_F(CheckpointTest, ResumedRunReplacesTheDamagedCheckpoint) {
 TEST_F(CheckpointTest, UnwritableDirectoryIsAnIoError) {
     fs::create_directories(m_dir);
     spill(m_dir / "file", {'x'});
-    EXPECT_NE(error_of<IoError>([&] { CheckpointWriter writer(m_dir / "file" / "checkpoint", 1); })
-                  .find("cannot create the checkpoint directory"),
+    EXPECT_NE(error_of<IoError>([&] {
+                  CheckpointWriter writer(m_dir / "file" / "checkpoint", 1);
+              }).find("cannot create the checkpoint directory"),
               std::string::npos);
     EXPECT_FALSE(error_of<IoError>([&] { CheckpointWriter writer(m_dir, -1); }).empty());
 }

@@ -24,8 +24,8 @@ class FlowSnapshotTest : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() / ("fibershear_flow_" + std::string(info->name()) +
-                                             "_" + std::to_string(::getpid()));
+        m_dir = fs::temp_directory_path() /
+                ("fibershear_flow_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
         fs::remove_all(m_dir);
     }
     void TearDown() override { fs::remove_all(m_dir); }
@@ -99,8 +99,7 @@ TEST(FlowSnapshot, CentreInterpolationIsTheFaceMeanWithPeriodicWrap) {
                 // w = sin(kz z): the face mean is sin(kz z_c) cos(kz dx/2) exactly (second
                 // order: the error is bounded by 1 - cos(kz dx / 2)).
                 const double kz = 2.0 * std::numbers::pi / 1.25;
-                EXPECT_NEAR(wc[c], std::sin(kz * (k + 0.5) * dx) * std::cos(0.5 * kz * dx),
-                            1e-15);
+                EXPECT_NEAR(wc[c], std::sin(kz * (k + 0.5) * dx) * std::cos(0.5 * kz * dx), 1e-15);
             }
         }
     }
@@ -143,8 +142,9 @@ TEST_F(FlowSnapshotTest, DatasetsReadBackWithTheHdf5Api) {
     const std::vector<double> w = back.read_double("w");
     ASSERT_EQ(v.size(), 120u);
     EXPECT_NEAR(v[0], 0.125 * 0.125 + 0.25 * 0.0625, 1e-15);
-    EXPECT_NEAR(w[0], std::sin(2.0 * std::numbers::pi * 0.125 / 1.25) *
-                          std::cos(std::numbers::pi * 0.25 / 1.25),
+    EXPECT_NEAR(w[0],
+                std::sin(2.0 * std::numbers::pi * 0.125 / 1.25) *
+                    std::cos(std::numbers::pi * 0.25 / 1.25),
                 1e-15);
 }
 

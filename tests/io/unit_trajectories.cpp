@@ -42,8 +42,8 @@ FiberSet hand_made() {
 } // namespace
 
 TEST(Trajectories, HeaderAndRowsOfAHandMadeFiberSet) {
-    const fs::path path = fs::temp_directory_path() /
-                          ("fibershear_traj_" + std::to_string(::getpid()) + ".csv");
+    const fs::path path =
+        fs::temp_directory_path() / ("fibershear_traj_" + std::to_string(::getpid()) + ".csv");
     {
         TrajectoryWriter writer(path);
         writer.write(hand_made(), 0.5);

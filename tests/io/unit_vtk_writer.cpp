@@ -22,8 +22,8 @@ class VtkWriterTest : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        m_dir = fs::temp_directory_path() / ("fibershear_vtk_" + std::string(info->name()) +
-                                             "_" + std::to_string(::getpid()));
+        m_dir = fs::temp_directory_path() /
+                ("fibershear_vtk_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
         fs::remove_all(m_dir);
     }
     void TearDown() override { fs::remove_all(m_dir); }
@@ -87,11 +87,16 @@ std::vector<unsigned char> decode_base64(const std::string& text) {
     int bits = 0;
     for (const char c : text) {
         int v = -1;
-        if (c >= 'A' && c <= 'Z') v = c - 'A';
-        else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-        else if (c >= '0' && c <= '9') v = c - '0' + 52;
-        else if (c == '+') v = 62;
-        else if (c == '/') v = 63;
+        if (c >= 'A' && c <= 'Z')
+            v = c - 'A';
+        else if (c >= 'a' && c <= 'z')
+            v = c - 'a' + 26;
+        else if (c >= '0' && c <= '9')
+            v = c - '0' + 52;
+        else if (c == '+')
+            v = 62;
+        else if (c == '/')
+            v = 63;
         if (v < 0) {
             continue; // whitespace or '=' padding
         }
@@ -205,8 +210,9 @@ TEST_F(VtkWriterTest, SnapshotsAndCollectionOnDisk) {
     EXPECT_EQ(writer.write(f, 0.125).filename(), "fibers_000001.vtp");
     expect_sample_content(read_text(m_dir / "snapshots" / "fibers_000001.vtp"));
     const std::string pvd = read_text(m_dir / "snapshots" / "fibers.pvd");
-    EXPECT_NE(pvd.find("<DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"fibers_000000.vtp\"/>"),
-              std::string::npos)
+    EXPECT_NE(
+        pvd.find("<DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"fibers_000000.vtp\"/>"),
+        std::string::npos)
         << pvd;
     EXPECT_NE(pvd.find("timestep=\"0.125\""), std::string::npos) << pvd;
     for (const auto& entry : fs::directory_iterator(m_dir / "snapshots")) {
@@ -234,26 +240,27 @@ TEST_F(VtkWriterTest, ReadableByVtkItselfWhenAvailable) {
     ASSERT_EQ(std::system((python + " '" + probe.string() + "' > /dev/null 2>&1").c_str()), 0)
         << python << " cannot import VTK: install python3-vtk9 (make deps)";
     const fs::path script = m_dir / "read.py";
-    std::ofstream(script) << "import sys\n"
-                          << imports
-                          << "ok = True\n"
-                             "for name in sys.argv[1:]:\n"
-                             "    r = vtkXMLPolyDataReader()\n"
-                             "    r.SetFileName(name)\n"
-                             "    r.Update()\n"
-                             "    d = r.GetOutput()\n"
-                             "    ok = ok and d.GetNumberOfPoints() == 15 and d.GetNumberOfLines() == 3\n"
-                             "    ok = ok and d.GetPoint(7)[0] == 0.1 + 0.5 + 1.0 / 3.0\n"
-                             "    ok = ok and d.GetPoint(7)[2] == -0.7 * 2\n"
-                             "    ids = vtkIdList()\n"
-                             "    d.GetCellPoints(1, ids)\n"
-                             "    ok = ok and [ids.GetId(i) for i in range(ids.GetNumberOfIds())]"
-                             " == [5, 6, 7, 8, 9]\n"
-                             "    pd = d.GetPointData()\n"
-                             "    ok = ok and pd.GetArray('tension').GetValue(6) == 11.5\n"
-                             "    ok = ok and pd.GetArray('fiber').GetValue(10) == 2\n"
-                             "    ok = ok and pd.GetArray('velocity').GetTuple3(4)[0] == 4e-3\n"
-                             "sys.exit(0 if ok else 1)\n";
+    std::ofstream(script)
+        << "import sys\n"
+        << imports
+        << "ok = True\n"
+           "for name in sys.argv[1:]:\n"
+           "    r = vtkXMLPolyDataReader()\n"
+           "    r.SetFileName(name)\n"
+           "    r.Update()\n"
+           "    d = r.GetOutput()\n"
+           "    ok = ok and d.GetNumberOfPoints() == 15 and d.GetNumberOfLines() == 3\n"
+           "    ok = ok and d.GetPoint(7)[0] == 0.1 + 0.5 + 1.0 / 3.0\n"
+           "    ok = ok and d.GetPoint(7)[2] == -0.7 * 2\n"
+           "    ids = vtkIdList()\n"
+           "    d.GetCellPoints(1, ids)\n"
+           "    ok = ok and [ids.GetId(i) for i in range(ids.GetNumberOfIds())]"
+           " == [5, 6, 7, 8, 9]\n"
+           "    pd = d.GetPointData()\n"
+           "    ok = ok and pd.GetArray('tension').GetValue(6) == 11.5\n"
+           "    ok = ok and pd.GetArray('fiber').GetValue(10) == 2\n"
+           "    ok = ok and pd.GetArray('velocity').GetTuple3(4)[0] == 4e-3\n"
+           "sys.exit(0 if ok else 1)\n";
     std::string cmd = python + " '" + script.string() + "'";
     for (const VtkEncoding encoding : {VtkEncoding::binary, VtkEncoding::ascii}) {
         FiberSnapshotWriter writer(m_dir / (encoding == VtkEncoding::ascii ? "a" : "b"), encoding);

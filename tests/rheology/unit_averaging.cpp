@@ -31,9 +31,9 @@ std::vector<double> ar1(std::size_t n, double r, std::uint64_t seed) {
 
 double exact_stderr_of_ar1_mean(std::size_t n, double r) {
     const double nn = static_cast<double>(n);
-    const double var = ((1.0 + r) / (1.0 - r) -
-                        2.0 * r * (1.0 - std::pow(r, nn)) / (nn * (1.0 - r) * (1.0 - r))) /
-                       nn;
+    const double var =
+        ((1.0 + r) / (1.0 - r) - 2.0 * r * (1.0 - std::pow(r, nn)) / (nn * (1.0 - r) * (1.0 - r))) /
+        nn;
     return std::sqrt(var);
 }
 

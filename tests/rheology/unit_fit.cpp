@@ -37,8 +37,8 @@ struct PullStats {
 void expect_honest(const PullStats& p, const std::string& what) {
     EXPECT_NEAR(p.mean(), 0.0, 0.2) << what;
     EXPECT_NEAR(p.std(), 1.0, 0.15) << what;
-    ::testing::Test::RecordProperty(what + "_pull", std::to_string(p.mean()) + " +- " +
-                                                        std::to_string(p.std()));
+    ::testing::Test::RecordProperty(what + "_pull",
+                                    std::to_string(p.mean()) + " +- " + std::to_string(p.std()));
 }
 
 FitData noisy(const std::vector<double>& x, double relative_noise, std::uint64_t seed,
@@ -58,8 +58,12 @@ FitData noisy(const std::vector<double>& x, double relative_noise, std::uint64_t
     return d;
 }
 
-double power_law_of(double x, const double* p) { return power_law(x, p[0], p[1]); }
-double maron_pierce_of(double x, const double* p) { return maron_pierce(x, p[0], p[1], p[2]); }
+double power_law_of(double x, const double* p) {
+    return power_law(x, p[0], p[1]);
+}
+double maron_pierce_of(double x, const double* p) {
+    return maron_pierce(x, p[0], p[1], p[2]);
+}
 
 const std::vector<double> shear_rates{1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
 const std::vector<double> fractions{0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};

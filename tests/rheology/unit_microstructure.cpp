@@ -68,9 +68,8 @@ TEST(Microstructure, EndToEndAndMeanOrbitConstantOfHandBuiltFibers) {
     const double kappa = 2.0;
     for (int p = 0; p < 17; ++p) {
         const double s = p * fibers.segment_length();
-        fibers.position.set(fibers.index(2, p),
-                            {std::sin(kappa * s) / kappa, (1.0 - std::cos(kappa * s)) / kappa,
-                             0.0});
+        fibers.position.set(fibers.index(2, p), {std::sin(kappa * s) / kappa,
+                                                 (1.0 - std::cos(kappa * s)) / kappa, 0.0});
     }
     const double chord = 2.0 * std::sin(0.5 * kappa) / kappa;
     EXPECT_NEAR(mean_end_to_end(fibers), (1.0 + 1.0 + chord) / 3.0, tight);

@@ -1,5 +1,6 @@
-// Bulk stress (docs/design.md section 4 points 3 and 4): the pair virial of a repelling pair, the stresslet of a
-// prescribed force dipole on one fiber, symmetry, and the sign of a rigid rod's stress in shear.
+// Bulk stress (docs/design.md section 4 points 3 and 4): the pair virial of a repelling pair, the
+// stresslet of a prescribed force dipole on one fiber, symmetry, and the sign of a rigid rod's
+// stress in shear.
 #include "rheology/Stress.hpp"
 
 #include "interactions/PairForce.hpp"
@@ -144,8 +145,8 @@ TEST(Stresslet, PointForcePairOnOneFiberGivesTheAnalyticForceDipole) {
         fibers.position.set(fibers.index(0, k), x);
     }
     const double f = 2.5;
-    const int plus = 14;  // s = -0.5 + 14/16 = 0.375
-    const int minus = 2;  // s = -0.375
+    const int plus = 14; // s = -0.5 + 14/16 = 0.375
+    const int minus = 2; // s = -0.375
     const double a = 0.375;
     fibers.coupling_force.set(fibers.index(0, plus), (f / trapezoid_weight(fibers, plus)) * p);
     fibers.coupling_force.set(fibers.index(0, minus), (-f / trapezoid_weight(fibers, minus)) * p);

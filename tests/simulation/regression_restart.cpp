@@ -55,8 +55,8 @@ class TempDir {
     for (std::size_t i = 0; i < n; ++i) {
         if (std::memcmp(&a[i], &b[i], sizeof(double)) != 0) {
             char buf[160];
-            std::snprintf(buf, sizeof buf, "%s differs at %zu of %zu: %.17g vs %.17g",
-                          what.c_str(), i, n, a[i], b[i]);
+            std::snprintf(buf, sizeof buf, "%s differs at %zu of %zu: %.17g vs %.17g", what.c_str(),
+                          i, n, a[i], b[i]);
             return ::testing::AssertionFailure() << buf;
         }
     }
@@ -137,9 +137,9 @@ void expect_same_row(const Observables& a, const Observables& b, long step) {
     for (std::size_t c = 0; c < column_count; ++c) {
         ASSERT_EQ(a.values[c].has_value(), b.values[c].has_value()) << column_names[c];
         if (a.values[c]) {
-            EXPECT_TRUE(same_bits(&*a.values[c], &*b.values[c], 1,
-                                  std::string(column_names[c]) + " at step " +
-                                      std::to_string(step)));
+            EXPECT_TRUE(
+                same_bits(&*a.values[c], &*b.values[c], 1,
+                          std::string(column_names[c]) + " at step " + std::to_string(step)));
         }
     }
 }
@@ -262,9 +262,10 @@ double fiber_distance(const FiberSet& f, int a, int b) {
     double best = 1e300;
     for (int p = 0; p + 1 < f.points_per_fiber(); ++p) {
         for (int q = 0; q + 1 < f.points_per_fiber(); ++q) {
-            best = std::min(best, placement_geometry::segment_distance(
-                                      f.position.get(f.index(a, p)), f.position.get(f.index(a, p + 1)),
-                                      f.position.get(f.index(b, q)), f.position.get(f.index(b, q + 1))));
+            best = std::min(best,
+                            placement_geometry::segment_distance(
+                                f.position.get(f.index(a, p)), f.position.get(f.index(a, p + 1)),
+                                f.position.get(f.index(b, q)), f.position.get(f.index(b, q + 1))));
         }
     }
     return best;
@@ -362,8 +363,7 @@ TEST(Restart, DenseFibersWithContactsContinueBitForBit) {
     });
     EXPECT_GE(made, 10);
     EXPECT_GT(contacts, 0) << "no contact at the restart point: the springs are not tested";
-    std::printf("pairs pushed into contact %d, contacts at the restart point %d\n", made,
-                contacts);
+    std::printf("pairs pushed into contact %d, contacts at the restart point %d\n", made, contacts);
 }
 
 } // namespace

@@ -38,8 +38,7 @@ Parameters dense_case() {
                         "friction = \"load-dependent\"\nstiffness = 100\n");
 }
 
-template <Location Loc>
-long first_difference(const Field<Loc>& a, const Field<Loc>& b) {
+template <Location Loc> long first_difference(const Field<Loc>& a, const Field<Loc>& b) {
     for (int k = 0; k < a.nk(); ++k) {
         for (int j = 0; j < a.nj(); ++j) {
             for (int i = 0; i < a.ni(); ++i) {

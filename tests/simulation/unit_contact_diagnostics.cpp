@@ -28,8 +28,8 @@ TEST(ContactDiagnostics, MeanMuAndContactsPerFiberByHand) {
     constexpr double hr = 0.05 * d;   // eps_r = 0.05
     constexpr double re = 0.1;
     Parameters p;
-    p.walls.cutoff = 1e-12;         // pair forces only
-    p.lubrication.enabled = false;  // contact forces only
+    p.walls.cutoff = 1e-12;        // pair forces only
+    p.lubrication.enabled = false; // contact forces only
     const std::array<double, 3> box{4.0, 2.0, 4.0};
     const std::array<double, 2> deltas{-0.2 * hr, -0.6 * hr};
     FiberSet fibers(6, 17);

@@ -82,8 +82,8 @@ TEST(Model, FiberCaseBuildsAndPlacesTheRequestedCount) {
 }
 
 TEST(Config, DtLimitIsTheFlowSolversLimit) {
-    // io cannot link the fluid module, so it keeps its own copy of the formula: it must
-    // stay equal to NavierStokes::max_stable_dt.
+    // The input check and the solver must agree on the limit: both come from
+    // advective_dt_limit (fluid/FluidKernels.hpp).
     for (const auto& [cells, size] :
          std::vector<std::pair<std::array<int, 3>, std::array<double, 3>>>{
              {{80, 128, 80}, {5.0, 8.0, 5.0}}, {{12, 20, 10}, {1.2, 2.0, 1.0}}}) {
@@ -108,8 +108,8 @@ TEST(Simulation, OutputsFireOnScheduleAndAtTheFinalStrain) {
     std::vector<long> ends;
     sim.add_output({"series", Schedule::every_strain(0.004), true, true,
                     [&](const Clock& c) { series.push_back(c.step); }});
-    sim.add_output({"end", Schedule::never(), false, true,
-                    [&](const Clock& c) { ends.push_back(c.step); }});
+    sim.add_output(
+        {"end", Schedule::never(), false, true, [&](const Clock& c) { ends.push_back(c.step); }});
     sim.run();
     EXPECT_EQ(series, (std::vector<long>{0, 4, 8, 11}));
     EXPECT_EQ(ends, (std::vector<long>{11}));

@@ -53,8 +53,8 @@ TEST(Schedule, WallIntervalCountsFromTheLastFiring) {
 
 TEST(Simulation, StepsReachTheStrain) {
     EXPECT_EQ(Simulation::steps_for(1.0, 1e-4), 10000);
-    EXPECT_EQ(Simulation::steps_for(0.3, 0.1), 3);   // 0.3/0.1 = 2.9999999999999996
-    EXPECT_EQ(Simulation::steps_for(1.0, 0.3), 4);   // past the end, never short of it
+    EXPECT_EQ(Simulation::steps_for(0.3, 0.1), 3); // 0.3/0.1 = 2.9999999999999996
+    EXPECT_EQ(Simulation::steps_for(1.0, 0.3), 4); // past the end, never short of it
 }
 
 } // namespace
