@@ -72,6 +72,7 @@ int spawn_and_wait(const std::vector<std::string>& args, const fs::path& out_fil
         throw std::runtime_error("more than " + std::to_string(k_max_jobs) + " running points");
     }
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (const std::string& a : args) {
         argv.push_back(const_cast<char*>(a.c_str()));
     }

@@ -597,9 +597,11 @@ std::string averaging_advice(int quantities, int drifting, int short_window, dou
         os << drifting << " of " << quantities << " quantities still drift at strain "
            << format_number(strain);
     }
-    if (short_window > 0) {
-        os << (drifting > 0 ? ", " : "") << short_window << (drifting > 0 ? " more" : "") << " of "
-           << quantities << " have too short a window for their error bar";
+    if (short_window > 0 && drifting > 0) {
+        os << ", " << short_window << " more have too short a window for their error bar";
+    } else if (short_window > 0) {
+        os << short_window << " of " << quantities
+           << " quantities have too short a window for their error bar";
     }
     if (samples < k_min_averaging_rows) {
         os << (drifting + short_window > 0 ? "; " : "") << "the averaging window holds " << samples

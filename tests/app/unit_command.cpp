@@ -235,7 +235,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
             EXPECT_TRUE(state == "steady" || state == "drifting" || state == "short") << text;
         }
     }
-    EXPECT_GE(table_rows, 5) << r.out;
+    EXPECT_EQ(table_rows, 3) << r.out; // reynolds_stress, wall_shear_stress, max_divergence
     EXPECT_NE(r.out.find("the averaging window holds 3 rows (fewer than 10): raise time.strain"),
               std::string::npos)
         << r.out;

@@ -227,7 +227,7 @@ TEST_F(VtkWriterTest, SnapshotsAndCollectionOnDisk) {
     }
 }
 
-TEST_F(VtkWriterTest, ReadableByVtkItselfWhenAvailable) {
+TEST_F(VtkWriterTest, ReadableByVtkItself) {
     // VTK's own XML reader, through its Python bindings: Debian's python3-vtk9, which `make
     // deps` installs for /usr/bin/python3 (the python3 first on a PATH may be another build
     // without them). Missing bindings fail the test: a skipped check proves nothing.
