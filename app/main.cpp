@@ -124,9 +124,8 @@ int command_resume(const std::string& directory, std::optional<double> strain, i
     return run_and_report(params, options, "resume");
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
+/// The command line parsed and run; the exit status.
+int run_command_line(int argc, char** argv) {
     CLI::App app{"fibershear: DNS of flexible frictional fiber suspensions in plane Couette flow"};
     app.set_version_flag("--version", std::string("fibershear ") + version);
     app.require_subcommand(1);
@@ -183,6 +182,17 @@ int main(int argc, char** argv) {
             return command_check(check_file, check_sets);
         }
         return analysis_status;
+    } catch (...) {
+        return report_exception(std::current_exception(), std::cerr);
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    // Setting up the command line can throw too (std::bad_alloc): the same report.
+    try {
+        return run_command_line(argc, argv);
     } catch (...) {
         return report_exception(std::current_exception(), std::cerr);
     }
