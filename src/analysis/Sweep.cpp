@@ -543,7 +543,7 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
         }
         text += "\n";
     }
-    const fs::path path = sweep_dir / "sweep.csv";
+    fs::path path = sweep_dir / "sweep.csv";
     write_file_atomic(path, text);
     return path;
 }

@@ -128,6 +128,11 @@ struct FiberParams {
     double segment_length() const { return 1.0 / (points - 1); } ///< ds in L
     /// Cross-section factor (pi/4) r_p^2 that multiplies forces in spreading and stress.
     double section() const { return 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio); }
+    /// The fiber count that makes `volume_fraction` in a box of `box_volume` (L^3): the
+    /// nearest integer to phi V / ((pi/4) r_p^2).
+    long count_for(double box_volume) const {
+        return std::lround(volume_fraction * box_volume / section());
+    }
 
     bool operator==(const FiberParams&) const = default;
 };

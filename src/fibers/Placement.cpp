@@ -65,12 +65,6 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
                      to_segment(q0, p0, d1, a), to_segment(q1, p0, d1, a)});
 }
 
-Vec3 minimum_image(Vec3 r, double lx, double lz) {
-    r.x -= lx * std::round(r.x / lx);
-    r.z -= lz * std::round(r.z / lz);
-    return r;
-}
-
 double fiber_axis_distance(const FiberSet& fibers, int a, int b, double lx, double lz) {
     const Vec3 ca = fibers.center(a);
     const Vec3 cb = fibers.center(b);
@@ -276,7 +270,7 @@ void set_straight(FiberSet& set, int f, const Vec3& c, const Vec3& t) {
 /// The fibers of a random placement, all at the origin: n = round(phi V / ((pi/4) r_p^2)) and
 /// the realised volume fraction.
 Placement unplaced(const FiberParams& fibers, const DomainParams& domain) {
-    const long n = fiber_count_for(fibers.volume_fraction, fibers.aspect_ratio, domain.volume());
+    const long n = fibers.count_for(domain.volume());
     Placement result;
     result.fibers = FiberSet(static_cast<int>(n), fibers.points);
     result.volume_fraction = volume_fraction_of(n, fibers, domain);
@@ -426,7 +420,7 @@ Placement place_sequential(const FiberParams& fibers, const DomainParams& domain
                         const auto& members =
                             cell[(static_cast<std::size_t>(ii) * cy + jj) * cz + kk];
                         for (const int other : members) {
-                            const Vec3 r0 = placement_geometry::minimum_image(
+                            const Vec3 r0 = minimum_image(
                                 center[static_cast<std::size_t>(other)] - c, box.lx, box.lz);
                             const Vec3 a = axis[static_cast<std::size_t>(other)];
                             // In a box under two fiber lengths an image next to the nearest
@@ -561,11 +555,6 @@ Placement place_list(const FiberParams& fibers, const DomainParams& domain, cons
 }
 
 } // namespace
-
-long fiber_count_for(double volume_fraction, double aspect_ratio, double box_volume) {
-    const double section = 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio);
-    return std::lround(volume_fraction * box_volume / section);
-}
 
 double max_placeable_volume_fraction(const FiberParams& fibers, const DomainParams& domain,
                                      double roughness) {

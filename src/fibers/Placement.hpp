@@ -15,6 +15,7 @@
 /// their centre in [0, Lx) x (0, Ly) x [0, Lz). Lengths in L.
 
 #include "core/Parameters.hpp"
+#include "core/Periodic.hpp"
 #include "core/Vec3.hpp"
 #include "fibers/FiberSet.hpp"
 
@@ -59,9 +60,6 @@ struct Placement {
 /// a list given together with fibers.volume_fraction > 0.
 Placement place_fibers(const FiberParams& fibers, const DomainParams& domain, double roughness);
 
-/// Number of fibers n = round(phi V / ((pi/4) r_p^2)) that make volume fraction `phi`.
-long fiber_count_for(double volume_fraction, double aspect_ratio, double box_volume);
-
 /// Largest volume fraction the lattice placement of place_fibers can reach in this box
 /// (same lattice search; 0 when not a single fiber fits).
 double max_placeable_volume_fraction(const FiberParams& fibers, const DomainParams& domain,
@@ -73,9 +71,6 @@ namespace placement_geometry {
 /// parallel segments handled), from the clamped closest-point parameters (Ericson,
 /// Real-Time Collision Detection, 2005, section 5.1.9).
 double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1);
-
-/// Minimum image of a separation `r` in the periodic directions x (period lx) and z (lz).
-Vec3 minimum_image(Vec3 r, double lx, double lz);
 
 /// Smallest distance between the axes (polylines) of fibers a and b of `fibers`, with b
 /// shifted by the minimum image of the separation of their centres (x and z periodic).

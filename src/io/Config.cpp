@@ -1110,7 +1110,7 @@ long requested_fiber_count(const Parameters& p) {
     if (!p.fibers.list.empty()) {
         return static_cast<long>(p.fibers.list.size());
     }
-    return std::lround(p.fibers.volume_fraction * p.domain.volume() / p.fibers.section());
+    return p.fibers.count_for(p.domain.volume());
 }
 
 } // namespace fibershear

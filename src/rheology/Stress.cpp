@@ -1,17 +1,10 @@
 #include "rheology/Stress.hpp"
 
+#include "core/Periodic.hpp"
+
 #include <cmath>
 
 namespace fibershear {
-
-namespace {
-
-/// Minimum image of a displacement component in a periodic direction of length `box`.
-double minimum_image(double d, double box) {
-    return box > 0.0 ? d - box * std::round(d / box) : d;
-}
-
-} // namespace
 
 Vec3 unwrapped_point(const FiberSet& fibers, int fiber, int point, const StressScales& scales) {
     Vec3 x = fibers.position.get(fibers.index(fiber, 0));

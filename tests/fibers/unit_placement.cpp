@@ -79,7 +79,7 @@ GapReport inspect(const FiberSet& set, const DomainParams& domain, double diamet
         const int i = order[oi];
         for (int oj = oi + 1; oj < n && c[order[oj]].y - c[i].y <= cutoff; ++oj) {
             const int j = order[oj];
-            const Vec3 sep = placement_geometry::minimum_image(c[j] - c[i], lx, lz);
+            const Vec3 sep = minimum_image(c[j] - c[i], lx, lz);
             if (norm2(sep) > cutoff * cutoff) {
                 continue;
             }
@@ -226,7 +226,7 @@ TEST(Placement, PaperConcentrationsInThePaperBoxAreFast) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::printf("placement phi = %.2f AR = %.0f: %d fibers in %.3f s\n", phi, ar,
                     pl.fibers.count(), seconds);
-        EXPECT_EQ(pl.fibers.count(), fiber_count_for(phi, ar, 200.0));
+        EXPECT_EQ(pl.fibers.count(), fibers.count_for(200.0));
         EXPECT_NEAR(pl.volume_fraction, phi, 1e-4);
         expect_valid(pl, fibers, domain, 0.05);
     }
@@ -397,7 +397,7 @@ TEST(PlacementRandom, KeepsTheGapsTheWallMarginAndTheCone) {
     const DomainParams domain = box(3, 2, 3, 16);
     const FiberParams fibers = sequential_fibers(0.12, 0.5);
     const Placement pl = place_fibers(fibers, domain, 0.05);
-    EXPECT_EQ(pl.fibers.count(), fiber_count_for(0.12, 16.0, 18.0));
+    EXPECT_EQ(pl.fibers.count(), fibers.count_for(18.0));
     expect_valid(pl, fibers, domain, 0.05);
     // Every direction within the cone, and the cone filled: uniform on the cap of half-angle
     // 0.5 gives <sin^2 theta> = (2 - cos(a) (sin^2 a + 2))/(3 (1 - cos a)) = 0.119 (the
