@@ -121,7 +121,8 @@ void merge_into(toml::table& target, const toml::table& source) {
                 continue;
             }
         }
-        node.visit([&](const auto& v) { target.insert_or_assign(key, v); });
+        const toml::key& name = key; // clang 14 cannot capture a structured binding
+        node.visit([&](const auto& v) { target.insert_or_assign(name, v); });
     }
 }
 
