@@ -1,5 +1,6 @@
 // The `fibershear` command as users run it: exit statuses, messages,
 // the refused run directory, and a tiny flow-only run that writes every output file.
+#include "../support/CommandRun.hpp"
 #include "io/Config.hpp"
 
 #include <gtest/gtest.h>
@@ -20,6 +21,7 @@ namespace fibershear {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::lines_of;
 
 struct Result {
     int status = -1;
@@ -32,15 +34,6 @@ std::string read_file(const fs::path& path) {
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-        lines.push_back(line);
-    }
-    return lines;
 }
 
 std::vector<std::string> split(const std::string& line, char sep = ',') {

@@ -19,6 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::CommandResult;
 using testing::CommandTest;
+using testing::lines_of;
 using testing::read_text;
 using testing::write_text;
 
@@ -28,15 +29,6 @@ const std::string k_case = "[domain]\nsize = [2, 2, 2]\ncells = [16, 16, 16]\n"
                            "[fibers]\nvolume_fraction = 0.01\n"
                            "[output]\nevery = 0.02\ntrajectories = true\n"
                            "snapshot_every = 0.1\nflow_snapshot_every = 0.1\n";
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-        lines.push_back(line);
-    }
-    return lines;
-}
 
 using FiberRun = CommandTest;
 
