@@ -1,12 +1,15 @@
-// The `fibershear` command (DESIGN.md section 6): `run`, `resume`, `check`, and the analysis
+// The `fibershear` command (docs/design.md section 6): `run`, `resume`, `check`, and the analysis
 // commands `fit`, `plot`, `sweep` (app/AnalysisCommands).
 //
 // Exit statuses: 0 done; 2 bad input or a refused run directory (nothing written); 3 an
 // instability; 4 an I/O failure; 128 + N when signal N (SIGINT 130, SIGTERM 143) stopped a run
 // after its checkpoint.
 #include "AnalysisCommands.hpp"
+#include "StopSignals.hpp"
 #include "core/Error.hpp"
+#include "core/Version.hpp"
 #include "io/Config.hpp"
+#include "simulation/DerivedQuantities.hpp"
 #include "simulation/Run.hpp"
 
 #include <CLI/CLI.hpp>
@@ -52,9 +55,19 @@ int report(const RunResult& result, const char* command, const std::filesystem::
     if (result.signal != 0) {
         std::cerr << "interrupted by signal " << result.signal << ": checkpoint written; "
                   << "continue with `fibershear resume " << dir.string() << "`\n";
-        return 128 + result.signal;
+        return interrupted_status(result.signal);
     }
-    return 0;
+    return static_cast<int>(ExitStatus::ok);
+}
+
+/// Runs the case (progress on stderr, SIGINT and SIGTERM stop it after a checkpoint) and
+/// prints its summary; the exit status.
+int run_and_report(const Parameters& params, RunOptions options, const char* command) {
+    options.progress = &std::cerr;
+    options.stop_signal = stop_signal;
+    install_stop_signals();
+    const RunResult result = run_case(params, options);
+    return report(result, command, options.directory);
 }
 
 int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
@@ -85,10 +98,7 @@ int command_run(const std::string& case_file, const std::vector<std::string>& se
     options.directory = out.empty() ? default_run_directory(file) : std::filesystem::path(out);
     options.force = force;
     options.command_line = line;
-    options.progress = &std::cerr;
-    install_stop_signals();
-    const RunResult result = run_case(params, options);
-    return report(result, "run", options.directory);
+    return run_and_report(params, options, "run");
 }
 
 int command_resume(const std::string& directory, std::optional<double> strain, int threads,
@@ -111,17 +121,13 @@ int command_resume(const std::string& directory, std::optional<double> strain, i
     options.directory = dir;
     options.resume = true;
     options.command_line = line;
-    options.progress = &std::cerr;
-    install_stop_signals();
-    const RunResult result = run_case(params, options);
-    return report(result, "resume", dir);
+    return run_and_report(params, options, "resume");
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
+/// The command line parsed and run; the exit status.
+int run_command_line(int argc, char** argv) {
     CLI::App app{"fibershear: DNS of flexible frictional fiber suspensions in plane Couette flow"};
-    app.set_version_flag("--version", "fibershear 0.1.0");
+    app.set_version_flag("--version", std::string("fibershear ") + version);
     app.require_subcommand(1);
 
     std::string case_file;
@@ -149,13 +155,11 @@ int main(int argc, char** argv) {
     std::string resume_dir;
     std::optional<double> resume_strain;
     int resume_threads = 0;
-    CLI::App* resume =
-        app.add_subcommand("resume", "continue a run from its newest checkpoint");
+    CLI::App* resume = app.add_subcommand("resume", "continue a run from its newest checkpoint");
     resume->add_option("dir", resume_dir, "run directory")->required();
     resume->add_option("--strain", resume_strain, "new final strain (extends time.strain)")
         ->check(CLI::PositiveNumber);
-    resume->add_option("--threads", resume_threads, "OpenMP threads")
-        ->check(CLI::PositiveNumber);
+    resume->add_option("--threads", resume_threads, "OpenMP threads")->check(CLI::PositiveNumber);
 
     int analysis_status = 0;
     register_analysis_commands(app, &analysis_status);
@@ -178,17 +182,18 @@ int main(int argc, char** argv) {
             return command_check(check_file, check_sets);
         }
         return analysis_status;
-    } catch (const InputError& e) {
-        std::cerr << "error: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::bad_input);
-    } catch (const InstabilityError& e) {
-        std::cerr << "error: instability: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::instability);
-    } catch (const IoError& e) {
-        std::cerr << "error: I/O: " << e.what() << "\n";
-        return static_cast<int>(ExitStatus::io_failure);
-    } catch (const std::exception& e) {
-        std::cerr << "error: internal: " << e.what() << "\n";
-        return 1;
+    } catch (...) {
+        return report_exception(std::current_exception(), std::cerr);
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    // Setting up the command line can throw too (std::bad_alloc): the same report.
+    try {
+        return run_command_line(argc, argv);
+    } catch (...) {
+        return report_exception(std::current_exception(), std::cerr);
     }
 }

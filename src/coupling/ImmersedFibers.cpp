@@ -125,7 +125,7 @@ void ImmersedFibers::initialize(const VectorField& u) {
 }
 
 void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
-    if (m_scheme != CouplingScheme::explicit_forcing) {
+    if (m_scheme != CouplingScheme::explicit_) {
         throw std::logic_error("ImmersedFibers::advance: not the explicit scheme");
     }
     FiberSet& f = m_fibers;

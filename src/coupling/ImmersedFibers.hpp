@@ -44,11 +44,11 @@ class ImmersedFibers {
   public:
     /// params: aspect_ratio (r_p = 1/AR), points (must match fibers), bending_rigidity B~;
     /// reynolds Re and dt as the flow solver's. B = B~ / ((pi/4) r_p^2 Re).
-    /// scheme: CouplingScheme::explicit_forcing (the seed's, advance()) or
+    /// scheme: CouplingScheme::explicit_ (the seed's, advance()) or
     /// CouplingScheme::implicit (spread_prediction_force() and correct()).
     ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
                    double reynolds, double dt,
-                   CouplingScheme scheme = CouplingScheme::explicit_forcing);
+                   CouplingScheme scheme = CouplingScheme::explicit_);
 
     /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
     /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).

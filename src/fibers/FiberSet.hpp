@@ -3,7 +3,7 @@
 /// All fibers of a run as structure of arrays, contiguous over all fibers: point p of fiber f
 /// is entry f * points_per_fiber() + p of every per-point array, so that loops over all points
 /// vectorise and thread. Lengths are in L, velocities in gamma_dot L, forces per unit length in
-/// the fiber equation's unit rho (pi d^2 / 4) gamma_dot^2 L (DESIGN.md section 2).
+/// the fiber equation's unit rho (pi d^2 / 4) gamma_dot^2 L (docs/design.md section 2).
 
 #include "core/Vec3.hpp"
 
@@ -62,13 +62,13 @@ class FiberSet {
     /// End-to-end vector X_{N-1} - X_0 of fiber f.
     Vec3 end_to_end(int fiber) const;
 
-    PointArrays position;          ///< X^n, [3 x total_points]
-    PointArrays previous_position; ///< X^(n-1)
-    PointArrays velocity;          ///< U = (X^n - X^(n-1)) / dt
-    PointArrays fluid_velocity;    ///< U_ib^n, the fluid velocity interpolated at the points
+    PointArrays position;                ///< X^n, [3 x total_points]
+    PointArrays previous_position;       ///< X^(n-1)
+    PointArrays velocity;                ///< U = (X^n - X^(n-1)) / dt
+    PointArrays fluid_velocity;          ///< U_ib^n, the fluid velocity interpolated at the points
     PointArrays previous_fluid_velocity; ///< U_ib^(n-1), for the fluid acceleration term
-    PointArrays coupling_force;    ///< F = (U - U_ib) / dt: force of the fiber on the fluid
-    PointArrays interaction_force; ///< F^f: lubrication + contact + wall, per unit length
+    PointArrays coupling_force;          ///< F = (U - U_ib) / dt: force of the fiber on the fluid
+    PointArrays interaction_force;       ///< F^f: lubrication + contact + wall, per unit length
     /// Torque of the fiber on the fluid at each point through the rotational coupling (the
     /// strength of the point's rotlet), in the fluid's unit rho gamma_dot^2 L^5; zero when off.
     PointArrays coupling_torque;
@@ -80,7 +80,7 @@ class FiberSet {
     /// entry k of the fiber (the last entry of each fiber unused, zero); coupling_torque holds
     /// half of each adjacent segment's at each point.
     PointArrays segment_torque;
-    std::vector<double> tension;   ///< T on the half-points, (N_p - 1) per fiber
+    std::vector<double> tension; ///< T on the half-points, (N_p - 1) per fiber
 
   private:
     int m_count = 0;

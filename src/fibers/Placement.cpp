@@ -65,12 +65,6 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
                      to_segment(q0, p0, d1, a), to_segment(q1, p0, d1, a)});
 }
 
-Vec3 minimum_image(Vec3 r, double lx, double lz) {
-    r.x -= lx * std::round(r.x / lx);
-    r.z -= lz * std::round(r.z / lz);
-    return r;
-}
-
 double fiber_axis_distance(const FiberSet& fibers, int a, int b, double lx, double lz) {
     const Vec3 ca = fibers.center(a);
     const Vec3 cb = fibers.center(b);
@@ -110,10 +104,10 @@ std::uint64_t uniform_index(std::mt19937_64& rng, std::uint64_t n) {
 /// The geometry every placement shares.
 struct Box {
     double lx, ly, lz;
-    double diameter;       ///< d in L
-    double roughness;      ///< h_r in L
-    double wall_margin;    ///< smallest allowed distance of a point from a wall, 1.5 dx + d/2
-    double contact;        ///< smallest allowed axis-to-axis distance d + h_r, a hair above
+    double diameter;    ///< d in L
+    double roughness;   ///< h_r in L
+    double wall_margin; ///< smallest allowed distance of a point from a wall, 1.5 dx + d/2
+    double contact;     ///< smallest allowed axis-to-axis distance d + h_r, a hair above
 };
 
 Box make_box(const FiberParams& fibers, const DomainParams& domain, double roughness) {
@@ -145,8 +139,8 @@ struct Lattice {
     double y_first = 0.0;   ///< y of the first row of sites
     double spacing_y = 0.0; ///< 0 when rows_y = 1
     double spacing_z = 0.0;
-    double lateral = 0.0;   ///< largest lateral deviation of any point from its site's line
-    double axial = 0.0;     ///< largest x deviation of a fiber centre from its slot
+    double lateral = 0.0; ///< largest lateral deviation of any point from its site's line
+    double axial = 0.0;   ///< largest x deviation of a fiber centre from its slot
 
     long capacity() const { return static_cast<long>(per_row) * rows_y * rows_z; }
 };
@@ -217,7 +211,9 @@ int max_per_row(const Box& box) {
     return static_cast<int>(std::floor(box.lx / (1.0 + box.contact)));
 }
 
-int max_rows_z(const Box& box) { return static_cast<int>(std::floor(box.lz / box.contact)); }
+int max_rows_z(const Box& box) {
+    return static_cast<int>(std::floor(box.lz / box.contact));
+}
 
 long max_capacity(const Box& box) {
     long best = 0;
@@ -274,14 +270,14 @@ void set_straight(FiberSet& set, int f, const Vec3& c, const Vec3& t) {
 /// The fibers of a random placement, all at the origin: n = round(phi V / ((pi/4) r_p^2)) and
 /// the realised volume fraction.
 Placement unplaced(const FiberParams& fibers, const DomainParams& domain) {
-    const long n = fiber_count_for(fibers.volume_fraction, fibers.aspect_ratio, domain.volume());
+    const long n = fibers.count_for(domain.volume());
     Placement result;
     result.fibers = FiberSet(static_cast<int>(n), fibers.points);
     result.volume_fraction = volume_fraction_of(n, fibers, domain);
     return result;
 }
 
-Placement place_random(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
+Placement place_lattice(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
     Placement result = unplaced(fibers, domain);
     const long n = result.fibers.count();
     if (n == 0) {
@@ -309,9 +305,8 @@ Placement place_random(const FiberParams& fibers, const DomainParams& domain, co
         slot[static_cast<std::size_t>(i)] = i;
     }
     for (long i = 0; i < n; ++i) {
-        const auto j = static_cast<long>(
-            static_cast<std::uint64_t>(i) +
-            uniform_index(rng, static_cast<std::uint64_t>(slots - i)));
+        const auto j = static_cast<long>(static_cast<std::uint64_t>(i) +
+                                         uniform_index(rng, static_cast<std::uint64_t>(slots - i)));
         std::swap(slot[static_cast<std::size_t>(i)], slot[static_cast<std::size_t>(j)]);
     }
     slot.resize(static_cast<std::size_t>(n));
@@ -364,8 +359,7 @@ Placement place_random(const FiberParams& fibers, const DomainParams& domain, co
 /// if its axis is at least d + h_r from every fiber placed before (exact segment distance,
 /// minimum image), else redrawn. The neighbours are found on a grid of cells at least one
 /// fiber length plus d + h_r wide: two fibers whose centres are farther apart cannot touch.
-Placement place_sequential(const FiberParams& fibers, const DomainParams& domain,
-                           const Box& box) {
+Placement place_sequential(const FiberParams& fibers, const DomainParams& domain, const Box& box) {
     Placement result = unplaced(fibers, domain);
     const long n = result.fibers.count();
     if (n == 0) {
@@ -426,7 +420,7 @@ Placement place_sequential(const FiberParams& fibers, const DomainParams& domain
                         const auto& members =
                             cell[(static_cast<std::size_t>(ii) * cy + jj) * cz + kk];
                         for (const int other : members) {
-                            const Vec3 r0 = placement_geometry::minimum_image(
+                            const Vec3 r0 = minimum_image(
                                 center[static_cast<std::size_t>(other)] - c, box.lx, box.lz);
                             const Vec3 a = axis[static_cast<std::size_t>(other)];
                             // In a box under two fiber lengths an image next to the nearest
@@ -438,8 +432,7 @@ Placement place_sequential(const FiberParams& fibers, const DomainParams& domain
                                         continue;
                                     }
                                     const double dist = placement_geometry::segment_distance(
-                                        c - 0.5 * t, c + 0.5 * t, c + r - 0.5 * a,
-                                        c + r + 0.5 * a);
+                                        c - 0.5 * t, c + 0.5 * t, c + r - 0.5 * a, c + r + 0.5 * a);
                                     clear = dist >= box.contact;
                                 }
                             }
@@ -493,8 +486,7 @@ void set_from_spec(FiberSet& set, int f, const FiberSpec& spec) {
         return;
     }
     if (spec.shape != "arc") {
-        throw InputError(name + ".shape = \"" + spec.shape +
-                         "\": must be \"straight\" or \"arc\"");
+        throw InputError(name + ".shape = \"" + spec.shape + "\": must be \"straight\" or \"arc\"");
     }
     const double kappa = spec.curvature;
     if (!(std::abs(kappa) < 2.0 * std::numbers::pi)) {
@@ -564,11 +556,6 @@ Placement place_list(const FiberParams& fibers, const DomainParams& domain, cons
 
 } // namespace
 
-long fiber_count_for(double volume_fraction, double aspect_ratio, double box_volume) {
-    const double section = 0.25 * std::numbers::pi / (aspect_ratio * aspect_ratio);
-    return std::lround(volume_fraction * box_volume / section);
-}
-
 double max_placeable_volume_fraction(const FiberParams& fibers, const DomainParams& domain,
                                      double roughness) {
     return volume_fraction_of(max_capacity(make_box(fibers, domain, roughness)), fibers, domain);
@@ -586,14 +573,13 @@ Placement place_fibers(const FiberParams& fibers, const DomainParams& domain, do
     if (!(fibers.volume_fraction >= 0.0)) {
         throw InputError("fibers.volume_fraction must be >= 0");
     }
-    if (fibers.placement == "random") {
+    switch (fibers.placement) {
+    case FiberPlacement::random:
         return place_sequential(fibers, domain, box);
+    case FiberPlacement::lattice:
+        break;
     }
-    if (fibers.placement != "lattice") {
-        throw InputError("fibers.placement = \"" + fibers.placement +
-                         "\": must be \"lattice\" or \"random\"");
-    }
-    return place_random(fibers, domain, box);
+    return place_lattice(fibers, domain, box);
 }
 
 } // namespace fibershear

@@ -1,6 +1,6 @@
 #pragma once
 /// \file FlowSnapshot.hpp
-/// Flow snapshots for ParaView (issue 6 item 6, DESIGN.md section 6): u, v, w interpolated to
+/// Flow snapshots for ParaView (docs/design.md section 6): u, v, w interpolated to
 /// the cell centres and p, as 3-D HDF5 datasets, with an XDMF index per snapshot and a
 /// temporal collection of all of them.
 ///
@@ -31,8 +31,7 @@ namespace fibershear {
 /// w_c = (w(k) + w(k+1))/2 periodic in z. Second-order accurate at the centre.
 /// `uc`, `vc`, `wc` must hold nx*ny*nz values.
 void velocity_at_centers(const FaceXField& u, const FaceYField& v, const FaceZField& w,
-                         std::vector<double>& uc, std::vector<double>& vc,
-                         std::vector<double>& wc);
+                         std::vector<double>& uc, std::vector<double>& vc, std::vector<double>& wc);
 
 /// One entry of the temporal collection.
 struct SnapshotEntry {

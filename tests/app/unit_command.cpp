@@ -1,5 +1,6 @@
-// The `fibershear` command as users run it (issue 2 items 3, 4 and 6): exit statuses, messages,
+// The `fibershear` command as users run it: exit statuses, messages,
 // the refused run directory, and a tiny flow-only run that writes every output file.
+#include "../support/CommandRun.hpp"
 #include "io/Config.hpp"
 
 #include <gtest/gtest.h>
@@ -20,6 +21,7 @@ namespace fibershear {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::lines_of;
 
 struct Result {
     int status = -1;
@@ -32,15 +34,6 @@ std::string read_file(const fs::path& path) {
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-        lines.push_back(line);
-    }
-    return lines;
 }
 
 std::vector<std::string> split(const std::string& line, char sep = ',') {
@@ -71,8 +64,8 @@ class Command : public ::testing::Test {
     Result run(const std::string& args) {
         const fs::path out = m_dir / "stdout.txt";
         const fs::path err = m_dir / "stderr.txt";
-        const std::string command = "cd '" + m_dir.string() + "' && '" FIBERSHEAR_EXE "' " +
-                                    args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+        const std::string command = "cd '" + m_dir.string() + "' && '" FIBERSHEAR_EXE "' " + args +
+                                    " > '" + out.string() + "' 2> '" + err.string() + "'";
         const int raw = std::system(command.c_str());
         Result r;
         r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -88,9 +81,10 @@ class Command : public ::testing::Test {
 
 /// A flow-only case that runs in a fraction of a second: 8^3 cells, 300 steps (the built-in
 /// default case with its fibers taken out).
-const std::string k_tiny = "--set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
-                           "--set time.strain=0.3 --set output.every=0.05 "
-                           "--set time.average_from=0.2 --set flow.initial=rest";
+const std::string k_tiny =
+    "--set fibers.volume_fraction=0 --set 'domain.cells=[8,8,8]' --set time.dt=0.001 "
+    "--set time.strain=0.3 --set output.every=0.05 "
+    "--set time.average_from=0.2 --set flow.initial=rest";
 
 TEST_F(Command, BadKeyExitsTwoNamesTheKeyAndWritesNothing) {
     const Result r = run("run --set flow.reynold=1 --out out");
@@ -151,15 +145,15 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     const Result r = run("run " + k_tiny + " --out out --threads 1");
     ASSERT_EQ(r.status, 0) << r.err;
     const fs::path out = m_dir / "out";
-    for (const char* name : {"config.toml", "log.txt", "timeseries.csv", "profile.csv",
-                             "summary.json"}) {
+    for (const char* name :
+         {"config.toml", "log.txt", "timeseries.csv", "profile.csv", "summary.json"}) {
         EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
     }
     // Progress on stderr, summary on stdout.
     EXPECT_NE(r.err.find("steps/s"), std::string::npos) << r.err;
     EXPECT_NE(r.out.find("wall_shear_stress"), std::string::npos) << r.out;
 
-    // timeseries.csv: the columns of DESIGN.md section 6 in that order, a row at strain 0, one
+    // timeseries.csv: the columns of docs/design.md section 6 in that order, a row at strain 0, one
     // every 0.05 and the last at the final strain 0.3.
     const auto rows = lines_of(read_file(out / "timeseries.csv"));
     ASSERT_EQ(rows.size(), 8U);
@@ -175,7 +169,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
         const auto fields = split(rows[i]);
         ASSERT_EQ(fields.size(), header.size()) << rows[i];
         EXPECT_NEAR(std::stod(fields[0]), 0.05 * static_cast<double>(i - 1), 1e-12);
-        // The divergence after a projection is at round-off (issue 2).
+        // The divergence after a projection is at round-off.
         EXPECT_LT(std::stod(fields[column("max_divergence")]), 1e-10) << rows[i];
         EXPECT_TRUE(fields[column("eta_r")].empty()); // no fiber stress in a flow-only build
     }
@@ -216,11 +210,33 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     }
     EXPECT_NEAR(s["averages"]["wall_shear_stress"]["mean"].get<double>(), 1.0, 1e-8);
     EXPECT_TRUE(s["averages"]["eta_r"]["mean"].is_null());
+    // Three rows in the window: the warning reaches summary.json, stderr and the advice line.
+    ASSERT_FALSE(s["averaging"]["warnings"].empty());
+    EXPECT_NE(s["averaging"]["warnings"][0].get<std::string>().find("fewer than 10"),
+              std::string::npos);
+    EXPECT_NE(r.err.find("warning: the averaging window holds fewer than 10"), std::string::npos)
+        << r.err;
+    // The per-quantity diagnostics stay in log.txt and summary.json: the terminal gets a
+    // status column in the summary table and one line of advice after it.
+    EXPECT_EQ(r.err.find("does not plateau"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("still drifts"), std::string::npos) << r.err;
+    int table_rows = 0;
+    for (const std::string& text : lines_of(r.out)) {
+        if (text.rfind("  ", 0) == 0 && text.find(" = ") != std::string::npos) {
+            ++table_rows;
+            const std::string state = text.substr(text.find_last_of(' ') + 1);
+            EXPECT_TRUE(state == "steady" || state == "drifting" || state == "short") << text;
+        }
+    }
+    EXPECT_EQ(table_rows, 3) << r.out; // reynolds_stress, wall_shear_stress, max_divergence
+    EXPECT_NE(r.out.find("the averaging window holds 3 rows (fewer than 10): raise time.strain"),
+              std::string::npos)
+        << r.out;
 
     // config.toml is the resolved input: reading it back gives the same parameters.
-    const std::vector<std::string> sets{"fibers.volume_fraction=0", "domain.cells=[8,8,8]", "time.dt=0.001",
-                                        "time.strain=0.3",      "output.every=0.05",
-                                        "time.average_from=0.2", "flow.initial=rest"};
+    const std::vector<std::string> sets{
+        "fibers.volume_fraction=0", "domain.cells=[8,8,8]",  "time.dt=0.001",    "time.strain=0.3",
+        "output.every=0.05",        "time.average_from=0.2", "flow.initial=rest"};
     EXPECT_EQ(load_config(out / "config.toml"), load_config(std::nullopt, sets));
 
     const std::string log = read_file(out / "log.txt");
@@ -289,8 +305,8 @@ TEST_F(Command, CheckValidatesAndPrintsDerivedQuantities) {
 TEST(Examples, EveryExampleIsValid) {
     int count = 0;
     for (const auto& e : fs::directory_iterator(fs::path(FIBERSHEAR_SOURCE_DIR) / "examples")) {
-        if (e.path().extension() == ".toml" && e.path().filename().string().find("sweep") ==
-                                                   std::string::npos) {
+        if (e.path().extension() == ".toml" &&
+            e.path().filename().string().find("sweep") == std::string::npos) {
             EXPECT_NO_THROW(load_config(e.path())) << e.path();
             ++count;
         }
@@ -298,13 +314,55 @@ TEST(Examples, EveryExampleIsValid) {
     EXPECT_GE(count, 3);
 }
 
-TEST(Docs, EveryKeyIsDocumented) {
+/// The cells of a docs/input.md table row, markdown removed: backquotes, escaped bars, and
+/// the surrounding blanks.
+std::vector<std::string> table_cells(const std::string& row) {
+    std::vector<std::string> cells;
+    std::string cell;
+    for (std::size_t i = 1; i < row.size(); ++i) {
+        if (row[i] == '\\' && i + 1 < row.size() && row[i + 1] == '|') {
+            cell += '|';
+            ++i;
+        } else if (row[i] == '|') {
+            const auto first = cell.find_first_not_of(' ');
+            const auto last = cell.find_last_not_of(' ');
+            cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+            cell.clear();
+        } else if (row[i] != '`') {
+            cell += row[i];
+        }
+    }
+    return cells;
+}
+
+TEST(Docs, EveryKeyIsDocumentedWithItsUnitRangeAndDefault) {
+    // docs/input.md has one row per key: | `key` | unit | range | default | meaning |, with
+    // the unit, range and default of the key table (a note in parentheses may follow the
+    // default).
     const std::string docs = read_file(fs::path(FIBERSHEAR_SOURCE_DIR) / "docs" / "input.md");
     ASSERT_FALSE(docs.empty());
     for (const KeyInfo& key : config_keys()) {
-        // The table spells each key in full, in backquotes.
         const std::string name(key.name);
-        EXPECT_TRUE(docs.find("`" + name + "`") != std::string::npos) << name;
+        const std::size_t at = docs.find("\n| `" + name + "` |");
+        ASSERT_NE(at, std::string::npos) << name << " has no row in docs/input.md";
+        const std::string row = docs.substr(at + 1, docs.find('\n', at + 1) - at - 1);
+        const std::vector<std::string> cells = table_cells(row);
+        ASSERT_GE(cells.size(), 5U) << row;
+        EXPECT_EQ(cells[1], key.unit) << name;
+        EXPECT_EQ(cells[2], key.range) << name;
+        std::string documented = cells[3];
+        if (const auto note = documented.find(" ("); note != std::string::npos) {
+            documented.resize(note);
+        }
+        // Numbers compare as numbers ("1e-4" in the docs, "1e-04" in config.toml).
+        char* end = nullptr;
+        const double number = std::strtod(documented.c_str(), &end);
+        const std::string written(key.default_value);
+        if (!documented.empty() && *end == '\0' && std::isfinite(number)) {
+            EXPECT_EQ(number, std::strtod(written.c_str(), nullptr)) << name;
+        } else {
+            EXPECT_EQ(documented, written) << name;
+        }
     }
 }
 

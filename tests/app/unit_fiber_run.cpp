@@ -1,4 +1,4 @@
-// The outputs of a fiber run (DESIGN.md section 6): snapshots, trajectories, summary.json with
+// The outputs of a fiber run (docs/design.md section 6): snapshots, trajectories, summary.json with
 // the realised fiber count and block averages, the log's per-output fiber lines, and the last
 // snapshot written when an instability stops the run.
 #include "../support/CommandRun.hpp"
@@ -19,6 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::CommandResult;
 using testing::CommandTest;
+using testing::lines_of;
 using testing::read_text;
 using testing::write_text;
 
@@ -28,15 +29,6 @@ const std::string k_case = "[domain]\nsize = [2, 2, 2]\ncells = [16, 16, 16]\n"
                            "[fibers]\nvolume_fraction = 0.01\n"
                            "[output]\nevery = 0.02\ntrajectories = true\n"
                            "snapshot_every = 0.1\nflow_snapshot_every = 0.1\n";
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-        lines.push_back(line);
-    }
-    return lines;
-}
 
 using FiberRun = CommandTest;
 
@@ -72,10 +64,10 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
         EXPECT_TRUE(eta.contains(key)) << key;
     }
     EXPECT_EQ(s["averaging"]["samples"], 11); // strain 0.1 to 0.3
-    // DESIGN.md 4.3: the wall sees the bulk stress (no Reynolds stress at Re = 0.1 in laminar
-    // flow). The fibers add about 8e-6 to eta_r at phi = 0.01 (explicit coupling; several
-    // times that with the implicit one); the two estimates must agree to
-    // a quarter of that (they differ by the transient of the fluid between wall and bulk).
+    // docs/design.md section 4 point 3: the wall sees the bulk stress (no Reynolds stress at
+    // Re = 0.1 in laminar flow). The fibers add a few 1e-3 to eta_r at phi = 0.01 with the
+    // implicit coupling (8e-6 with the explicit one); the two estimates must agree to a
+    // quarter of that (they differ by the transient of the fluid between wall and bulk).
     const auto& check = s["wall_stress_check"];
     ASSERT_TRUE(check.is_object()) << s.dump(2);
     const double fiber_part = check["eta_r"]["mean"].get<double>() - 1.0;

@@ -102,7 +102,7 @@ TEST(Buckling, MidFiberCompressionIsConvergedAtThePapersTimeStep) {
     const double paper = run_buckling(0.1, 0.25, 1e-4).compression;
     const double half = run_buckling(0.1, 0.25, 5e-5).compression;
     const double quarter = run_buckling(0.1, 0.25, 2.5e-5).compression;
-    const double seed = run_buckling(0.1, 0.25, 1e-4, CouplingScheme::explicit_forcing).compression;
+    const double seed = run_buckling(0.1, 0.25, 1e-4, CouplingScheme::explicit_).compression;
     EXPECT_GT(paper, 0.0); // compressed along the compressional axis
     EXPECT_NEAR(paper / quarter, 1.0, 0.05);
     EXPECT_NEAR(half / quarter, 1.0, 0.05);

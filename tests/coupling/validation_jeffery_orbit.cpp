@@ -149,15 +149,15 @@ TEST(JefferyOrbit, ImplicitSchemePeriodDoesNotDependOnDt) {
 }
 
 TEST(JefferyOrbit, ExplicitSchemeFollowsJefferysLawToo) {
-    const Orbit fine = measure(8, CouplingScheme::explicit_forcing);
-    const Orbit coarse = measure(6, CouplingScheme::explicit_forcing);
+    const Orbit fine = measure(8, CouplingScheme::explicit_);
+    const Orbit coarse = measure(6, CouplingScheme::explicit_);
     EXPECT_GT(fine.r_e, 3.0);
     EXPECT_GT(coarse.r_e, 3.0);
     EXPECT_NEAR(fine.width / coarse.width, 1.0, 0.15);
 }
 
 TEST(JefferyOrbit, WithoutRotationalCouplingTheFiberIsAMaterialLine) {
-    for (CouplingScheme scheme : {CouplingScheme::implicit, CouplingScheme::explicit_forcing}) {
+    for (CouplingScheme scheme : {CouplingScheme::implicit, CouplingScheme::explicit_}) {
         const double phi0 = 0.3;
         const std::vector<Sample> s = run_orbit(8, phi0, 16.0, 0.0, scheme);
         const double slender = max_error(s, 0.0, phi0);

@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <limits>
-#include <numeric>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <string>
 
@@ -44,17 +44,16 @@ double point_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
 }
 
 struct GapReport {
-    double min_gap = std::numeric_limits<double>::infinity(); ///< smallest surface gap
+    double min_gap = std::numeric_limits<double>::infinity();  ///< smallest surface gap
     double min_wall = std::numeric_limits<double>::infinity(); ///< smallest point-wall distance
-    double max_length_error = 0.0; ///< largest | |X_N - X_0| - 1 |
+    double max_length_error = 0.0;                             ///< largest | |X_N - X_0| - 1 |
 };
 
 /// Brute force over all pairs of (straight) fibers: surface gap from the exact distance of
 /// the end-to-end segments, minimum image in x and z. Pairs whose centres are further apart
 /// than 1 + d + h_r are skipped: every point of a unit-length fiber lies within 1/2 of its
 /// centre, so they cannot be closer than d + h_r.
-GapReport inspect(const FiberSet& set, const DomainParams& domain, double diameter,
-                  double cutoff) {
+GapReport inspect(const FiberSet& set, const DomainParams& domain, double diameter, double cutoff) {
     GapReport r;
     const int n = set.count();
     const int last = set.points_per_fiber() - 1;
@@ -80,7 +79,7 @@ GapReport inspect(const FiberSet& set, const DomainParams& domain, double diamet
         const int i = order[oi];
         for (int oj = oi + 1; oj < n && c[order[oj]].y - c[i].y <= cutoff; ++oj) {
             const int j = order[oj];
-            const Vec3 sep = placement_geometry::minimum_image(c[j] - c[i], lx, lz);
+            const Vec3 sep = minimum_image(c[j] - c[i], lx, lz);
             if (norm2(sep) > cutoff * cutoff) {
                 continue;
             }
@@ -227,7 +226,7 @@ TEST(Placement, PaperConcentrationsInThePaperBoxAreFast) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::printf("placement phi = %.2f AR = %.0f: %d fibers in %.3f s\n", phi, ar,
                     pl.fibers.count(), seconds);
-        EXPECT_EQ(pl.fibers.count(), fiber_count_for(phi, ar, 200.0));
+        EXPECT_EQ(pl.fibers.count(), fibers.count_for(200.0));
         EXPECT_NEAR(pl.volume_fraction, phi, 1e-4);
         expect_valid(pl, fibers, domain, 0.05);
     }
@@ -295,8 +294,7 @@ TEST(PlacementList, ArcHasExactChordsCurvatureAndCentre) {
         EXPECT_NEAR(norm(chord), ds, 1e-15);
         EXPECT_NEAR(chord.z, 0.0, 1e-15); // in the plane of direction (x) and n (y)
         if (p + 2 < np) {
-            const Vec3 next =
-                f.position.get(f.index(0, p + 2)) - f.position.get(f.index(0, p + 1));
+            const Vec3 next = f.position.get(f.index(0, p + 2)) - f.position.get(f.index(0, p + 1));
             // Turning angle kappa ds towards +y at every point: the discrete curvature.
             EXPECT_NEAR(std::atan2(cross(chord, next).z, dot(chord, next)), kappa * ds, 1e-14);
         }
@@ -365,7 +363,7 @@ namespace {
 
 FiberParams sequential_fibers(double phi, double spread, std::uint64_t seed = 7) {
     FiberParams f = random_fibers(phi, 16.0, seed);
-    f.placement = "random";
+    f.placement = FiberPlacement::random;
     f.orientation_spread = spread;
     return f;
 }
@@ -399,7 +397,7 @@ TEST(PlacementRandom, KeepsTheGapsTheWallMarginAndTheCone) {
     const DomainParams domain = box(3, 2, 3, 16);
     const FiberParams fibers = sequential_fibers(0.12, 0.5);
     const Placement pl = place_fibers(fibers, domain, 0.05);
-    EXPECT_EQ(pl.fibers.count(), fiber_count_for(0.12, 16.0, 18.0));
+    EXPECT_EQ(pl.fibers.count(), fibers.count_for(18.0));
     expect_valid(pl, fibers, domain, 0.05);
     // Every direction within the cone, and the cone filled: uniform on the cap of half-angle
     // 0.5 gives <sin^2 theta> = (2 - cos(a) (sin^2 a + 2))/(3 (1 - cos a)) = 0.119 (the

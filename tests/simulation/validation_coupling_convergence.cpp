@@ -26,7 +26,7 @@ TEST(CouplingConvergence, SingleFiberStressDoesNotDependOnDtOrReBelowOne) {
     const double coarse = stress_amplitude(CouplingScheme::implicit, 1e-4, 0.1, 0.75);
     const double fine = stress_amplitude(CouplingScheme::implicit, 5e-5, 0.1, 0.75);
     const double stokes = stress_amplitude(CouplingScheme::implicit, 1e-4, 0.01, 0.75);
-    const double seed = stress_amplitude(CouplingScheme::explicit_forcing, 1e-4, 0.1, 0.75);
+    const double seed = stress_amplitude(CouplingScheme::explicit_, 1e-4, 0.1, 0.75);
     // Converged within 3 % between dt and dt/2 (measured 0.06 %) ...
     EXPECT_NEAR(fine / coarse, 1.0, 0.03);
     // ... and the Stokes limit: inertia is negligible at Re = 0.1, so Re = 0.01 gives the same

@@ -148,7 +148,7 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
 
 INSTANTIATE_TEST_SUITE_P(Schemes, DiluteFibers,
                          ::testing::Values(CouplingScheme::implicit,
-                                           CouplingScheme::explicit_forcing),
+                                           CouplingScheme::explicit_),
                          [](const ::testing::TestParamInfo<CouplingScheme>& scheme) {
                              return scheme.param == CouplingScheme::implicit ? "Implicit"
                                                                            : "Explicit";

@@ -15,8 +15,8 @@ TEST(CouplingConvergence, SingleFiberStressAtThreeTimeSteps) {
     const double a1 = stress_amplitude(CouplingScheme::implicit, 1e-4, 0.1, 1.0);
     const double a2 = stress_amplitude(CouplingScheme::implicit, 5e-5, 0.1, 1.0);
     const double a4 = stress_amplitude(CouplingScheme::implicit, 2.5e-5, 0.1, 1.0);
-    const double e1 = stress_amplitude(CouplingScheme::explicit_forcing, 1e-4, 0.1, 1.0);
-    const double e2 = stress_amplitude(CouplingScheme::explicit_forcing, 5e-5, 0.1, 1.0);
+    const double e1 = stress_amplitude(CouplingScheme::explicit_, 1e-4, 0.1, 1.0);
+    const double e2 = stress_amplitude(CouplingScheme::explicit_, 5e-5, 0.1, 1.0);
     EXPECT_NEAR(a1 / a4, 1.0, 0.03);
     EXPECT_NEAR(a2 / a4, 1.0, 0.03);
     // The explicit scheme grows by the penalty model's (dt + dt_c) / (dt/2 + dt_c) = 1.57.

@@ -1,4 +1,4 @@
-#include "io/Sweep.hpp"
+#include "analysis/Sweep.hpp"
 
 #include "core/Error.hpp"
 #include "io/Config.hpp"
@@ -121,7 +121,8 @@ void merge_into(toml::table& target, const toml::table& source) {
                 continue;
             }
         }
-        node.visit([&](const auto& v) { target.insert_or_assign(key, v); });
+        const toml::key& name = key; // clang 14 cannot capture a structured binding
+        node.visit([&](const auto& v) { target.insert_or_assign(name, v); });
     }
 }
 
@@ -373,14 +374,8 @@ bool point_finished(const fs::path& point_dir) {
     if (summary.is_discarded() || !summary.is_object()) {
         return false; // a summary cut short by the interruption
     }
-    if (const auto it = summary.find("status"); it != summary.end() && it->is_string()) {
-        const std::string status = it->get<std::string>();
-        return status == "done" || status == "completed";
-    }
-    if (const auto it = summary.find("completed"); it != summary.end() && it->is_boolean()) {
-        return it->get<bool>();
-    }
-    return false;
+    const auto it = summary.find("status");
+    return it != summary.end() && it->is_string() && it->get<std::string>() == "done";
 }
 
 std::string describe_point(const SweepPoint& point) {
@@ -549,7 +544,7 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
         }
         text += "\n";
     }
-    const fs::path path = sweep_dir / "sweep.csv";
+    fs::path path = sweep_dir / "sweep.csv";
     write_file_atomic(path, text);
     return path;
 }
