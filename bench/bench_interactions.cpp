@@ -1,6 +1,13 @@
 // Neighbour search and pair forces: ns per segment per step at 1e3, 1e4 and 1e5 fibers
 // (phi = 0.15, AR 16, 17 points, nearly flow-aligned fibers on a jittered lattice), on 1 and
-// 2 threads; BM_PairForces: the pair loop alone (skinned list, no rebuild). Run: build/<dir>/bench/bench_interactions --benchmark_counters_tabular=true
+// 2 threads, wall clock.
+// - BM_InteractionRun: what a run does. Skin d/2, the fibers advected by the shear
+//   u = gamma_dot (y - Ly/2) each step (dt = 1e-4, the wall speed of the box), so the list is
+//   rebuilt at the rate of a run (counter rebuilds_per_step), and contacts and springs live.
+// - BM_PairForces: the steady step alone (skinned list, fibers at rest, never rebuilt).
+// - BM_NeighbourSearch: one cell-list build; BM_InteractionStep: compute() rebuilding every
+//   step (skin 0), i.e. the cost of a step that rebuilds.
+// Run: build/<dir>/bench/bench_interactions --benchmark_counters_tabular=true
 #include "core/Parameters.hpp"
 #include "fibers/FiberSet.hpp"
 #include "interactions/CellList.hpp"
@@ -125,8 +132,57 @@ void BM_PairForces(benchmark::State& state) {
         static_cast<double>(inter.cell_list().pairs().size()) / (16.0 * n);
 }
 
+/// A run: skin d/2, every point advected by the shear u = (y - Ly/2) (gamma_dot = 1) for
+/// dt = 1e-4 per step (outside the timing), the same number of steps for every build so that
+/// old and new code see the same configurations. Starts from a copy of the lattice.
+void BM_InteractionRun(benchmark::State& state) {
+    const int n = static_cast<int>(state.range(0));
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    const Setup& base = cached(n);
+    FiberSet fibers = base.fibers;
+    const double dt = 1e-4;
+    const double ly = base.box[1];
+    Interactions inter(base.params, base.box, 1.0 / 32.0);
+    inter.compute(fibers, dt);
+    long rebuilds = 0;
+    long steps = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        const std::size_t total = fibers.total_points();
+        for (std::size_t p = 0; p < total; ++p) {
+            const double u = fibers.position.y[p] - 0.5 * ly;
+            fibers.velocity.x[p] = u;
+            fibers.position.x[p] += u * dt;
+        }
+        fibers.interaction_force.fill(0.0);
+        state.ResumeTiming();
+        inter.compute(fibers, dt);
+        benchmark::DoNotOptimize(fibers.interaction_force.x.data());
+        rebuilds += inter.rebuilt() ? 1 : 0;
+        ++steps;
+    }
+    state.counters["ns_per_segment"] = benchmark::Counter(
+        16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["rebuilds_per_step"] = static_cast<double>(rebuilds) / static_cast<double>(steps);
+    state.counters["list_pairs_per_segment"] =
+        static_cast<double>(inter.neighbour_pair_count()) / (16.0 * n);
+    state.counters["contacts_per_fiber"] = inter.diagnostics().contacts_per_fiber;
+}
+
 } // namespace
 
+BENCHMARK(BM_InteractionRun)
+    ->Args({1000, 1})->Args({1000, 2})->Iterations(600)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_InteractionRun)
+    ->Args({10000, 1})->Args({10000, 2})->Iterations(250)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_InteractionRun)
+    ->Args({100000, 1})->Args({100000, 2})->Iterations(80)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_PairForces)
     ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)

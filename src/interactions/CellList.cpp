@@ -50,11 +50,6 @@ bool CellList::update(const FiberSet& fibers) {
     return false;
 }
 
-Vec3 CellList::image_shift(const Vec3& a, const Vec3& b) const {
-    return {-m_box[0] * std::round((b.x - a.x) / m_box[0]), 0.0,
-            -m_box[2] * std::round((b.z - a.z) / m_box[2])};
-}
-
 void CellList::build(const FiberSet& fibers) {
     const int np = fibers.points_per_fiber();
     const int per_fiber = np - 1;

@@ -8,6 +8,7 @@
 #include "fibers/FiberSet.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -42,11 +43,17 @@ class CellList {
     const std::vector<SegmentPair>& pairs() const { return m_pairs; }
 
     /// Minimum-image shift to add to b so that it is nearest to a (x and z only).
-    Vec3 image_shift(const Vec3& a, const Vec3& b) const;
+    Vec3 image_shift(const Vec3& a, const Vec3& b) const {
+        return {-m_box[0] * std::round((b.x - a.x) / m_box[0]), 0.0,
+                -m_box[2] * std::round((b.z - a.z) / m_box[2])};
+    }
 
     /// Cells per direction of the last build.
     std::array<int, 3> cells() const { return m_cells; }
     double cutoff() const { return m_cutoff; }
+    /// Midpoint distance within which the last build listed a pair: cutoff + longest segment at
+    /// that build + skin, L.
+    double reach() const { return m_cutoff + m_built_longest + m_skin; }
     int min_separation() const { return m_min_separation; }
 
   private:

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace fibershear {
 
 namespace {
@@ -44,7 +46,8 @@ Interactions::Interactions(const Parameters& params, std::array<double, 3> box, 
                                          params.flow.reynolds)),
       m_wall(WallLaw::from(params.walls, params.fibers, params.flow.reynolds)),
       m_cells(box, 1.25 * params.fibers.diameter(), same_fiber_separation(params.fibers),
-              skin) {}
+              skin),
+      m_skin(skin) {}
 
 void Interactions::set_contact_history(std::vector<ContactRecord> history) {
     // Stable: springs of one fiber pair keep their stored order, so a restart matches them
@@ -57,8 +60,8 @@ void Interactions::set_contact_history(std::vector<ContactRecord> history) {
 
 void Interactions::compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity) {
     m_fiber_count = fibers.count();
-    m_cells.update(fibers);
-    evaluate_candidates(fibers);
+    m_rebuilt = update_neighbours(fibers);
+    evaluate_candidates(fibers, m_rebuilt);
     select_contacts();
     match_history(fibers.segment_length());
     evaluate_contacts(fibers, predicted_velocity ? *predicted_velocity : fibers.velocity, dt);
@@ -66,73 +69,238 @@ void Interactions::compute(FiberSet& fibers, double dt, const PointArrays* predi
     add_wall_forces(fibers);
 }
 
-void Interactions::evaluate_candidates(const FiberSet& fibers) {
-    const auto& list = m_cells.pairs();
+bool Interactions::update_neighbours(const FiberSet& fibers) {
+    if (m_skin <= 0.0) {
+        m_cells.build(fibers);
+        m_verlet_active = false;
+        return true;
+    }
+    // The list holds every pair within range + skin at the rebuild; a pair's distance falls by
+    // at most the displacements of its two closest points, each a convex combination of its
+    // segment's end points: the list stays complete while 2 max |X - X_rebuild| <= skin. This
+    // also keeps the cell list complete (midpoints within range + skin + longest at the build).
+    const auto& X = fibers.position;
+    const std::size_t total = fibers.total_points();
+    if (m_built_x.size() == total && total > 0) {
+        const int count = static_cast<int>(total);
+        double moved2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : moved2)
+        for (int p = 0; p < count; ++p) {
+            const double dx = X.x[p] - m_built_x[p];
+            const double dy = X.y[p] - m_built_y[p];
+            const double dz = X.z[p] - m_built_z[p];
+            moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
+        }
+        if (2.0 * std::sqrt(moved2) <= m_skin) {
+            return false;
+        }
+    }
+    m_cells.build(fibers);
+    m_built_x = X.x;
+    m_built_y = X.y;
+    m_built_z = X.z;
+    // The minimum image of a listed pair cannot change before the next rebuild if its midpoint
+    // separation (at most the cell list's reach, plus the skin by then) stays under half the
+    // box; in smaller boxes every cell-list pair is evaluated every step.
+    const double reach = m_cells.reach() + m_skin;
+    m_verlet_active = 2.0 * reach < std::min(m_box[0], m_box[2]);
+    return true;
+}
+
+void Interactions::NeighbourList::clear() {
+    point_a.clear();
+    point_b.clear();
+    shift_x.clear();
+    shift_z.clear();
+}
+
+void Interactions::NeighbourList::push(int a, int b, double sx, double sz) {
+    point_a.push_back(a);
+    point_b.push_back(b);
+    shift_x.push_back(sx);
+    shift_z.push_back(sz);
+}
+
+void Interactions::NeighbourList::append(const NeighbourList& other) {
+    point_a.insert(point_a.end(), other.point_a.begin(), other.point_a.end());
+    point_b.insert(point_b.end(), other.point_b.begin(), other.point_b.end());
+    shift_x.insert(shift_x.end(), other.shift_x.begin(), other.shift_x.end());
+    shift_z.insert(shift_z.end(), other.shift_z.begin(), other.shift_z.end());
+}
+
+// Out of line on purpose: the one instance of the exact kernel for the steps that rebuild and
+// those that do not, so that both give the same bits whatever the compiler contracts.
+[[gnu::noinline]] bool Interactions::evaluate_pair(const FiberSet& fibers, int point_a,
+                                                   int point_b, const Vec3& shift,
+                                                   Candidate& c) const {
+    const int np = fibers.points_per_fiber();
+    const int last = np - 2;
+    const auto& X = fibers.position;
+    const auto ia = static_cast<std::size_t>(point_a);
+    const auto ib = static_cast<std::size_t>(point_b);
+    c.fiber_a = point_a / np;
+    c.segment_a = point_a - c.fiber_a * np;
+    c.fiber_b = point_b / np;
+    c.segment_b = point_b - c.fiber_b * np;
+    c.shift = shift;
+    const Vec3 a0 = X.get(ia);
+    const Vec3 a1 = X.get(ia + 1);
+    const Vec3 b0 = X.get(ib) + shift;
+    const Vec3 b1 = X.get(ib + 1) + shift;
+    const SegmentClosestPoints g = closest_points(a0, a1, b0, b1);
+    if (!(g.distance < m_range)) {
+        return false;
+    }
+    // One contact per local minimum of the fiber-fiber distance. A closest point at a
+    // segment's far node belongs to the next segment (which sees it at its start).
+    if ((g.s == 1.0 && c.segment_a < last) || (g.t == 1.0 && c.segment_b < last)) {
+        return false;
+    }
+    // A closest point at a start node is a local minimum only if the distance does not fall
+    // into the previous segment: d|r|^2 = 2 r . dP_a = -2 r . dP_b (KKT of the convex distance
+    // on the neighbouring segment pair). The tolerance admits minima rounded onto the node;
+    // the duplicate they may create is merged in select_contacts().
+    const double tol = 1e-9;
+    if (g.s == 0.0 && c.segment_a > 0) {
+        const Vec3 step = X.get(ia - 1) - a0;
+        if (!(dot(g.separation, step) >= -tol * g.distance * norm(step))) {
+            return false;
+        }
+    }
+    if (g.t == 0.0 && c.segment_b > 0) {
+        const Vec3 step = X.get(ib - 1) + shift - b0;
+        if (!(dot(g.separation, step) <= tol * g.distance * norm(step))) {
+            return false;
+        }
+    }
+    // Parallel segments touching only end to end: the flat minimum there is covered by the
+    // overlapping segment pairs, unless both points are free fiber ends.
+    if (g.parallel && g.overlap <= 0.0) {
+        const bool end_a = (g.s == 0.0 && c.segment_a == 0) || (g.s == 1.0 && c.segment_a == last);
+        const bool end_b = (g.t == 0.0 && c.segment_b == 0) || (g.t == 1.0 && c.segment_b == last);
+        if (!(end_a && end_b)) {
+            return false;
+        }
+    }
+    c.s = g.s;
+    c.t = g.t;
+    c.distance = g.distance;
+    c.sin_angle = g.sin_angle;
+    c.overlap = g.overlap;
+    c.parallel = g.parallel;
+    c.separation = g.separation;
+    return true;
+}
+
+void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
+    const bool from_cells = rebuilt || !m_verlet_active;
+    const bool build_list = rebuilt && m_verlet_active;
+    // Early rejection by the branch-free distance (segment_distance_squared, vectorised over a
+    // block of pairs); the exact kernel decides the pairs below its threshold. Its margin (far
+    // above the round-off of the two kernels) keeps the exact result unchanged.
+    const double margin = 1e-3 * m_diameter;
+    const double exact_below2 = (m_range + margin) * (m_range + margin);
+    const double list_range = m_range + m_skin + margin;
+    const double list_below2 = list_range * list_range;
     const int np = fibers.points_per_fiber();
     const int per_fiber = np - 1;
-    const int last = per_fiber - 1;
-    const int count = static_cast<int>(list.size());
-    m_candidates.resize(list.size());
+    const auto& cell_pairs = m_cells.pairs();
+    const int count = static_cast<int>(from_cells ? cell_pairs.size() : m_verlet.size());
     const auto& X = fibers.position;
-#pragma omp parallel for schedule(static)
-    for (int k = 0; k < count; ++k) {
-        Candidate& c = m_candidates[k];
-        c.fiber_a = list[k].first / per_fiber;
-        c.segment_a = list[k].first - c.fiber_a * per_fiber;
-        c.fiber_b = list[k].second / per_fiber;
-        c.segment_b = list[k].second - c.fiber_b * per_fiber;
-        const std::size_t ia = fibers.index(c.fiber_a, c.segment_a);
-        const std::size_t ib = fibers.index(c.fiber_b, c.segment_b);
-        const Vec3 a0 = X.get(ia);
-        const Vec3 a1 = X.get(ia + 1);
-        c.shift = m_cells.image_shift(0.5 * (a0 + a1), 0.5 * (X.get(ib) + X.get(ib + 1)));
-        const Vec3 b0 = X.get(ib) + c.shift;
-        const Vec3 b1 = X.get(ib + 1) + c.shift;
-        const SegmentClosestPoints g = closest_points(a0, a1, b0, b1);
-        c.s = g.s;
-        c.t = g.t;
-        c.distance = g.distance;
-        c.sin_angle = g.sin_angle;
-        c.overlap = g.overlap;
-        c.parallel = g.parallel;
-        c.separation = g.separation;
-        bool keep = g.distance < m_range;
-        // One contact per local minimum of the fiber-fiber distance. A closest point at a
-        // segment's far node belongs to the next segment (which sees it at its start).
-        if (keep && ((g.s == 1.0 && c.segment_a < last) || (g.t == 1.0 && c.segment_b < last))) {
-            keep = false;
+    const double* xs = X.x.data();
+    const double* ys = X.y.data();
+    const double* zs = X.z.data();
+    const int nthreads = omp_get_max_threads();
+    if (static_cast<int>(m_thread_candidates.size()) < nthreads) {
+        m_thread_candidates.resize(nthreads);
+        m_thread_verlet.resize(nthreads);
+    }
+    for (int t = 0; t < nthreads; ++t) {
+        m_thread_candidates[t].clear();
+        m_thread_verlet[t].clear();
+    }
+    constexpr int block = 256;
+    const int blocks = (count + block - 1) / block;
+#pragma omp parallel
+    {
+        auto& kept = m_thread_candidates[omp_get_thread_num()];
+        auto& near = m_thread_verlet[omp_get_thread_num()];
+        alignas(64) int block_a[block];
+        alignas(64) int block_b[block];
+        alignas(64) double block_sx[block];
+        alignas(64) double block_sz[block];
+        alignas(64) double distance2[block];
+#pragma omp for schedule(static)
+        for (int q = 0; q < blocks; ++q) {
+            const int begin = q * block;
+            const int size = std::min(block, count - begin);
+            const int* pa = block_a;
+            const int* pb = block_b;
+            const double* sx = block_sx;
+            const double* sz = block_sz;
+            if (!from_cells) {
+                pa = m_verlet.point_a.data() + begin;
+                pb = m_verlet.point_b.data() + begin;
+                sx = m_verlet.shift_x.data() + begin;
+                sz = m_verlet.shift_z.data() + begin;
+            } else {
+                for (int j = 0; j < size; ++j) {
+                    const SegmentPair& pair = cell_pairs[static_cast<std::size_t>(begin + j)];
+                    // Segment k of fiber f starts at point f N_p + k = id + f.
+                    const int a = pair.first + pair.first / per_fiber;
+                    const int b = pair.second + pair.second / per_fiber;
+                    const auto ua = static_cast<std::size_t>(a);
+                    const auto ub = static_cast<std::size_t>(b);
+                    const Vec3 shift =
+                        m_cells.image_shift(0.5 * (X.get(ua) + X.get(ua + 1)),
+                                            0.5 * (X.get(ub) + X.get(ub + 1)));
+                    block_a[j] = a;
+                    block_b[j] = b;
+                    block_sx[j] = shift.x;
+                    block_sz[j] = shift.z;
+                }
+            }
+#pragma omp simd
+            for (int j = 0; j < size; ++j) {
+                const int a = pa[j];
+                const int b = pb[j];
+                distance2[j] = segment_distance_squared(
+                    xs[a], ys[a], zs[a], xs[a + 1], ys[a + 1], zs[a + 1], xs[b] + sx[j], ys[b],
+                    zs[b] + sz[j], xs[b + 1] + sx[j], ys[b + 1], zs[b + 1] + sz[j]);
+            }
+            for (int j = 0; j < size; ++j) {
+                // Written so that a NaN distance goes to the exact kernel.
+                if (build_list && !(distance2[j] >= list_below2)) {
+                    near.push(pa[j], pb[j], sx[j], sz[j]);
+                }
+                if (!(distance2[j] >= exact_below2)) {
+                    Candidate c;
+                    if (evaluate_pair(fibers, pa[j], pb[j], Vec3{sx[j], 0.0, sz[j]}, c)) {
+                        kept.push_back(c);
+                    }
+                }
+            }
         }
-        // A closest point at a start node is a local minimum only if the distance does not
-        // fall into the previous segment: d|r|^2 = 2 r . dP_a = -2 r . dP_b (KKT of the convex
-        // distance on the neighbouring segment pair). The tolerance admits minima rounded onto
-        // the node; the duplicate they may create is merged in select_contacts().
-        const double tol = 1e-9;
-        if (keep && g.s == 0.0 && c.segment_a > 0) {
-            const Vec3 step = X.get(ia - 1) - a0;
-            keep = dot(g.separation, step) >= -tol * g.distance * norm(step);
+    }
+    // Static schedule: the thread buffers in thread order give the serial order. (The kept
+    // candidates are sorted by their unique key in select_contacts() anyway.)
+    m_candidates.clear();
+    for (int t = 0; t < nthreads; ++t) {
+        m_candidates.insert(m_candidates.end(), m_thread_candidates[t].begin(),
+                            m_thread_candidates[t].end());
+    }
+    if (build_list) {
+        m_verlet.clear();
+        for (int t = 0; t < nthreads; ++t) {
+            m_verlet.append(m_thread_verlet[t]);
         }
-        if (keep && g.t == 0.0 && c.segment_b > 0) {
-            const Vec3 step = X.get(ib - 1) + c.shift - b0;
-            keep = dot(g.separation, step) <= tol * g.distance * norm(step);
-        }
-        // Parallel segments touching only end to end: the flat minimum there is covered by the
-        // overlapping segment pairs, unless both points are free fiber ends.
-        if (keep && g.parallel && g.overlap <= 0.0) {
-            const bool end_a = (g.s == 0.0 && c.segment_a == 0) || (g.s == 1.0 && c.segment_a == last);
-            const bool end_b = (g.t == 0.0 && c.segment_b == 0) || (g.t == 1.0 && c.segment_b == last);
-            keep = end_a && end_b;
-        }
-        c.keep = keep;
     }
 }
 
 void Interactions::select_contacts() {
-    m_selected.clear();
-    const int count = static_cast<int>(m_candidates.size());
-    for (int k = 0; k < count; ++k) {
-        if (m_candidates[k].keep) {
-            m_selected.push_back(k);
-        }
+    m_selected.resize(m_candidates.size());
+    for (std::size_t k = 0; k < m_candidates.size(); ++k) {
+        m_selected[k] = static_cast<int>(k);
     }
     // Group by fiber pair; the key is unique, so the order does not depend on the threads.
     std::sort(m_selected.begin(), m_selected.end(), [this](int p, int q) {

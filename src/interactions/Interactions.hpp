@@ -73,6 +73,14 @@ class Interactions {
     /// Axis distance d + d/4 below which a pair of segments interacts, L.
     double interaction_range() const { return m_range; }
     const CellList& cell_list() const { return m_cells; }
+    /// Whether the last compute() rebuilt the neighbour list (cell list and Verlet list).
+    bool rebuilt() const { return m_rebuilt; }
+    /// Number of segment pairs compute() evaluates between rebuilds: with a skin, the cell-list
+    /// pairs whose segments were within interaction_range() + skin at the last rebuild; without
+    /// one (or in a box too small for it), all cell-list pairs.
+    std::size_t neighbour_pair_count() const {
+        return m_verlet_active ? m_verlet.size() : m_cells.pairs().size();
+    }
 
   private:
     /// A segment pair after the closest-point kernel.
@@ -82,7 +90,6 @@ class Interactions {
         bool parallel;
         Vec3 separation; ///< P_a - P_b with b's minimum image
         Vec3 shift;      ///< minimum-image shift added to fiber b's points
-        bool keep;
     };
     /// Where a contact's force goes: the two points of each segment and their weights.
     struct Split {
@@ -93,7 +100,21 @@ class Interactions {
         Vec3 force;     ///< total force on a (b gets -force)
     };
 
-    void evaluate_candidates(const FiberSet& fibers);
+    /// Segment pairs as structure of arrays: the first point of each segment and the
+    /// minimum-image shift added to b's points (x, z; fixed between rebuilds).
+    struct NeighbourList {
+        std::vector<int> point_a, point_b;
+        std::vector<double> shift_x, shift_z;
+        std::size_t size() const { return point_a.size(); }
+        void clear();
+        void push(int a, int b, double sx, double sz);
+        void append(const NeighbourList& other);
+    };
+
+    bool update_neighbours(const FiberSet& fibers);
+    void evaluate_candidates(const FiberSet& fibers, bool rebuilt);
+    bool evaluate_pair(const FiberSet& fibers, int point_a, int point_b, const Vec3& shift,
+                       Candidate& out) const;
     void select_contacts();
     void match_history(double ds);
     void evaluate_contacts(const FiberSet& fibers, const PointArrays& lub_velocity, double dt);
@@ -110,8 +131,17 @@ class Interactions {
     LubricationLaw m_lubrication;
     WallLaw m_wall;
     CellList m_cells;
+    double m_skin;
 
-    std::vector<Candidate> m_candidates;
+    // Verlet list over the cell list (docs/interactions.md, "One step").
+    NeighbourList m_verlet;
+    bool m_verlet_active = false;       ///< m_verlet is the list (else all cell-list pairs)
+    bool m_rebuilt = false;
+    std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
+    std::vector<NeighbourList> m_thread_verlet;
+    std::vector<std::vector<Candidate>> m_thread_candidates;
+
+    std::vector<Candidate> m_candidates; ///< the segment pairs at a local minimum within range
     std::vector<int> m_selected;       ///< indices into m_candidates, one per contact
     std::vector<int> m_matched;        ///< per contact: index into m_history or -1
     std::vector<Vec3> m_centers;

@@ -105,4 +105,44 @@ inline SegmentClosestPoints closest_points(const Vec3& a0, const Vec3& a1, const
     return out;
 }
 
+/// Squared distance of segments [a0, a1] and [b0, b1] (coordinates in L), branch free so that
+/// a loop over pairs vectorises: s from the unconstrained minimum (0 for parallel segments),
+/// t the clamped projection of P_a(s) on b, s the clamped projection of P_b(t) on a. Points on
+/// both segments, so never below the exact distance; equal to it up to round-off, and within
+/// |sin alpha| of the segment length of it for nearly parallel segments. Negative (an "I do
+/// not know") if a segment has (nearly) zero length.
+inline double segment_distance_squared(double a0x, double a0y, double a0z, double a1x,
+                                       double a1y, double a1z, double b0x, double b0y,
+                                       double b0z, double b1x, double b1y, double b1z) {
+    const double d1x = a1x - a0x;
+    const double d1y = a1y - a0y;
+    const double d1z = a1z - a0z;
+    const double d2x = b1x - b0x;
+    const double d2y = b1y - b0y;
+    const double d2z = b1z - b0z;
+    const double rx = a0x - b0x;
+    const double ry = a0y - b0y;
+    const double rz = a0z - b0z;
+    const double a = d1x * d1x + d1y * d1y + d1z * d1z;
+    const double e = d2x * d2x + d2y * d2y + d2z * d2z;
+    const double b = d1x * d2x + d1y * d2y + d1z * d2z;
+    const double c = d1x * rx + d1y * ry + d1z * rz;
+    const double f = d2x * rx + d2y * ry + d2z * rz;
+    const double denom = a * e - b * b;
+    const bool proper = a > 1e-24 * e && e > 1e-24 * a && a > 0.0;
+    const double safe_a = proper ? a : 1.0;
+    const double safe_e = proper ? e : 1.0;
+    double s = denom > 1e-12 * a * e ? (b * f - c * e) / denom : 0.0;
+    s = std::min(std::max(s, 0.0), 1.0);
+    double t = (b * s + f) / safe_e;
+    t = std::min(std::max(t, 0.0), 1.0);
+    s = (b * t - c) / safe_a;
+    s = std::min(std::max(s, 0.0), 1.0);
+    const double px = rx + s * d1x - t * d2x;
+    const double py = ry + s * d1y - t * d2y;
+    const double pz = rz + s * d1z - t * d2z;
+    const double distance2 = px * px + py * py + pz * pz;
+    return proper ? distance2 : -1.0;
+}
+
 } // namespace fibershear
