@@ -290,9 +290,33 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                             m_thread_candidates[t].end());
     }
     if (build_list) {
-        m_verlet.clear();
+        // In the order of segment a (a stable counting sort by fiber a): the steps between
+        // rebuilds then read the positions of a in sequence and those of b from a few nearby
+        // fibers.
+        const int nfib = fibers.count();
+        m_fiber_offset.assign(static_cast<std::size_t>(nfib) + 1, 0);
         for (int t = 0; t < nthreads; ++t) {
-            m_verlet.append(m_thread_verlet[t]);
+            for (const int a : m_thread_verlet[t].point_a) {
+                ++m_fiber_offset[static_cast<std::size_t>(a / np) + 1];
+            }
+        }
+        for (int f = 0; f < nfib; ++f) {
+            m_fiber_offset[f + 1] += m_fiber_offset[f];
+        }
+        const std::size_t total = m_fiber_offset[static_cast<std::size_t>(nfib)];
+        m_verlet.point_a.resize(total);
+        m_verlet.point_b.resize(total);
+        m_verlet.shift_x.resize(total);
+        m_verlet.shift_z.resize(total);
+        for (int t = 0; t < nthreads; ++t) {
+            const NeighbourList& part = m_thread_verlet[t];
+            for (std::size_t k = 0; k < part.size(); ++k) {
+                const std::size_t e = m_fiber_offset[static_cast<std::size_t>(part.point_a[k] / np)]++;
+                m_verlet.point_a[e] = part.point_a[k];
+                m_verlet.point_b[e] = part.point_b[k];
+                m_verlet.shift_x[e] = part.shift_x[k];
+                m_verlet.shift_z[e] = part.shift_z[k];
+            }
         }
     }
 }
@@ -425,7 +449,10 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
     }
     // Pass 2 (serial, fixed order): the lubrication load of each point,
     // Lambda_p = sum over its pairs of (split weight x damping coefficient).
-    m_point_damping.assign(fibers.total_points(), 0.0);
+    // Only the points of this step's pairs are non-zero: they are set to zero again after use.
+    if (m_point_damping.size() != fibers.total_points()) {
+        m_point_damping.assign(fibers.total_points(), 0.0);
+    }
     for (const Split& sp : m_splits) {
         if (sp.damping > 0.0) {
             m_point_damping[sp.a0] += (1.0 - sp.s) * sp.damping;
@@ -512,6 +539,12 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         branch.z -= m_box[2] * std::round(branch.z / m_box[2]);
         m_pairs[k] = PairForce{c.fiber_a, c.fiber_b, contact, lubrication, branch, fn, ft, mu,
                                in_contact ? -delta / m_diameter : 0.0, in_contact};
+    }
+    for (const Split& sp : m_splits) {
+        m_point_damping[sp.a0] = 0.0;
+        m_point_damping[sp.a1] = 0.0;
+        m_point_damping[sp.b0] = 0.0;
+        m_point_damping[sp.b1] = 0.0;
     }
     // Keep the springs of the contacts that are still active; the others are forgotten.
     std::size_t out = 0;

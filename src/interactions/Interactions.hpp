@@ -139,6 +139,7 @@ class Interactions {
     bool m_rebuilt = false;
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
     std::vector<NeighbourList> m_thread_verlet;
+    std::vector<std::size_t> m_fiber_offset; ///< counting sort of the list by fiber a
     std::vector<std::vector<Candidate>> m_thread_candidates;
 
     std::vector<Candidate> m_candidates; ///< the segment pairs at a local minimum within range

@@ -182,6 +182,62 @@ TEST(Interactions, NewtonThirdLawDenseRandomAndThreadIndependent) {
     EXPECT_EQ(one.contact_history().size(), two.contact_history().size());
 }
 
+TEST(Interactions, VerletListGivesTheBitsOfARebuildEveryStep) {
+    // 391 fibers at phi = 0.15 in a 2 x 2 x 2 box, sheared and jiggled for 150 steps at a speed
+    // that uses the skin d/2 up in about 30 steps: the skinned list rebuilds a few times and
+    // gives, every step, the forces, pairs and springs of a cell list rebuilt every step, also
+    // on two threads.
+    const std::array<double, 3> small{2.0, 2.0, 2.0};
+    const int n = 391;
+    FiberSet f(n, 17);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int k = 0; k < n; ++k) {
+        test::place_straight(f, k, {2.0 * u(rng), 0.3 + 1.4 * u(rng), 2.0 * u(rng)},
+                             test::aligned_direction(rng, 0.4));
+    }
+    Parameters p = no_walls();
+    FiberSet g = f;
+    Interactions plain(p, small);
+    Interactions skinned(p, small, 1.0 / 32.0);
+    const double dt = 1e-4;
+    int rebuilds = 0;
+    const int saved = omp_get_max_threads();
+    for (int step = 0; step < 150; ++step) {
+        for (std::size_t i = 0; i < f.total_points(); ++i) {
+            // Shear at 5 gamma_dot L across the box plus a random velocity per point.
+            const Vec3 v{5.0 * (f.position.y[i] - 1.0) + (u(rng) - 0.5), u(rng) - 0.5,
+                         u(rng) - 0.5};
+            f.velocity.set(i, v);
+            f.position.add(i, dt * v);
+        }
+        g.position = f.position;
+        g.velocity = f.velocity;
+        f.interaction_force.fill(0.0);
+        g.interaction_force.fill(0.0);
+        omp_set_num_threads(1);
+        plain.compute(f, dt);
+        omp_set_num_threads(step % 2 == 0 ? 2 : 1);
+        skinned.compute(g, dt);
+        rebuilds += skinned.rebuilt() ? 1 : 0;
+        ASSERT_EQ(f.interaction_force.x, g.interaction_force.x) << "step " << step;
+        ASSERT_EQ(f.interaction_force.y, g.interaction_force.y) << "step " << step;
+        ASSERT_EQ(f.interaction_force.z, g.interaction_force.z) << "step " << step;
+        ASSERT_EQ(plain.pairs().size(), skinned.pairs().size());
+        ASSERT_EQ(plain.contact_history().size(), skinned.contact_history().size());
+        for (std::size_t k = 0; k < plain.contact_history().size(); ++k) {
+            const Vec3 a = plain.contact_history()[k].spring;
+            const Vec3 b = skinned.contact_history()[k].spring;
+            ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z);
+        }
+    }
+    omp_set_num_threads(saved);
+    EXPECT_GT(plain.diagnostics().contacts, 50);
+    EXPECT_GE(rebuilds, 3);
+    EXPECT_LE(rebuilds, 30);
+    EXPECT_LT(skinned.neighbour_pair_count(), skinned.cell_list().pairs().size());
+}
+
 TEST(Interactions, FrictionSticksThenSlipsAtExactlyMuFn) {
     const double delta = -0.5 * hr;
     const double fn = hertz(delta);

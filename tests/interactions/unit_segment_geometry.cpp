@@ -157,3 +157,47 @@ TEST(SegmentGeometry, ZeroLengthSegments) {
     EXPECT_DOUBLE_EQ(e.t, 1.0);
     EXPECT_DOUBLE_EQ(e.distance, 1.0);
 }
+
+TEST(SegmentGeometry, BranchFreeDistanceIsTheExactOneFromAbove) {
+    // The early-rejection kernel against the exact one, also for nearly parallel and touching
+    // pairs.
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const auto fast = [](const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+        return segment_distance_squared(a0.x, a0.y, a0.z, a1.x, a1.y, a1.z, b0.x, b0.y, b0.z,
+                                        b1.x, b1.y, b1.z);
+    };
+    for (int trial = 0; trial < 2000; ++trial) {
+        const Vec3 a0{u(rng), u(rng), u(rng)};
+        Vec3 a1{u(rng), u(rng), u(rng)};
+        const Vec3 b0{u(rng), u(rng), u(rng)};
+        Vec3 b1{u(rng), u(rng), u(rng)};
+        const int kind = trial % 4;
+        if (kind == 1) {
+            // Nearly parallel, angles from 1e-3 down to 1e-9 rad.
+            const Vec3 dir = a1 - a0;
+            const Vec3 tilt{u(rng), u(rng), u(rng)};
+            b1 = b0 + (0.3 + 0.5 * (u(rng) + 1.0)) * dir + std::pow(10.0, -3 - trial % 7) * tilt;
+        } else if (kind == 2) {
+            b1 = b0 + (a1 - a0); // exactly parallel (to round-off)
+        } else if (kind == 3) {
+            a1 = b0; // touching end points
+        }
+        const auto g = closest_points(a0, a1, b0, b1);
+        const double f2 = fast(a0, a1, b0, b1);
+        ASSERT_GE(f2, 0.0) << "trial " << trial;
+        // Skew pairs: the same distance to round-off. Nearly parallel ones (|sin alpha| below
+        // about 1e-5): both kernels within |sin alpha| times the length of the true distance
+        // (the exact kernel takes the middle of the common projection below 1e-6), so the
+        // rejection margin of 1e-3 d covers them for any ds below 1000 d.
+        const double length = norm(a1 - a0) + norm(b1 - b0);
+        const double tolerance = kind == 1 || kind == 2 ? 1e-6 * length : 1e-12;
+        EXPECT_NEAR(std::sqrt(f2), g.distance, tolerance) << "trial " << trial;
+        // Never below the true distance: its points lie on the segments.
+        EXPECT_GE(std::sqrt(f2), brute_force_distance(a0, a1, b0, b1) - 1e-9)
+            << "trial " << trial;
+    }
+    // A zero-length segment is left to the exact kernel.
+    EXPECT_LT(fast({0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}), 0.0);
+    EXPECT_LT(fast({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 1, 0}), 0.0);
+}
