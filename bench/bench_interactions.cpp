@@ -84,14 +84,15 @@ void BM_NeighbourSearch(benchmark::State& state) {
     const int n = static_cast<int>(state.range(0));
     omp_set_num_threads(static_cast<int>(state.range(1)));
     Setup& s = cached(n);
-    CellList cells(s.box, 1.25 / 16.0, 3);
+    CellList cells(s.box, interaction_range(s.params.fibers), 3);
     for (auto _ : state) {
         cells.build(s.fibers);
         benchmark::DoNotOptimize(cells.pairs().data());
     }
     const double segments = 16.0 * n;
-    state.counters["ns_per_segment"] = benchmark::Counter(
-        segments * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["ns_per_segment"] =
+        benchmark::Counter(segments * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
+                                                benchmark::Counter::kInvert);
     state.counters["candidates_per_segment"] = static_cast<double>(cells.pairs().size()) / segments;
 }
 
@@ -108,8 +109,9 @@ void BM_InteractionStep(benchmark::State& state) {
     }
     const double segments = 16.0 * n;
     const auto diag = inter.diagnostics();
-    state.counters["ns_per_segment"] = benchmark::Counter(
-        segments * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["ns_per_segment"] =
+        benchmark::Counter(segments * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
+                                                benchmark::Counter::kInvert);
     state.counters["pairs_per_fiber"] = static_cast<double>(diag.pairs) / n;
     state.counters["contacts_per_fiber"] = diag.contacts_per_fiber;
 }
@@ -126,8 +128,9 @@ void BM_PairForces(benchmark::State& state) {
         inter.compute(s.fibers, 1e-4);
         benchmark::DoNotOptimize(s.fibers.interaction_force.x.data());
     }
-    state.counters["ns_per_segment"] = benchmark::Counter(
-        16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["ns_per_segment"] =
+        benchmark::Counter(16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
+                                                benchmark::Counter::kInvert);
     state.counters["candidates_per_segment"] =
         static_cast<double>(inter.cell_list().pairs().size()) / (16.0 * n);
 }
@@ -161,9 +164,11 @@ void BM_InteractionRun(benchmark::State& state) {
         rebuilds += inter.rebuilt() ? 1 : 0;
         ++steps;
     }
-    state.counters["ns_per_segment"] = benchmark::Counter(
-        16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-    state.counters["rebuilds_per_step"] = static_cast<double>(rebuilds) / static_cast<double>(steps);
+    state.counters["ns_per_segment"] =
+        benchmark::Counter(16.0 * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
+                                                benchmark::Counter::kInvert);
+    state.counters["rebuilds_per_step"] =
+        static_cast<double>(rebuilds) / static_cast<double>(steps);
     state.counters["list_pairs_per_segment"] =
         static_cast<double>(inter.neighbour_pair_count()) / (16.0 * n);
     state.counters["contacts_per_fiber"] = inter.diagnostics().contacts_per_fiber;
@@ -172,15 +177,21 @@ void BM_InteractionRun(benchmark::State& state) {
 } // namespace
 
 BENCHMARK(BM_InteractionRun)
-    ->Args({1000, 1})->Args({1000, 2})->Iterations(600)
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Iterations(600)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_InteractionRun)
-    ->Args({10000, 1})->Args({10000, 2})->Iterations(250)
+    ->Args({10000, 1})
+    ->Args({10000, 2})
+    ->Iterations(250)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_InteractionRun)
-    ->Args({100000, 1})->Args({100000, 2})->Iterations(80)
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Iterations(80)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_PairForces)

@@ -1,6 +1,7 @@
 #include "fibers/Placement.hpp"
 
 #include "core/Error.hpp"
+#include "fibers/SegmentGeometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,52 +18,7 @@ namespace fibershear {
 namespace placement_geometry {
 
 double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
-    const Vec3 d1 = p1 - p0;
-    const Vec3 d2 = q1 - q0;
-    const Vec3 r = p0 - q0;
-    const double a = dot(d1, d1);
-    const double e = dot(d2, d2);
-    const double f = dot(d2, r);
-    const double tiny = std::numeric_limits<double>::min();
-    double s = 0.0;
-    double t = 0.0;
-    if (a <= tiny && e <= tiny) {
-        return norm(r);
-    }
-    if (a <= tiny) {
-        t = std::clamp(f / e, 0.0, 1.0);
-    } else {
-        const double c = dot(d1, r);
-        if (e <= tiny) {
-            s = std::clamp(-c / a, 0.0, 1.0);
-        } else {
-            const double b = dot(d1, d2);
-            const double denom = a * e - b * b;
-            // Parallel (to round-off) segments: any s on the overlap is a closest point; s = 0
-            // and the clamping below find the right one.
-            if (denom > 1e-14 * a * e) {
-                s = std::clamp((b * f - c * e) / denom, 0.0, 1.0);
-            }
-            t = (b * s + f) / e;
-            if (t < 0.0) {
-                t = 0.0;
-                s = std::clamp(-c / a, 0.0, 1.0);
-            } else if (t > 1.0) {
-                t = 1.0;
-                s = std::clamp((b - c) / a, 0.0, 1.0);
-            }
-        }
-    }
-    const double closest = norm((p0 + s * d1) - (q0 + t * d2));
-    // For nearly parallel segments the parameters above are ill-conditioned; there the
-    // minimum is attained at an end of one segment (to O(angle^2)), so the four end-to-segment
-    // distances, each a true distance between points of the segments, complete the answer.
-    const auto to_segment = [](const Vec3& x, const Vec3& origin, const Vec3& d, double dd) {
-        const double u = dd > 0.0 ? std::clamp(dot(x - origin, d) / dd, 0.0, 1.0) : 0.0;
-        return norm(x - (origin + u * d));
-    };
-    return std::min({closest, to_segment(p0, q0, d2, e), to_segment(p1, q0, d2, e),
-                     to_segment(q0, p0, d1, a), to_segment(q1, p0, d1, a)});
+    return distance_between_segments(p0, p1, q0, q1);
 }
 
 Vec3 minimum_image(Vec3 r, double lx, double lz) {

@@ -113,8 +113,8 @@ void CellList::build(const FiberSet& fibers) {
         m_wrap_x[k] = xw;
         m_wrap_z[k] = zw;
         const int ix = std::min(static_cast<int>(xw / m_cell_size[0]), m_cells[0] - 1);
-        const int iy = std::clamp(static_cast<int>((m_mid_y[k] - m_origin[1]) / m_cell_size[1]),
-                                  0, m_cells[1] - 1);
+        const int iy = std::clamp(static_cast<int>((m_mid_y[k] - m_origin[1]) / m_cell_size[1]), 0,
+                                  m_cells[1] - 1);
         const int iz = std::min(static_cast<int>(zw / m_cell_size[2]), m_cells[2] - 1);
         const int c = (iz * m_cells[1] + iy) * m_cells[0] + ix;
         m_cell_of[k] = c;
@@ -179,10 +179,10 @@ void CellList::build(const FiberSet& fibers) {
                         // Ids ascend within a cell: start after k (pairs are kept once, j > k).
                         const BinnedMidpoint* first = m_sorted.data() + m_cell_start[nc];
                         const BinnedMidpoint* last = m_sorted.data() + m_cell_start[nc + 1];
-                        first = std::upper_bound(first, last, k,
-                                                 [](int key, const BinnedMidpoint& m) {
-                                                     return key < m.id;
-                                                 });
+                        first =
+                            std::upper_bound(first, last, k, [](int key, const BinnedMidpoint& m) {
+                                return key < m.id;
+                            });
                         for (const BinnedMidpoint* m = first; m != last; ++m) {
                             const int j = m->id;
                             double ex = m->x + shift_x - xk;

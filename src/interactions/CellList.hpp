@@ -65,7 +65,7 @@ class CellList {
     int m_built_segments = -1;
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< midpoints at the last build
     std::array<int, 3> m_cells{1, 1, 1};
-    std::array<double, 3> m_origin{};   ///< lower corner of the binned region (y can extend)
+    std::array<double, 3> m_origin{}; ///< lower corner of the binned region (y can extend)
     std::array<double, 3> m_cell_size{};
     std::vector<double> m_mid_x, m_mid_y, m_mid_z; ///< segment midpoints (unwrapped)
     std::vector<double> m_wrap_x, m_wrap_z;        ///< midpoints wrapped into the box
@@ -75,9 +75,9 @@ class CellList {
         int id;
     };
     std::vector<BinnedMidpoint> m_sorted;
-    std::vector<int> m_cell_of;      ///< cell of each segment
-    std::vector<int> m_cell_start;   ///< CSR offsets, cells + 1
-    std::vector<int> m_cell_next;    ///< fill cursor of the counting sorts
+    std::vector<int> m_cell_of;    ///< cell of each segment
+    std::vector<int> m_cell_start; ///< CSR offsets, cells + 1
+    std::vector<int> m_cell_next;  ///< fill cursor of the counting sorts
     std::vector<std::vector<SegmentPair>> m_thread_pairs;
     std::vector<SegmentPair> m_pairs;
 };

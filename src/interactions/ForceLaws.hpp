@@ -1,7 +1,9 @@
 #pragma once
 /// \file ForceLaws.hpp
 /// The force laws of the interactions, each a small evaluator (HOOMD EvaluatorPair style,
-/// LAMMPS granular sub-models) that the one pair loop in Interactions.cpp calls.
+/// LAMMPS granular sub-models: normal, tangential and friction parts composed per contact) that
+/// the one pair loop in Interactions.cpp calls. A new law is a new evaluator here and its
+/// choice in the constructor of Interactions.
 ///
 /// Units: a TOTAL force is in the fiber force unit times length, rho (pi d^2/4) gamma_dot^2 L^2
 /// (the fiber equation's force per unit length times a length share); a force in
@@ -9,6 +11,7 @@
 /// Lengths in L, velocities in gamma_dot L. See docs/interactions.md.
 
 #include "core/Parameters.hpp"
+#include "core/Vec3.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,8 +26,8 @@ inline double viscous_to_fiber_force(double reynolds, double slenderness) {
     return 1.0 / (reynolds * 0.25 * std::numbers::pi * slenderness * slenderness);
 }
 
-/// Hydrodynamic force scale 6 pi eta d^2 gamma_dot in the fiber unit: 24 / Re (DESIGN.md
-/// section 2; independent of r_p because both scale with d^2).
+/// Hydrodynamic force scale 6 pi eta d^2 gamma_dot in the fiber unit: 24 / Re
+/// (docs/design.md section 2; independent of r_p because both scale with d^2).
 inline double hydrodynamic_force_scale(double reynolds, double slenderness) {
     return 6.0 * std::numbers::pi * slenderness * slenderness *
            viscous_to_fiber_force(reynolds, slenderness);
@@ -35,8 +38,17 @@ inline double friction_load_scale(double reynolds, double slenderness, double sh
     return hydrodynamic_force_scale(reynolds, slenderness) / shear_rate;
 }
 
+/// The lubrication range d/4 in diameters: the gap below which the correction acts.
+inline constexpr double lubrication_range_in_diameters = 0.25;
+
+/// Axis distance d + d/4 below which two segments interact (lubrication range; contact, at
+/// d + h_r, is inside it), L. The neighbour search and the pair loop use this one value.
+inline double interaction_range(const FiberParams& fibers) {
+    return (1.0 + lubrication_range_in_diameters) * fibers.diameter();
+}
+
 /// Hertz normal law |F_n| = F_ref (|delta| / ell)^(3/2) for delta = h - h_r <= 0.
-/// Default (DESIGN.md 4.5): F_ref = K 6 pi eta d^2 gamma_dot, ell = h_r (rate independent).
+/// Default (docs/design.md 4.5): F_ref = K 6 pi eta d^2 gamma_dot, ell = h_r (rate independent).
 /// Option "paper" (seed eq. hertz): F_ref = F0, ell = L = 1.
 struct HertzNormalLaw {
     double reference_force = 0.0; ///< F_ref, fiber unit times L
@@ -93,8 +105,7 @@ struct FrictionLaw {
         } else if (contact.friction == "none") {
             law.kind = Kind::none;
         } else {
-            throw std::invalid_argument("contact.friction: unknown law '" + contact.friction +
-                                        "'");
+            throw std::invalid_argument("contact.friction: unknown law '" + contact.friction + "'");
         }
         law.coefficient = contact.friction_coefficient;
         law.load_scale = friction_load_scale(reynolds, fibers.slenderness(), contact.shear_rate);
@@ -145,12 +156,58 @@ struct FrictionLaw {
     }
 };
 
+/// Cundall-Strack tangential spring with a Coulomb cap (the "linear history" tangential model
+/// of LAMMPS's granular sub-models): the spring xi (L) of a contact is carried from step to
+/// step, rotated onto the current tangent plane keeping its length, and advanced by the
+/// tangential relative velocity times dt; F_t = -k_t xi with k_t = ratio x the normal law's
+/// tangent stiffness. Beyond the traction limit mu |F_n| the contact slips: F_t sits on the
+/// limit and xi shrinks to -F_t / k_t. Forces in the fiber unit times L.
+struct TangentialSpringLaw {
+    double stiffness_ratio = 2.0 / 7.0; ///< k_t / k_n (contact.tangential_stiffness)
+
+    static TangentialSpringLaw from(const ContactParams& contact) {
+        return {contact.tangential_stiffness};
+    }
+
+    struct Result {
+        Vec3 force;  ///< F_t on a (b gets -F_t)
+        Vec3 spring; ///< xi after this step, to keep for the next
+    };
+    /// old_spring: xi of the last step (nullptr for a new contact); normal: unit normal from b
+    /// to a; relative_velocity: v_a - v_b at the contact points (gamma_dot L); dt in 1 /
+    /// gamma_dot; normal_stiffness: d|F_n|/d|delta|; traction_limit: mu |F_n|.
+    Result evaluate(const Vec3* old_spring, const Vec3& normal, const Vec3& relative_velocity,
+                    double dt, double normal_stiffness, double traction_limit) const {
+        Vec3 spring;
+        if (old_spring != nullptr) {
+            // Rotate the old spring into the current tangent plane, keeping its length.
+            const Vec3 old = *old_spring;
+            spring = old - dot(old, normal) * normal;
+            const double len = norm(spring);
+            if (len > 0.0) {
+                spring *= norm(old) / len;
+            }
+        }
+        const Vec3& vrel = relative_velocity;
+        spring += (vrel - dot(vrel, normal) * normal) * dt;
+        const double kt = stiffness_ratio * normal_stiffness;
+        Vec3 tangential = -kt * spring;
+        const double magnitude = norm(tangential);
+        if (magnitude > traction_limit) {
+            // Slip: the force sits on the Coulomb limit and the spring shrinks to match.
+            tangential *= magnitude > 0.0 ? traction_limit / magnitude : 0.0;
+            spring = kt > 0.0 ? tangential * (-1.0 / kt) : Vec3{};
+        }
+        return {tangential, spring};
+    }
+};
+
 /// Lubrication correction of Lindstrom and Uesaka (2008), seed eqs. lub1, lub2 and the min
 /// rule. All coefficients C give a TOTAL force F = -C hdot on the pair (fiber unit times L per
 /// gamma_dot L), hdot the relative normal velocity of the closest points.
 struct LubricationLaw {
     bool enabled = true;
-    bool theory = false;       ///< "theory": exact lubrication limits; "paper": seed formulas
+    bool theory = false; ///< "theory": exact lubrication limits; "paper": seed formulas
     double reynolds = 0.1;
     double slenderness = 1.0 / 16.0; ///< r_p = d/L
     double diameter = 1.0 / 16.0;    ///< d, L
@@ -166,14 +223,14 @@ struct LubricationLaw {
         } else if (lub.prefactors == "theory") {
             law.theory = true;
         } else {
-            throw std::invalid_argument("lubrication.prefactors: unknown value '" +
-                                        lub.prefactors + "'");
+            throw std::invalid_argument("lubrication.prefactors: unknown value '" + lub.prefactors +
+                                        "'");
         }
         law.reynolds = reynolds;
         law.slenderness = fibers.slenderness();
         law.diameter = fibers.diameter();
         law.roughness = contact.roughness * fibers.diameter();
-        law.range = 0.25 * fibers.diameter();
+        law.range = lubrication_range_in_diameters * fibers.diameter();
         return law;
     }
 

@@ -1,6 +1,6 @@
 #include "interactions/Interactions.hpp"
 
-#include "interactions/SegmentGeometry.hpp"
+#include "fibers/SegmentGeometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,14 +17,16 @@ namespace {
 /// the interaction range along a straight fiber (|i - j| - 1 segments of length ds between
 /// them must exceed d + d/4), and neighbours share a node.
 int same_fiber_separation(const FiberParams& fibers) {
-    const double range = 1.25 * fibers.diameter();
+    const double range = interaction_range(fibers);
     const int gap_segments = static_cast<int>(std::ceil(range / fibers.segment_length()));
     return std::max(2, gap_segments + 1);
 }
 
 /// Length share of point p of a fiber of np points (ds, ds/2 at the ends): its mass, since
 /// the mass per unit length is 1 in the fiber unit.
-double length_share(int p, int np, double ds) { return (p == 0 || p == np - 1) ? 0.5 * ds : ds; }
+double length_share(int p, int np, double ds) {
+    return (p == 0 || p == np - 1) ? 0.5 * ds : ds;
+}
 
 /// A unit vector normal to u (for coincident axes, where the separation has no direction).
 Vec3 any_normal(const Vec3& u) {
@@ -38,23 +40,22 @@ Vec3 any_normal(const Vec3& u) {
 Interactions::Interactions(const Parameters& params, std::array<double, 3> box, double skin)
     : m_box(box), m_diameter(params.fibers.diameter()),
       m_roughness(params.contact.roughness * params.fibers.diameter()),
-      m_range(1.25 * params.fibers.diameter()),
-      m_tangential_ratio(params.contact.tangential_stiffness),
+      m_range(fibershear::interaction_range(params.fibers)),
       m_normal(HertzNormalLaw::from(params.contact, params.fibers, params.flow.reynolds)),
+      m_tangential(TangentialSpringLaw::from(params.contact)),
       m_friction(FrictionLaw::from(params.contact, params.fibers, params.flow.reynolds)),
       m_lubrication(LubricationLaw::from(params.lubrication, params.contact, params.fibers,
                                          params.flow.reynolds)),
       m_wall(WallLaw::from(params.walls, params.fibers, params.flow.reynolds)),
-      m_cells(box, 1.25 * params.fibers.diameter(), same_fiber_separation(params.fibers),
-              skin),
-      m_skin(skin) {}
+      m_cells(box, m_range, same_fiber_separation(params.fibers), skin), m_skin(skin) {}
 
 void Interactions::set_contact_history(std::vector<ContactRecord> history) {
     // Stable: springs of one fiber pair keep their stored order, so a restart matches them
     // exactly as the uninterrupted run does.
-    std::stable_sort(history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
-        return p.fiber_a != q.fiber_a ? p.fiber_a < q.fiber_a : p.fiber_b < q.fiber_b;
-    });
+    std::stable_sort(
+        history.begin(), history.end(), [](const ContactRecord& p, const ContactRecord& q) {
+            return p.fiber_a != q.fiber_a ? p.fiber_a < q.fiber_a : p.fiber_b < q.fiber_b;
+        });
     m_history = std::move(history);
 }
 
@@ -130,9 +131,8 @@ void Interactions::NeighbourList::append(const NeighbourList& other) {
 
 // Out of line on purpose: the one instance of the exact kernel for the steps that rebuild and
 // those that do not, so that both give the same bits whatever the compiler contracts.
-[[gnu::noinline]] bool Interactions::evaluate_pair(const FiberSet& fibers, int point_a,
-                                                   int point_b, const Vec3& shift,
-                                                   Candidate& c) const {
+[[gnu::noinline]] bool Interactions::evaluate_pair(const FiberSet& fibers, int point_a, int point_b,
+                                                   const Vec3& shift, Candidate& c) const {
     const int np = fibers.points_per_fiber();
     const int last = np - 2;
     const auto& X = fibers.position;
@@ -251,9 +251,8 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                     const int b = pair.second + pair.second / per_fiber;
                     const auto ua = static_cast<std::size_t>(a);
                     const auto ub = static_cast<std::size_t>(b);
-                    const Vec3 shift =
-                        m_cells.image_shift(0.5 * (X.get(ua) + X.get(ua + 1)),
-                                            0.5 * (X.get(ub) + X.get(ub + 1)));
+                    const Vec3 shift = m_cells.image_shift(0.5 * (X.get(ua) + X.get(ua + 1)),
+                                                           0.5 * (X.get(ub) + X.get(ub + 1)));
                     block_a[j] = a;
                     block_b[j] = b;
                     block_sx[j] = shift.x;
@@ -311,7 +310,8 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         for (int t = 0; t < nthreads; ++t) {
             const NeighbourList& part = m_thread_verlet[t];
             for (std::size_t k = 0; k < part.size(); ++k) {
-                const std::size_t e = m_fiber_offset[static_cast<std::size_t>(part.point_a[k] / np)]++;
+                const std::size_t e =
+                    m_fiber_offset[static_cast<std::size_t>(part.point_a[k] / np)]++;
                 m_verlet.point_a[e] = part.point_a[k];
                 m_verlet.point_b[e] = part.point_b[k];
                 m_verlet.shift_x[e] = part.shift_x[k];
@@ -330,9 +330,15 @@ void Interactions::select_contacts() {
     std::sort(m_selected.begin(), m_selected.end(), [this](int p, int q) {
         const Candidate& a = m_candidates[p];
         const Candidate& b = m_candidates[q];
-        if (a.fiber_a != b.fiber_a) return a.fiber_a < b.fiber_a;
-        if (a.fiber_b != b.fiber_b) return a.fiber_b < b.fiber_b;
-        if (a.segment_a != b.segment_a) return a.segment_a < b.segment_a;
+        if (a.fiber_a != b.fiber_a) {
+            return a.fiber_a < b.fiber_a;
+        }
+        if (a.fiber_b != b.fiber_b) {
+            return a.fiber_b < b.fiber_b;
+        }
+        if (a.segment_a != b.segment_a) {
+            return a.segment_a < b.segment_a;
+        }
         return a.segment_b < b.segment_b;
     });
     // Merge minima that are one contact: a minimum at a node seen from both of its segments,
@@ -382,16 +388,16 @@ void Interactions::match_history(double ds) {
         }
         const double la = (c.segment_a + c.s) * ds;
         const double lb = (c.segment_b + c.t) * ds;
-        const auto lower = std::lower_bound(
-            m_history.begin(), m_history.end(), c,
-            [](const ContactRecord& r, const Candidate& key) {
-                return r.fiber_a != key.fiber_a ? r.fiber_a < key.fiber_a : r.fiber_b < key.fiber_b;
-            });
+        const auto lower = std::lower_bound(m_history.begin(), m_history.end(), c,
+                                            [](const ContactRecord& r, const Candidate& key) {
+                                                return r.fiber_a != key.fiber_a
+                                                           ? r.fiber_a < key.fiber_a
+                                                           : r.fiber_b < key.fiber_b;
+                                            });
         double best = std::numeric_limits<double>::infinity();
         int best_index = -1;
-        for (auto it = lower; it != m_history.end() && it->fiber_a == c.fiber_a &&
-                              it->fiber_b == c.fiber_b;
-             ++it) {
+        for (auto it = lower;
+             it != m_history.end() && it->fiber_a == c.fiber_a && it->fiber_b == c.fiber_b; ++it) {
             const auto index = static_cast<std::size_t>(it - m_history.begin());
             const double da = std::abs(it->location_a - la);
             const double db = std::abs(it->location_b - lb);
@@ -502,29 +508,14 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         const bool in_contact = delta < 0.0;
         if (in_contact) {
             fn = m_normal.force(delta);
-            Vec3 spring;
-            if (m_matched[k] >= 0) {
-                // Rotate the old spring into the current tangent plane, keeping its length.
-                const Vec3 old = m_history[static_cast<std::size_t>(m_matched[k])].spring;
-                spring = old - dot(old, normal) * normal;
-                const double len = norm(spring);
-                if (len > 0.0) {
-                    spring *= norm(old) / len;
-                }
-            }
+            const Vec3* old_spring = m_matched[k] >= 0
+                                         ? &m_history[static_cast<std::size_t>(m_matched[k])].spring
+                                         : nullptr;
             const Vec3 va = (1.0 - s) * V.get(split.a0) + s * V.get(split.a1);
             const Vec3 vb = (1.0 - t) * V.get(split.b0) + t * V.get(split.b1);
-            const Vec3 vrel = va - vb;
-            spring += (vrel - dot(vrel, normal) * normal) * dt;
-            const double kt = m_tangential_ratio * m_normal.stiffness(delta);
-            Vec3 tangential = -kt * spring;
-            const double limit = m_friction.traction_limit(fn);
-            const double magnitude = norm(tangential);
-            if (magnitude > limit) {
-                // Slip: the force sits on the Coulomb limit and the spring shrinks to match.
-                tangential *= magnitude > 0.0 ? limit / magnitude : 0.0;
-                spring = kt > 0.0 ? tangential * (-1.0 / kt) : Vec3{};
-            }
+            const auto [tangential, spring] =
+                m_tangential.evaluate(old_spring, normal, va - vb, dt, m_normal.stiffness(delta),
+                                      m_friction.traction_limit(fn));
             ft = norm(tangential);
             mu = m_friction.kind == FrictionLaw::Kind::none ? 0.0 : m_friction.mu(fn);
             contact = fn * normal + tangential;
@@ -537,8 +528,10 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         Vec3 branch = m_centers[c.fiber_a] - m_centers[c.fiber_b];
         branch.x -= m_box[0] * std::round(branch.x / m_box[0]);
         branch.z -= m_box[2] * std::round(branch.z / m_box[2]);
-        m_pairs[k] = PairForce{c.fiber_a, c.fiber_b, contact, lubrication, branch, fn, ft, mu,
-                               in_contact ? -delta / m_diameter : 0.0, in_contact};
+        m_pairs[k] = PairForce{c.fiber_a,   c.fiber_b, contact,
+                               lubrication, branch,    fn,
+                               ft,          mu,        in_contact ? -delta / m_diameter : 0.0,
+                               in_contact};
     }
     for (const Split& sp : m_splits) {
         m_point_damping[sp.a0] = 0.0;

@@ -1,13 +1,16 @@
 #pragma once
 /// \file Interactions.hpp
 /// Fiber-fiber interactions (lubrication correction, Hertz contact, Coulomb friction with a
-/// Cundall-Strack spring) and fiber-wall repulsion (Morse), DESIGN.md section 3 and section 4
-/// points 5, 6, 9; the laws are in ForceLaws.hpp, the units and choices in docs/interactions.md.
+/// Cundall-Strack spring) and fiber-wall repulsion (Morse), docs/design.md section 3 and
+/// section 4 points 5, 6, 9; the laws are in ForceLaws.hpp, the units and choices in
+/// docs/interactions.md.
 ///
-/// One step: cell list over segments -> closest points of every candidate segment pair ->
-/// keep one contact per local minimum of the distance between two fibers -> forces per contact
-/// (in parallel, into per-contact slots) -> added to the points in a fixed order (so the result
-/// does not depend on the thread count) -> wall forces per point.
+/// One step: neighbour list (cell list over segments; with a skin, a Verlet list of the pairs
+/// within range + skin, kept until a point has moved by half the skin) -> branch-free distance
+/// of every listed pair, the exact closest points of those within range -> keep one contact
+/// per local minimum of the distance between two fibers -> forces per contact (in parallel,
+/// into per-contact slots) -> added to the points in a fixed order (so the result does not
+/// depend on the thread count) -> wall forces per point.
 
 #include "core/Parameters.hpp"
 #include "fibers/FiberSet.hpp"
@@ -20,7 +23,7 @@
 
 namespace fibershear {
 
-/// Per-step diagnostics of the interactions (DESIGN.md section 4 point 6, section 6).
+/// Per-step diagnostics of the interactions (docs/design.md section 4 point 6, section 6).
 struct InteractionDiagnostics {
     double mu_avg = 0.0;             ///< mean mu over the active contacts (0 if none)
     double friction_ratio = 0.0;     ///< sum |F_t| / sum |F_n| over the contacts (0 if none)
@@ -34,7 +37,7 @@ struct InteractionDiagnostics {
 /// The friction spring of one contact, kept from step to step while the contact lasts: a
 /// plain record so that checkpoints can write and read it. Key: (fiber_a, fiber_b, location).
 struct ContactRecord {
-    int fiber_a = 0;         ///< fiber_a <= fiber_b
+    int fiber_a = 0; ///< fiber_a <= fiber_b
     int fiber_b = 0;
     double location_a = 0.0; ///< arclength of the contact point on fiber a, in [0, 1] L
     double location_b = 0.0; ///< arclength of the contact point on fiber b, in [0, 1] L
@@ -67,6 +70,7 @@ class Interactions {
     void set_contact_history(std::vector<ContactRecord> history);
 
     const HertzNormalLaw& normal_law() const { return m_normal; }
+    const TangentialSpringLaw& tangential_law() const { return m_tangential; }
     const FrictionLaw& friction_law() const { return m_friction; }
     const LubricationLaw& lubrication_law() const { return m_lubrication; }
     const WallLaw& wall_law() const { return m_wall; }
@@ -125,8 +129,8 @@ class Interactions {
     double m_diameter;
     double m_roughness;
     double m_range;
-    double m_tangential_ratio;
     HertzNormalLaw m_normal;
+    TangentialSpringLaw m_tangential;
     FrictionLaw m_friction;
     LubricationLaw m_lubrication;
     WallLaw m_wall;
@@ -135,7 +139,7 @@ class Interactions {
 
     // Verlet list over the cell list (docs/interactions.md, "One step").
     NeighbourList m_verlet;
-    bool m_verlet_active = false;       ///< m_verlet is the list (else all cell-list pairs)
+    bool m_verlet_active = false; ///< m_verlet is the list (else all cell-list pairs)
     bool m_rebuilt = false;
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
     std::vector<NeighbourList> m_thread_verlet;
@@ -143,8 +147,8 @@ class Interactions {
     std::vector<std::vector<Candidate>> m_thread_candidates;
 
     std::vector<Candidate> m_candidates; ///< the segment pairs at a local minimum within range
-    std::vector<int> m_selected;       ///< indices into m_candidates, one per contact
-    std::vector<int> m_matched;        ///< per contact: index into m_history or -1
+    std::vector<int> m_selected;         ///< indices into m_candidates, one per contact
+    std::vector<int> m_matched;          ///< per contact: index into m_history or -1
     std::vector<Vec3> m_centers;
     std::vector<PairForce> m_pairs;
     std::vector<Split> m_splits;

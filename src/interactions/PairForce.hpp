@@ -1,7 +1,7 @@
 #pragma once
 /// \file PairForce.hpp
 /// The record of one interacting pair of fibers (one local minimum of their distance) in one
-/// step, for diagnostics and for the pair part of the stress (DESIGN.md section 4, point 3).
+/// step, for diagnostics and for the pair part of the stress (docs/design.md section 4, point 3).
 
 #include "core/Vec3.hpp"
 

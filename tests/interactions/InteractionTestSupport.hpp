@@ -44,7 +44,9 @@ inline Vec3 aligned_direction(std::mt19937_64& rng, double spread) {
 }
 
 /// Parameters at the paper's defaults (Re 0.1, AR 16, 17 points, eps_r 0.05, K 100).
-inline Parameters default_parameters() { return Parameters{}; }
+inline Parameters default_parameters() {
+    return Parameters{};
+}
 
 /// Sum over all points of interaction_force times the length share: the total force.
 inline Vec3 total_interaction_force(const FiberSet& fibers) {

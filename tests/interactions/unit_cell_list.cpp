@@ -1,7 +1,7 @@
 // The cell list finds exactly the pairs of an all-pairs search, each once, in the same order
 // whatever the thread count, with minimum image in x and z and none in y.
+#include "fibers/SegmentGeometry.hpp"
 #include "interactions/CellList.hpp"
-#include "interactions/SegmentGeometry.hpp"
 
 #include "InteractionTestSupport.hpp"
 
@@ -57,8 +57,8 @@ std::set<std::pair<int, int>> brute_force(const Config& c, double reach, double 
             Vec3 shift{-c.box[0] * std::round((mj.x - mi.x) / c.box[0]), 0.0,
                        -c.box[2] * std::round((mj.z - mi.z) / c.box[2])};
             if (by_distance) {
-                const auto g = closest_points(seg(i, 0), seg(i, 1), seg(j, 0) + shift,
-                                              seg(j, 1) + shift);
+                const auto g =
+                    closest_points(seg(i, 0), seg(i, 1), seg(j, 0) + shift, seg(j, 1) + shift);
                 if (g.distance < cutoff) {
                     out.insert({i, j});
                 }
@@ -77,12 +77,12 @@ TEST(CellList, EqualsAllPairsOnRandomConfigurations) {
     const double cutoff = 1.25 * d;
     const double reach = cutoff + 1.0 / 16.0; // straight fibers: every segment is ds long
     int seed = 1;
-    for (const auto& box : {std::array<double, 3>{3.0, 2.0, 3.0},
-                            std::array<double, 3>{1.6, 3.0, 1.2},
-                            std::array<double, 3>{0.5, 1.0, 4.0}}) {
+    for (const auto& box :
+         {std::array<double, 3>{3.0, 2.0, 3.0}, std::array<double, 3>{1.6, 3.0, 1.2},
+          std::array<double, 3>{0.5, 1.0, 4.0}}) {
         for (bool aligned : {false, true}) {
-            Config c = random_config(aligned ? 150 : 60, box, static_cast<std::uint64_t>(seed++),
-                                     aligned);
+            Config c =
+                random_config(aligned ? 150 : 60, box, static_cast<std::uint64_t>(seed++), aligned);
             CellList cells(box, cutoff, 3);
             cells.build(c.fibers);
             const auto& pairs = cells.pairs();

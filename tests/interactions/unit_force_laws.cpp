@@ -19,7 +19,7 @@ Parameters paper_case() {
 } // namespace
 
 TEST(ForceScales, DerivedCoefficients) {
-    // DESIGN.md section 2: a force in eta gamma_dot L^2 is 1 / (Re (pi/4) r_p^2) fiber units.
+    // docs/design.md section 2: a force in eta gamma_dot L^2 is 1 / (Re (pi/4) r_p^2) fiber units.
     const double rp = 1.0 / 16.0;
     EXPECT_NEAR(viscous_to_fiber_force(0.1, rp), 256.0 * 4.0 / (0.1 * pi), 1e-9);
     // 6 pi eta d^2 gamma_dot = 6 pi r_p^2 (eta gamma_dot L^2) = 24 / Re fiber units.
@@ -39,7 +39,7 @@ TEST(HertzLaw, RateIndependentStiffness) {
     EXPECT_NEAR(law.force(-0.25 * hr), 3000.0, 1e-9);
     EXPECT_EQ(law.force(0.0), 0.0);
     EXPECT_EQ(law.force(1e-3), 0.0);
-    // Independent of Gamma (DESIGN.md 4.5).
+    // Independent of Gamma (docs/design.md 4.5).
     Parameters q = p;
     q.contact.shear_rate = 1000.0;
     EXPECT_EQ(HertzNormalLaw::from(q.contact, q.fibers, q.flow.reynolds).force(-0.25 * hr),
@@ -156,7 +156,7 @@ TEST(LubricationLaw, TheoryPrefactorsAreTheReynoldsLimits) {
         for (double sa : {0.1, 0.7, 1.0}) {
             const double exact = 6.0 * pi * a * a / (h * sa) * conv;
             EXPECT_NEAR(theory.crossed(h, sa), exact, 1e-10 * exact);
-            // The paper writes 12 where theory has 6: a factor 2 (DESIGN.md 4.9).
+            // The paper writes 12 where theory has 6: a factor 2 (docs/design.md 4.9).
             EXPECT_NEAR(paper.crossed(h, sa) / theory.crossed(h, sa), 2.0, 1e-14);
         }
     }
@@ -166,7 +166,7 @@ TEST(LubricationLaw, TheoryPrefactorsAreTheReynoldsLimits) {
         EXPECT_NEAR(theory.parallel_per_length(h), exact, 1e-10 * exact);
     }
     // As h -> 0 the paper's A1 term is the theory's law with a = d instead of d/2:
-    // ratio 2^(-3/2) (DESIGN.md 4.9); A2 h/a adds a relative 1e-8 * A2/A1 at h/a = 1e-8.
+    // ratio 2^(-3/2) (docs/design.md 4.9); A2 h/a adds a relative 1e-8 * A2/A1 at h/a = 1e-8.
     const double tiny = 1e-8 * a;
     EXPECT_NEAR(paper.parallel_per_length(tiny) / theory.parallel_per_length(tiny),
                 std::pow(2.0, -1.5), 1e-7);
@@ -225,16 +225,16 @@ TEST(LubricationLaw, CorrectionMinRuleFloorAndRange) {
     EXPECT_EQ(paper.correction(0.25 * d, 1.0, ds), 0.0);
     EXPECT_EQ(paper.correction(0.3 * d, 1.0, ds), 0.0);
     EXPECT_NEAR(paper.correction(0.25 * d * (1 - 1e-9), 1.0, ds), 0.0, 1e-4);
-    // Stiffness (DESIGN.md quotes C dt m^-1 of 20-50 at h_r): with m^-1 = 1/ds for a pair at
+    // Stiffness (docs/design.md quotes C dt m^-1 of 20-50 at h_r): with m^-1 = 1/ds for a pair at
     // the middle of two interior segments, (c2(h_r) - c2(d/4)) 1e-4 16 = 18.9.
     const double cdt = paper.correction(hr, 1.0, ds) * 1e-4 / ds;
     EXPECT_NEAR(cdt, (c2(hr) - c2(d / 4)) * 1e-4 * 16.0, 1e-9);
     EXPECT_GT(cdt, 15.0);
     Parameters off = paper_case();
     off.lubrication.enabled = false;
-    EXPECT_EQ(LubricationLaw::from(off.lubrication, off.contact, off.fibers, 0.1)
-                  .correction(h, 1.0, ds),
-              0.0);
+    EXPECT_EQ(
+        LubricationLaw::from(off.lubrication, off.contact, off.fibers, 0.1).correction(h, 1.0, ds),
+        0.0);
 }
 
 TEST(WallLaw, MorseForceIsMinusGradientAndRepulsiveOnly) {

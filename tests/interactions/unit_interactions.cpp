@@ -9,8 +9,8 @@
 #include <omp.h>
 
 #include <cmath>
-#include <numbers>
 #include <limits>
+#include <numbers>
 #include <random>
 
 using namespace fibershear;
@@ -18,9 +18,9 @@ using namespace fibershear;
 namespace {
 
 constexpr double pi = std::numbers::pi;
-constexpr double d = 1.0 / 16.0;      // diameter at AR 16
-constexpr double ds = 1.0 / 16.0;     // 17 points
-constexpr double hr = 0.05 * d;       // roughness height
+constexpr double d = 1.0 / 16.0;  // diameter at AR 16
+constexpr double ds = 1.0 / 16.0; // 17 points
+constexpr double hr = 0.05 * d;   // roughness height
 constexpr double re = 0.1;
 const std::array<double, 3> box{4.0, 2.0, 4.0};
 
@@ -30,8 +30,10 @@ Parameters no_walls() {
     return p;
 }
 
-/// Hertz force by hand: K (24/Re) (|delta|/h_r)^1.5 (DESIGN.md 4.5, K = 100).
-double hertz(double delta) { return 100.0 * 24.0 / re * std::pow(-delta / hr, 1.5); }
+/// Hertz force by hand: K (24/Re) (|delta|/h_r)^1.5 (docs/design.md 4.5, K = 100).
+double hertz(double delta) {
+    return 100.0 * 24.0 / re * std::pow(-delta / hr, 1.5);
+}
 
 /// Fiber a along x through (x0, 1, 2); fiber b along z through (xb, 1 + y_offset, 2 + zb).
 FiberSet crossing(double xa, double xb, double y_offset, double zb = 0.0) {
@@ -59,9 +61,9 @@ TEST(Interactions, NodeContactCountedOnce) {
     Interactions inter(p, box);
     // Crossing at a node of a and a node of b (four segment pairs meet), at a node of a only,
     // at mid-segments, and near (1e-13 from) a node: always one contact with the Hertz force.
-    for (const auto& [xa, zb] : {std::pair{0.0, 0.0}, std::pair{0.0, 0.5 * ds},
-                                 std::pair{0.5 * ds, 0.5 * ds}, std::pair{1e-13, -1e-13},
-                                 std::pair{0.3 * ds, 0.0}}) {
+    for (const auto& [xa, zb] :
+         {std::pair{0.0, 0.0}, std::pair{0.0, 0.5 * ds}, std::pair{0.5 * ds, 0.5 * ds},
+          std::pair{1e-13, -1e-13}, std::pair{0.3 * ds, 0.0}}) {
         FiberSet f = crossing(xa, 0.0, offset, zb);
         inter.compute(f, 1e-4);
         ASSERT_EQ(inter.pairs().size(), 1u) << xa << " " << zb;
@@ -561,7 +563,7 @@ double pressed_contact_overlap(double stiffness, double dt, double load) {
 } // namespace
 
 TEST(Interactions, HertzContactStabilityLimitBracketsTheEstimate) {
-    // DESIGN.md 4.5: the explicit Hertz spring is stable for omega dt < 2, omega^2 = 2k / M
+    // docs/design.md 4.5: the explicit Hertz spring is stable for omega dt < 2, omega^2 = 2k / M
     // (M = 2 ds per fiber: the local mode of the two points of a crossing segment), with
     // k = 1.5 F^(1/3) F_ref^(2/3) / h_r at load F, F_ref = K 24/Re. The undamped first touch
     // overshoots to |delta|/h_r = (2.5 F/F_ref)^(2/3), where k is 2.5^(1/3) = 1.36 times the

@@ -1,5 +1,5 @@
 // Closest points of two segments against brute force, and every degenerate case.
-#include "interactions/SegmentGeometry.hpp"
+#include "fibers/SegmentGeometry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -164,8 +164,8 @@ TEST(SegmentGeometry, BranchFreeDistanceIsTheExactOneFromAbove) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const auto fast = [](const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
-        return segment_distance_squared(a0.x, a0.y, a0.z, a1.x, a1.y, a1.z, b0.x, b0.y, b0.z,
-                                        b1.x, b1.y, b1.z);
+        return segment_distance_squared(a0.x, a0.y, a0.z, a1.x, a1.y, a1.z, b0.x, b0.y, b0.z, b1.x,
+                                        b1.y, b1.z);
     };
     for (int trial = 0; trial < 2000; ++trial) {
         const Vec3 a0{u(rng), u(rng), u(rng)};
@@ -194,8 +194,7 @@ TEST(SegmentGeometry, BranchFreeDistanceIsTheExactOneFromAbove) {
         const double tolerance = kind == 1 || kind == 2 ? 1e-6 * length : 1e-12;
         EXPECT_NEAR(std::sqrt(f2), g.distance, tolerance) << "trial " << trial;
         // Never below the true distance: its points lie on the segments.
-        EXPECT_GE(std::sqrt(f2), brute_force_distance(a0, a1, b0, b1) - 1e-9)
-            << "trial " << trial;
+        EXPECT_GE(std::sqrt(f2), brute_force_distance(a0, a1, b0, b1) - 1e-9) << "trial " << trial;
     }
     // A zero-length segment is left to the exact kernel.
     EXPECT_LT(fast({0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}), 0.0);

@@ -5,6 +5,8 @@
 /// points. Lengths in L. Algorithm: Ericson, Real-Time Collision Detection (2005), sec. 5.1.9,
 /// with a canonical choice for parallel segments (the middle of their common projection) so
 /// that the flat distance of parallel fibers gives one well-defined point per segment pair.
+/// The one segment-distance kernel of the code: the placement (fibers) and the pair loop
+/// (interactions) both use it.
 
 #include "core/Vec3.hpp"
 
@@ -15,20 +17,22 @@ namespace fibershear {
 
 /// Closest points P_a = a0 + s (a1 - a0) and P_b = b0 + t (b1 - b0) of two segments.
 struct SegmentClosestPoints {
-    double s = 0.0;       ///< parameter on segment a, in [0, 1] (exactly 0 or 1 when clamped)
-    double t = 0.0;       ///< parameter on segment b, in [0, 1] (exactly 0 or 1 when clamped)
-    Vec3 point_a;         ///< P_a, L
-    Vec3 point_b;         ///< P_b, L
-    Vec3 separation;      ///< P_a - P_b, L
-    double distance = 0.0;///< |P_a - P_b|, L
-    bool parallel = false;///< both of nonzero length and parallel to |sin alpha| <= 1e-6
+    double s = 0.0;          ///< parameter on segment a, in [0, 1] (exactly 0 or 1 when clamped)
+    double t = 0.0;          ///< parameter on segment b, in [0, 1] (exactly 0 or 1 when clamped)
+    Vec3 point_a;            ///< P_a, L
+    Vec3 point_b;            ///< P_b, L
+    Vec3 separation;         ///< P_a - P_b, L
+    double distance = 0.0;   ///< |P_a - P_b|, L
+    bool parallel = false;   ///< both of nonzero length and parallel to |sin alpha| <= 1e-6
     bool degenerate = false; ///< at least one segment of (nearly) zero length: a point
-    double overlap = 0.0; ///< parallel only: length of the common projection on a's axis, L
-    double sin_angle = 0.0; ///< |sin alpha| of the angle between the two directions
+    double overlap = 0.0;    ///< parallel only: length of the common projection on a's axis, L
+    double sin_angle = 0.0;  ///< |sin alpha| of the angle between the two directions
 };
 
 namespace detail {
-inline double clamp01(double x) { return std::clamp(x, 0.0, 1.0); }
+inline double clamp01(double x) {
+    return std::clamp(x, 0.0, 1.0);
+}
 } // namespace detail
 
 /// Closest points of segments [a0, a1] and [b0, b1] (positions in L).
@@ -105,15 +109,32 @@ inline SegmentClosestPoints closest_points(const Vec3& a0, const Vec3& a1, const
     return out;
 }
 
+/// Distance of segments [a0, a1] and [b0, b1] (L) to round-off also when they are nearly
+/// parallel: closest_points() takes the middle of the common projection below |sin alpha| =
+/// 1e-6, within |sin alpha| times the length of the minimum, which is attained at an end of one
+/// segment to O(alpha^2); the four end-to-segment distances (true distances between points of
+/// the segments) complete the answer.
+inline double distance_between_segments(const Vec3& a0, const Vec3& a1, const Vec3& b0,
+                                        const Vec3& b1) {
+    const auto to_segment = [](const Vec3& x, const Vec3& origin, const Vec3& end) {
+        const Vec3 d = end - origin;
+        const double dd = dot(d, d);
+        const double u = dd > 0.0 ? detail::clamp01(dot(x - origin, d) / dd) : 0.0;
+        return norm(x - (origin + u * d));
+    };
+    return std::min({closest_points(a0, a1, b0, b1).distance, to_segment(a0, b0, b1),
+                     to_segment(a1, b0, b1), to_segment(b0, a0, a1), to_segment(b1, a0, a1)});
+}
+
 /// Squared distance of segments [a0, a1] and [b0, b1] (coordinates in L), branch free so that
 /// a loop over pairs vectorises: s from the unconstrained minimum (0 for parallel segments),
 /// t the clamped projection of P_a(s) on b, s the clamped projection of P_b(t) on a. Points on
 /// both segments, so never below the exact distance; equal to it up to round-off, and within
 /// |sin alpha| of the segment length of it for nearly parallel segments. Negative (an "I do
 /// not know") if a segment has (nearly) zero length.
-inline double segment_distance_squared(double a0x, double a0y, double a0z, double a1x,
-                                       double a1y, double a1z, double b0x, double b0y,
-                                       double b0z, double b1x, double b1y, double b1z) {
+inline double segment_distance_squared(double a0x, double a0y, double a0z, double a1x, double a1y,
+                                       double a1z, double b0x, double b0y, double b0z, double b1x,
+                                       double b1y, double b1z) {
     const double d1x = a1x - a0x;
     const double d1y = a1y - a0y;
     const double d1z = a1z - a0z;
