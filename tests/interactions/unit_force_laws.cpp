@@ -125,6 +125,37 @@ TEST(FrictionLaw, ConstantAndNone) {
     EXPECT_THROW(FrictionLaw::from(p.contact, p.fibers, p.flow.reynolds), std::invalid_argument);
 }
 
+TEST(TangentialSpringLaw, SticksRotatesAndSlipsOntoTheCoulombLimit) {
+    const TangentialSpringLaw law{0.5};
+    const Vec3 n{0.0, 1.0, 0.0};
+    const double dt = 1e-3;
+    const double kn = 40.0;
+    const double kt = 0.5 * kn;
+    // New contact, stick: xi = v_t dt (the normal part of v is dropped), F_t = -k_t xi.
+    const auto fresh = law.evaluate(nullptr, n, {2.0, 5.0, -1.0}, dt, kn, 1.0);
+    EXPECT_DOUBLE_EQ(fresh.spring.x, 2.0 * dt);
+    EXPECT_DOUBLE_EQ(fresh.spring.y, 0.0);
+    EXPECT_DOUBLE_EQ(fresh.spring.z, -1.0 * dt);
+    EXPECT_DOUBLE_EQ(fresh.force.x, -kt * 2.0 * dt);
+    EXPECT_DOUBLE_EQ(fresh.force.z, kt * dt);
+    // An old spring with a normal part is rotated onto the tangent plane, keeping its length.
+    const Vec3 old{3e-3, 4e-3, 0.0};
+    const auto rotated = law.evaluate(&old, n, {}, dt, kn, 1.0);
+    EXPECT_NEAR(norm(rotated.spring), norm(old), 1e-18);
+    EXPECT_DOUBLE_EQ(rotated.spring.y, 0.0);
+    EXPECT_GT(rotated.spring.x, 0.0);
+    // Slip: |F_t| on the limit, the spring shrunk to -F_t / k_t.
+    const double limit = 0.01;
+    const auto slip = law.evaluate(&old, n, {10.0, 0.0, 0.0}, dt, kn, limit);
+    EXPECT_NEAR(norm(slip.force), limit, 1e-15);
+    EXPECT_NEAR(slip.spring.x, -slip.force.x / kt, 1e-18);
+    EXPECT_LT(slip.force.x, 0.0);
+    // No friction: no force, no spring.
+    const auto none = law.evaluate(&old, n, {10.0, 0.0, 0.0}, dt, kn, 0.0);
+    EXPECT_EQ(norm(none.force), 0.0);
+    EXPECT_EQ(norm(none.spring), 0.0);
+}
+
 TEST(LubricationLaw, PaperFormulas) {
     const Parameters p = paper_case();
     const auto law = LubricationLaw::from(p.lubrication, p.contact, p.fibers, p.flow.reynolds);
