@@ -8,6 +8,7 @@
 #include "fibers/FiberSet.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -42,11 +43,17 @@ class CellList {
     const std::vector<SegmentPair>& pairs() const { return m_pairs; }
 
     /// Minimum-image shift to add to b so that it is nearest to a (x and z only).
-    Vec3 image_shift(const Vec3& a, const Vec3& b) const;
+    Vec3 image_shift(const Vec3& a, const Vec3& b) const {
+        return {-m_box[0] * std::round((b.x - a.x) / m_box[0]), 0.0,
+                -m_box[2] * std::round((b.z - a.z) / m_box[2])};
+    }
 
     /// Cells per direction of the last build.
     std::array<int, 3> cells() const { return m_cells; }
     double cutoff() const { return m_cutoff; }
+    /// Midpoint distance within which the last build listed a pair: cutoff + longest segment at
+    /// that build + skin, L.
+    double reach() const { return m_cutoff + m_built_longest + m_skin; }
     int min_separation() const { return m_min_separation; }
 
   private:
@@ -58,7 +65,7 @@ class CellList {
     int m_built_segments = -1;
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< midpoints at the last build
     std::array<int, 3> m_cells{1, 1, 1};
-    std::array<double, 3> m_origin{};   ///< lower corner of the binned region (y can extend)
+    std::array<double, 3> m_origin{}; ///< lower corner of the binned region (y can extend)
     std::array<double, 3> m_cell_size{};
     std::vector<double> m_mid_x, m_mid_y, m_mid_z; ///< segment midpoints (unwrapped)
     std::vector<double> m_wrap_x, m_wrap_z;        ///< midpoints wrapped into the box
@@ -68,9 +75,9 @@ class CellList {
         int id;
     };
     std::vector<BinnedMidpoint> m_sorted;
-    std::vector<int> m_cell_of;      ///< cell of each segment
-    std::vector<int> m_cell_start;   ///< CSR offsets, cells + 1
-    std::vector<int> m_cell_next;    ///< fill cursor of the counting sorts
+    std::vector<int> m_cell_of;    ///< cell of each segment
+    std::vector<int> m_cell_start; ///< CSR offsets, cells + 1
+    std::vector<int> m_cell_next;  ///< fill cursor of the counting sorts
     std::vector<std::vector<SegmentPair>> m_thread_pairs;
     std::vector<SegmentPair> m_pairs;
 };

@@ -1,13 +1,16 @@
 #pragma once
 /// \file Interactions.hpp
 /// Fiber-fiber interactions (lubrication correction, Hertz contact, Coulomb friction with a
-/// Cundall-Strack spring) and fiber-wall repulsion (Morse), DESIGN.md section 3 and section 4
-/// points 5, 6, 9; the laws are in ForceLaws.hpp, the units and choices in docs/interactions.md.
+/// Cundall-Strack spring) and fiber-wall repulsion (Morse), docs/design.md section 3 and
+/// section 4 points 5, 6, 9; the laws are in ForceLaws.hpp, the units and choices in
+/// docs/interactions.md.
 ///
-/// One step: cell list over segments -> closest points of every candidate segment pair ->
-/// keep one contact per local minimum of the distance between two fibers -> forces per contact
-/// (in parallel, into per-contact slots) -> added to the points in a fixed order (so the result
-/// does not depend on the thread count) -> wall forces per point.
+/// One step: neighbour list (cell list over segments; with a skin, a Verlet list of the pairs
+/// within range + skin, kept until a point has moved by half the skin) -> branch-free distance
+/// of every listed pair, the exact closest points of those within range -> keep one contact
+/// per local minimum of the distance between two fibers -> forces per contact (in parallel,
+/// into per-contact slots) -> added to the points in a fixed order (so the result does not
+/// depend on the thread count) -> wall forces per point.
 
 #include "core/Parameters.hpp"
 #include "fibers/FiberSet.hpp"
@@ -21,7 +24,7 @@
 
 namespace fibershear {
 
-/// Per-step diagnostics of the interactions (DESIGN.md section 4 point 6, section 6).
+/// Per-step diagnostics of the interactions (docs/design.md section 4 point 6, section 6).
 struct InteractionDiagnostics {
     double mu_avg = 0.0;             ///< mean mu over the active contacts (0 if none)
     double friction_ratio = 0.0;     ///< sum |F_t| / sum |F_n| over the contacts (0 if none)
@@ -35,7 +38,7 @@ struct InteractionDiagnostics {
 /// The friction spring of one contact, kept from step to step while the contact lasts: a
 /// plain record so that checkpoints can write and read it. Key: (fiber_a, fiber_b, location).
 struct ContactRecord {
-    int fiber_a = 0;         ///< fiber_a <= fiber_b
+    int fiber_a = 0; ///< fiber_a <= fiber_b
     int fiber_b = 0;
     double location_a = 0.0; ///< arclength of the contact point on fiber a, in [0, 1] L
     double location_b = 0.0; ///< arclength of the contact point on fiber b, in [0, 1] L
@@ -74,12 +77,21 @@ class Interactions {
     void set_contact_history(std::vector<ContactRecord> history);
 
     const HertzNormalLaw& normal_law() const { return m_normal; }
+    const TangentialSpringLaw& tangential_law() const { return m_tangential; }
     const FrictionLaw& friction_law() const { return m_friction; }
     const LubricationLaw& lubrication_law() const { return m_lubrication; }
     const WallLaw& wall_law() const { return m_wall; }
     /// Axis distance d + d/4 below which a pair of segments interacts, L.
     double interaction_range() const { return m_range; }
     const CellList& cell_list() const { return m_cells; }
+    /// Whether the last compute() rebuilt the neighbour list (cell list and Verlet list).
+    bool rebuilt() const { return m_rebuilt; }
+    /// Number of segment pairs compute() evaluates between rebuilds: with a skin, the cell-list
+    /// pairs whose segments were within interaction_range() + skin at the last rebuild; without
+    /// one (or in a box too small for it), all cell-list pairs.
+    std::size_t neighbour_pair_count() const {
+        return m_verlet_active ? m_verlet.size() : m_cells.pairs().size();
+    }
 
   private:
     /// A segment pair after the closest-point kernel.
@@ -89,7 +101,6 @@ class Interactions {
         bool parallel;
         Vec3 separation; ///< P_a - P_b with b's minimum image
         Vec3 shift;      ///< minimum-image shift added to fiber b's points
-        bool keep;
     };
     /// Where a contact's force goes: the two points of each segment and their weights.
     struct Split {
@@ -100,7 +111,21 @@ class Interactions {
         Vec3 force;     ///< total force on a (b gets -force)
     };
 
-    void evaluate_candidates(const FiberSet& fibers);
+    /// Segment pairs as structure of arrays: the first point of each segment and the
+    /// minimum-image shift added to b's points (x, z; fixed between rebuilds).
+    struct NeighbourList {
+        std::vector<int> point_a, point_b;
+        std::vector<double> shift_x, shift_z;
+        std::size_t size() const { return point_a.size(); }
+        void clear();
+        void push(int a, int b, double sx, double sz);
+        void append(const NeighbourList& other);
+    };
+
+    bool update_neighbours(const FiberSet& fibers);
+    void evaluate_candidates(const FiberSet& fibers, bool rebuilt);
+    bool evaluate_pair(const FiberSet& fibers, int point_a, int point_b, const Vec3& shift,
+                       Candidate& out) const;
     void select_contacts();
     void match_history(double ds);
     void evaluate_contacts(const FiberSet& fibers, const PointArrays& lub_velocity, double dt);
@@ -112,16 +137,26 @@ class Interactions {
     double m_roughness;
     std::vector<double> m_point_mass; ///< per point of a fiber; empty: the length shares
     double m_range;
-    double m_tangential_ratio;
     HertzNormalLaw m_normal;
+    TangentialSpringLaw m_tangential;
     FrictionLaw m_friction;
     LubricationLaw m_lubrication;
     WallLaw m_wall;
     CellList m_cells;
+    double m_skin;
 
-    std::vector<Candidate> m_candidates;
-    std::vector<int> m_selected;       ///< indices into m_candidates, one per contact
-    std::vector<int> m_matched;        ///< per contact: index into m_history or -1
+    // Verlet list over the cell list (docs/interactions.md, "One step").
+    NeighbourList m_verlet;
+    bool m_verlet_active = false; ///< m_verlet is the list (else all cell-list pairs)
+    bool m_rebuilt = false;
+    std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
+    std::vector<NeighbourList> m_thread_verlet;
+    std::vector<std::size_t> m_fiber_offset; ///< counting sort of the list by fiber a
+    std::vector<std::vector<Candidate>> m_thread_candidates;
+
+    std::vector<Candidate> m_candidates; ///< the segment pairs at a local minimum within range
+    std::vector<int> m_selected;         ///< indices into m_candidates, one per contact
+    std::vector<int> m_matched;          ///< per contact: index into m_history or -1
     std::vector<Vec3> m_centers;
     std::vector<PairForce> m_pairs;
     std::vector<Split> m_splits;
