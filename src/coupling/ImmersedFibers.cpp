@@ -78,12 +78,12 @@ ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
                                           params.section())
                        : std::vector<double>{}),
       m_solver(make_solver(params, reynolds, dt, scheme, m_fluid_mass)), m_spreader(grid) {
-    // The fluid's rotational inertia at a segment for the implicit rotlets: 1 / R_max, with
-    // R_max = max sum |grad delta|^2 / 4 = (max_a S1(a)) / (8 h^5) = 1 / (4 h^5) the largest
-    // response of (1/2) curl u at a point to its own rotlet per unit torque and time (S1(a) =
-    // sum_i phi'(i - a)^2 = 1.5 a^2/(1 - 3 a^2) + 0.5 <= 2 for the Roma kernel).
-    const double h = grid.dx();
-    m_rotational_inertia = 4.0 * h * h * h * h * h;
+    // The implicit scheme's rod rotation (thickness_correction): Jeffery's lambda for Cox's
+    // equivalent aspect ratio of the fiber.
+    if (scheme == CouplingScheme::implicit && params.rotational_coupling > 0.0) {
+        const double r = cox_equivalent_aspect_ratio(params.aspect_ratio);
+        m_jeffery_lambda = (r * r - 1.0) / (r * r + 1.0);
+    }
     m_relaxation = params.rotational_coupling;
     m_rotational = m_relaxation > 0.0;
     if (fibers.points_per_fiber() != params.points) {
@@ -101,7 +101,6 @@ ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
         m_fluid_rotation.resize(fibers.total_points());
     }
     m_force_increment.resize(fibers.total_points());
-    m_torque_increment.resize(fibers.total_points());
 }
 
 void ImmersedFibers::initialize(const VectorField& u) {
@@ -119,7 +118,6 @@ void ImmersedFibers::initialize(const VectorField& u) {
         f.coupling_force.set(p, Vec3{});
         f.rotation_force.set(p, Vec3{});
         f.coupling_torque.set(p, Vec3{});
-        f.segment_torque.set(p, Vec3{});
     }
     m_net_force = Vec3{};
 }
@@ -218,8 +216,7 @@ void ImmersedFibers::spread_prediction_force(VectorField& body_force) {
     FiberSet& f = m_fibers;
     check_wall_clearance(m_grid, f);
     const double t0 = omp_get_wtime();
-    m_spreader.spread(f.position, f.coupling_force, m_weight, body_force,
-                      m_rotational ? &f.coupling_torque : nullptr);
+    m_spreader.spread(f.position, f.coupling_force, m_weight, body_force);
     m_timers.spreading += omp_get_wtime() - t0;
 }
 
@@ -233,7 +230,7 @@ void ImmersedFibers::correct(const PredictionView& prediction, VectorField& corr
     if (m_rotational) {
         interpolate_with_rotation(m_grid, prediction, f.position, f.fluid_velocity,
                                   m_fluid_rotation);
-        rotational_increment();
+        thickness_correction();
     } else {
         interpolate(m_grid, prediction, f.position, f.fluid_velocity);
     }
@@ -256,56 +253,58 @@ void ImmersedFibers::correct(const PredictionView& prediction, VectorField& corr
         fz += m_weight[p] * f.coupling_force.z[p];
     }
     m_net_force = {fx, fy, fz};
-    m_spreader.spread(f.previous_position, m_force_increment, m_weight, correction,
-                      m_rotational ? &m_torque_increment : nullptr);
+    m_spreader.spread(f.previous_position, m_force_increment, m_weight, correction);
     m_timers.spreading += omp_get_wtime() - t2;
 }
 
-void ImmersedFibers::rotational_increment() {
+void ImmersedFibers::thickness_correction() {
     FiberSet& f = m_fibers;
     const int np = f.points_per_fiber();
     const int count = f.count();
     const double ds = f.segment_length();
-    const double inv_dt = 1.0 / m_dt;
-    const double beta = m_relaxation;
+    const double shortfall = 1.0 - m_jeffery_lambda;
 #pragma omp parallel for schedule(static)
     for (int fiber = 0; fiber < count; ++fiber) {
         const std::size_t base = f.index(fiber, 0);
-        for (int p = 0; p < np; ++p) {
-            m_torque_increment.set(base + static_cast<std::size_t>(p), Vec3{});
-            f.coupling_torque.set(base + static_cast<std::size_t>(p), Vec3{});
-            f.rotation_force.set(base + static_cast<std::size_t>(p), Vec3{});
+        // The fiber's axis p (end to end) and centre, and the rigid rotation of the predicted
+        // flow at its points about the centre, across p: omega_line = p x sum w s (U - U_c) /
+        // sum w s^2 (s the distance along p), the rotation of the material line.
+        Vec3 centre{};
+        Vec3 mean_velocity{};
+        Vec3 mean_rotation{};
+        double total = 0.0;
+        for (int q = 0; q < np; ++q) {
+            const std::size_t k = base + static_cast<std::size_t>(q);
+            const double w = point_weight(q, np) * ds;
+            centre += w * f.position.get(k);
+            mean_velocity += w * f.fluid_velocity.get(k);
+            mean_rotation += w * m_fluid_rotation.get(k);
+            total += w;
         }
-        for (int k = 0; k + 1 < np; ++k) {
-            const std::size_t a = base + static_cast<std::size_t>(k);
-            const std::size_t b = a + 1;
-            const Vec3 d = f.position.get(b) - f.position.get(a);
-            const double length = norm(d);
-            const Vec3 t = d / length;
-            // The predicted flow's rotation of the segment (its points' velocities) against
-            // its local rotation (1/2) curl u* across the segment (no twist): the rotational
-            // slip that the segment's rotlet removes (docs/fibers.md).
-            const Vec3 spin =
-                cross(t, f.fluid_velocity.get(b) - f.fluid_velocity.get(a)) / length;
-            const Vec3 fluid = 0.5 * (m_fluid_rotation.get(a) + m_fluid_rotation.get(b));
-            const Vec3 slip = spin - fluid + dot(fluid, t) * t;
-            // The explicit scheme's couple, N = beta I s / dt with the segment's own moment of
-            // inertia, from the predicted flow: not accumulated, since a rotlet whose support
-            // holds the segment's points turns them with the fluid and cannot remove the slip
-            // it measures (docs/fibers.md).
-            const double ma = m_weight[a], mb = m_weight[b];
-            const double inertia = ma * mb / (ma + mb) * ds * ds;
-            const Vec3 total = (beta * inertia * inv_dt) * slip;
-            const Vec3 applied = total - f.segment_torque.get(a);
-            f.segment_torque.set(a, total);
-            m_torque_increment.add(a, 0.5 * applied);
-            m_torque_increment.add(b, 0.5 * applied);
-            f.coupling_torque.add(a, 0.5 * total);
-            f.coupling_torque.add(b, 0.5 * total);
-            // The fiber feels -N as the couple +Q at b, -Q at a (l t x Q = -N).
-            const Vec3 couple = cross(t, total) / length;
-            f.rotation_force.add(b, couple / m_weight[b]);
-            f.rotation_force.add(a, -1.0 * couple / m_weight[a]);
+        centre = centre / total;
+        mean_velocity = mean_velocity / total;
+        mean_rotation = mean_rotation / total;
+        Vec3 axis = f.position.get(base + static_cast<std::size_t>(np - 1)) - f.position.get(base);
+        axis = axis / norm(axis);
+        Vec3 moment{};
+        double inertia = 0.0;
+        for (int q = 0; q < np; ++q) {
+            const std::size_t k = base + static_cast<std::size_t>(q);
+            const double w = point_weight(q, np) * ds;
+            const double s = dot(f.position.get(k) - centre, axis);
+            moment += (w * s) * (f.fluid_velocity.get(k) - mean_velocity);
+            inertia += w * s * s;
+        }
+        const Vec3 line = cross(axis, moment) / inertia;
+        // The strain's share of it: the material line turns at Omega + (E p - (p E p) p), a
+        // rod of equivalent aspect ratio r_e at Omega + lambda (E p - (p E p) p) (Jeffery
+        // 1922), lambda = (r_e^2 - 1)/(r_e^2 + 1). The points are given the rod's rotation.
+        const Vec3 fluid = mean_rotation - dot(mean_rotation, axis) * axis;
+        const Vec3 strain = line - fluid;
+        const Vec3 correction = -shortfall * strain;
+        for (int q = 0; q < np; ++q) {
+            const std::size_t k = base + static_cast<std::size_t>(q);
+            f.fluid_velocity.add(k, cross(correction, f.position.get(k) - centre));
         }
     }
 }

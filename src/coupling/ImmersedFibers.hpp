@@ -99,10 +99,11 @@ class ImmersedFibers {
     /// fibers feel) from the rotational slip of every segment.
     /// Reads m_fluid_rotation, which advance() interpolated with the velocity.
     void rotational_coupling();
-    /// The implicit scheme's rotational coupling: per segment, the increment of its torque
-    /// that removes the share beta of the rotational slip of the predicted flow, N += dN;
-    /// fills m_torque_increment (per point) and rotation_force (the couples of the total N).
-    void rotational_increment();
+    /// The implicit scheme's rod rotation (docs/fibers.md, "Hydrodynamic thickness"): turns
+    /// the predicted velocity J u* at every fiber's points (fluid_velocity) from the material
+    /// line's rotation to Jeffery's rod of Cox's equivalent aspect ratio, removing the share
+    /// 1 - lambda of the strain's part of the rotation. Reads m_fluid_rotation.
+    void thickness_correction();
 
     StaggeredGrid m_grid;
     FiberSet& m_fibers;
@@ -111,8 +112,7 @@ class ImmersedFibers {
     std::vector<double> m_fluid_mass; ///< implicit: local fluid mass per point (fiber units)
     FiberSolver m_solver;
     PointArrays m_force_increment;    ///< implicit: dF of the step, per unit fiber mass
-    PointArrays m_torque_increment;   ///< implicit: dN of the step per point (rotlets)
-    double m_rotational_inertia = 0.0; ///< implicit: the fluid's, per segment (fluid units)
+    double m_jeffery_lambda = 1.0; ///< implicit: (r_e^2 - 1)/(r_e^2 + 1); 1 = material line
     Spreader m_spreader;
     std::vector<double> m_weight;
     bool m_rotational = false;

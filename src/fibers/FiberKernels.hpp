@@ -17,7 +17,10 @@
 ///   X_ss = X_sss = 0 (eq. BC). The operator is translation and rotation invariant, so it
 ///   carries no net force or torque.
 
+#include "core/Error.hpp"
+
 #include <cmath>
+#include <string>
 #include <numbers>
 
 namespace fibershear {
@@ -30,6 +33,18 @@ inline double bending_coefficient(double bending_rigidity, double slenderness, d
 }
 
 /// Trapezoidal weight of point p of n, in units of ds: 1/2 at the ends, 1 inside.
+/// Cox (1971) equivalent ellipsoid aspect ratio of a cylinder of aspect ratio `aspect_ratio`
+/// (> 1): r_e = 1.24 AR / sqrt(ln AR), the large-AR slender-body result that sets the Jeffery
+/// period of a rigid rod. 11.92 at AR = 16. Throws InputError for AR <= 1.
+inline double cox_equivalent_aspect_ratio(double aspect_ratio) {
+    if (!(aspect_ratio > 1.0)) {
+        throw InputError(
+            "equivalent aspect ratio: the Cox formula needs an aspect ratio > 1, got " +
+            std::to_string(aspect_ratio));
+    }
+    return 1.24 * aspect_ratio / std::sqrt(std::log(aspect_ratio));
+}
+
 inline double point_weight(int p, int n) {
     return (p == 0 || p == n - 1) ? 0.5 : 1.0;
 }

@@ -19,7 +19,6 @@ FiberSet::FiberSet(int fiber_count, int points_per_fiber)
     interaction_force.resize(n);
     rotation_force.resize(n);
     coupling_torque.resize(n);
-    segment_torque.resize(n);
     tension.assign(static_cast<std::size_t>(fiber_count) * (points_per_fiber - 1), 0.0);
 }
 

@@ -76,10 +76,6 @@ class FiberSet {
     /// two points of each segment; zero when fibers.rotational_coupling is off). Recomputed
     /// every step before the fiber solve reads it, so not part of a checkpoint.
     PointArrays rotation_force;
-    /// Implicit coupling: the torque N_k of segment k (points k, k+1) on the fluid, stored at
-    /// entry k of the fiber (the last entry of each fiber unused, zero); coupling_torque holds
-    /// half of each adjacent segment's at each point.
-    PointArrays segment_torque;
     std::vector<double> tension; ///< T on the half-points, (N_p - 1) per fiber
 
   private:

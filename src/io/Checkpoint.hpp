@@ -53,7 +53,7 @@ namespace fibershear {
 
 /// The checkpoint layout this build writes and reads. Bump it whenever the set, the meaning or
 /// the shape of the datasets that Model/Simulation store changes.
-inline constexpr std::int64_t k_checkpoint_format_version = 3;
+inline constexpr std::int64_t k_checkpoint_format_version = 2;
 
 /// FNV-1a 64-bit hash of `bytes` (the checksum stored per dataset).
 std::uint64_t fnv1a64(std::span<const std::byte> bytes);

@@ -6,15 +6,6 @@
 
 namespace fibershear {
 
-double cox_equivalent_aspect_ratio(double aspect_ratio) {
-    if (!(aspect_ratio > 1.0)) {
-        throw InputError(
-            "equivalent aspect ratio: the Cox formula needs an aspect ratio > 1, got " +
-            std::to_string(aspect_ratio));
-    }
-    return 1.24 * aspect_ratio / std::sqrt(std::log(aspect_ratio));
-}
-
 namespace {
 
 /// The mean over all fibers of value(f) (0 for an empty set), summed in parallel.

@@ -7,14 +7,13 @@
 #include "core/Vec3.hpp"
 #include "fibers/FiberSet.hpp"
 
+#include "fibers/FiberKernels.hpp"
+
 #include <cmath>
 
 namespace fibershear {
 
-/// Cox (1971) equivalent ellipsoid aspect ratio of a cylinder of aspect ratio `aspect_ratio`
-/// (> 1): r_e = 1.24 AR / sqrt(ln AR), the large-AR slender-body result that sets the Jeffery
-/// period of a rigid rod. 11.92 at AR = 16. Our choice of AR_e for the orbit constant.
-double cox_equivalent_aspect_ratio(double aspect_ratio);
+// cox_equivalent_aspect_ratio: fibers/FiberKernels.hpp.
 
 /// Orbit-constant kernel (seed paper; reference/benchmarks.md): for a unit vector p,
 /// C = |tan theta_z| (r_e^2 cos^2 theta_y + sin^2 theta_y)^(1/2) / r_e with theta_z the angle

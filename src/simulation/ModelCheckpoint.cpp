@@ -22,7 +22,6 @@ std::vector<std::pair<const char*, PointArrays FiberSet::*>> fiber_arrays() {
             {"previous_fluid_velocity", &FiberSet::previous_fluid_velocity},
             {"coupling_force", &FiberSet::coupling_force},
             {"coupling_torque", &FiberSet::coupling_torque},
-            {"segment_torque", &FiberSet::segment_torque},
             {"interaction_force", &FiberSet::interaction_force}};
 }
 

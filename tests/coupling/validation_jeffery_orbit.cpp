@@ -19,6 +19,7 @@
 // dt = 5e-4 gives an r_e 5 % larger, measured); r_e also depends on beta (9.5 at 0.25).
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/ImmersedFibers.hpp"
+#include "fibers/FiberKernels.hpp"
 #include "fluid/NavierStokes.hpp"
 #include "simulation/CoupledStep.hpp"
 
@@ -102,7 +103,7 @@ struct Orbit {
 };
 
 Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
-              double t_end = 50.0) {
+              double t_end = 50.0, double tolerance = 1e-2) {
     const double phi0 = 0.3;
     const std::vector<Sample> s = run_orbit(cells_per_length, phi0, t_end, 0.5, scheme, dt);
     // Passages through the gradient axis (phi = pi, 2 pi) are fast and sharp: half a period.
@@ -125,26 +126,30 @@ Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
                 scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt,
                 cells_per_length, o.period, o.r_e, o.width, o.error, t_end,
                 max_error(s, 1.05 * o.r_e, phi0), max_error(s, o.r_e / 1.05, phi0));
-    EXPECT_LT(o.error, 1e-2);
-    EXPECT_GT(max_error(s, 1.05 * o.r_e, phi0), 1e-2);
-    EXPECT_GT(max_error(s, o.r_e / 1.05, phi0), 1e-2);
+    EXPECT_LT(o.error, tolerance);
+    EXPECT_GT(max_error(s, 1.05 * o.r_e, phi0), tolerance);
+    EXPECT_GT(max_error(s, o.r_e / 1.05, phi0), tolerance);
     return o;
 }
 
 } // namespace
 
-TEST(JefferyOrbit, StiffFiberFollowsJefferysLawWithAWidthFixedInGridSpacings) {
-    const Orbit fine = measure(8, CouplingScheme::implicit, 2e-3, 80.0);
-    const Orbit coarse = measure(6, CouplingScheme::implicit, 2e-3, 80.0);
-    // A finite, rod-like r_e on both grids, and the same width in grid spacings (15 %).
-    EXPECT_GT(fine.r_e, 3.0);
-    EXPECT_GT(coarse.r_e, 3.0);
-    EXPECT_NEAR(fine.width / coarse.width, 1.0, 0.15);
+TEST(JefferyOrbit, ImplicitSchemeRotatesAsCoxsEquivalentRod) {
+    // The implicit coupling turns each fiber as Jeffery's rod of Cox's equivalent aspect ratio
+    // of fibers.aspect_ratio (16: r_e = 11.92), on any grid (docs/fibers.md). Measured: period
+    // 75.47 and 75.27, r_e = 11.93 and 11.90 at L = 8 and 6 dx; the angle law with the
+    // measured r_e to 0.010 and 0.013 rad over t = 90 (r_e 5 % off: 2.1 rad). Tolerances: r_e
+    // within 1 % of Cox's, the angle law to 0.02 rad.
+    const double cox = cox_equivalent_aspect_ratio(16.0);
+    for (int cells : {8, 6}) {
+        const Orbit o = measure(cells, CouplingScheme::implicit, 2e-3, 90.0, 0.02);
+        EXPECT_NEAR(o.r_e / cox, 1.0, 0.01) << cells;
+    }
 }
 
 TEST(JefferyOrbit, ImplicitSchemePeriodDoesNotDependOnDt) {
-    const Orbit coarse = measure(8, CouplingScheme::implicit, 2e-3, 80.0);
-    const Orbit fine = measure(8, CouplingScheme::implicit, 1e-3, 80.0);
+    const Orbit coarse = measure(8, CouplingScheme::implicit, 2e-3, 90.0, 0.02);
+    const Orbit fine = measure(8, CouplingScheme::implicit, 1e-3, 90.0, 0.02);
     EXPECT_NEAR(fine.period / coarse.period, 1.0, 0.02);
 }
 
