@@ -439,8 +439,9 @@ std::vector<KeySpec> make_key_specs() {
         "fibers.bending_rigidity", "-", "> 0", "B~ = EI / (eta gamma_dot L^4)"));
     keys.push_back(real_key<fibers, &FiberParams::rotational_coupling, up_to_0_75>(
         "fibers.rotational_coupling", "-", "in [0, 0.75]",
-        "share beta of a segment's rotational slip relative to (1/2) curl u removed per step; "
-        "0 = fibers rotate as material lines (docs/fibers.md)"));
+        "> 0: rigid fibers flip in Jeffery orbits (implicit coupling: as Jeffery's rod of "
+        "Cox's equivalent aspect ratio; explicit: the share beta of a segment's rotational "
+        "slip removed per step); 0 = fibers rotate as material lines (docs/fibers.md)"));
     keys.push_back(choice_key<fibers, &FiberParams::placement>(
         "fibers.placement", "placement at fibers.volume_fraction: nearly flow-aligned on a "
                             "jittered lattice, or random sequential addition within "

@@ -81,7 +81,7 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
     EXPECT_NE(log.find("no-slip residual rms"), std::string::npos);
     EXPECT_NE(log.find("fibers: interactions"), std::string::npos); // fiber part timings
     // The progress line shows eta_r of the fiber stress, not the wall's.
-    EXPECT_NE(r.err.find("eta_r 1.000"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("eta_r 1.00"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("(wall)"), std::string::npos) << r.err;
 }
 

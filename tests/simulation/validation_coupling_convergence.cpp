@@ -6,9 +6,16 @@
 // stiff fiber (B~ = 1) in the shear plane of a 2 x 2 x 1.5 L box, started at phi0 = 0.3 from
 // the gradient axis; the stress Sigma_xy (symmetric part, rotlets included) sampled every
 // strain 0.05 from 0.25 (after the disturbance flow's start-up) is fitted by
-// A sin^2 phi cos^2 phi (Batchelor 1970). Measured A V per fiber: implicit 0.6910, 0.6914,
-// 0.6915 at dt = 1e-4, 5e-5, 2.5e-5 (window to strain 1); explicit 0.1705 at 1e-4, a quarter:
-// the penalty model's dt_c / (dt + dt_c) = 0.28 with dt_c = 3.8e-5.
+// A sin^2 phi cos^2 phi (Batchelor 1970). Measured A V per fiber (window to strain 1):
+// implicit 0.6752 and 0.6754 at dt = 1e-4 and 5e-5; explicit 0.1705 at 1e-4, a quarter: the
+// penalty model's dt_c / (dt + dt_c) = 0.28 with dt_c = 3.8e-5.
+//
+// Batchelor's slender-body stresslet with his O(eps^2) corrections, eps = 1/ln(2 r):
+// A V = (pi/6) eps (1 + 0.64 eps)/(1 - 1.5 eps) + 1.659 eps^3. The immersed-boundary line's
+// extensional resistance is that of its kernel, not of the nominal d = dx: its hydrodynamic
+// diameter lies between the kernel's core, 2 dx, and its support, 3 dx, so r between 16/3 and
+// 8 on this grid, A V in [0.584, 0.890]. (The rotation follows Cox's r_e of the nominal AR 16
+// by construction: validation_jeffery_orbit; docs/fibers.md, "Hydrodynamic thickness".)
 #include "coupling/SingleFiberStress.hpp"
 
 #include <gtest/gtest.h>
@@ -27,7 +34,13 @@ TEST(CouplingConvergence, SingleFiberStressDoesNotDependOnDtOrReBelowOne) {
     const double fine = stress_amplitude(CouplingScheme::implicit, 5e-5, 0.1, 0.75);
     const double stokes = stress_amplitude(CouplingScheme::implicit, 1e-4, 0.01, 0.75);
     const double seed = stress_amplitude(CouplingScheme::explicit_, 1e-4, 0.1, 0.75);
-    // Converged within 3 % between dt and dt/2 (measured 0.06 %) ...
+    const auto batchelor = [](double r) {
+        const double eps = 1.0 / std::log(2.0 * r);
+        return M_PI / 6.0 * eps * (1.0 + 0.64 * eps) / (1.0 - 1.5 * eps) + 1.659 * eps * eps * eps;
+    };
+    EXPECT_GT(coarse, batchelor(8.0));
+    EXPECT_LT(coarse, batchelor(16.0 / 3.0));
+    // Converged within 3 % between dt and dt/2 (measured 0.03 %) ...
     EXPECT_NEAR(fine / coarse, 1.0, 0.03);
     // ... and the Stokes limit: inertia is negligible at Re = 0.1, so Re = 0.01 gives the same
     // stress within 3 %.

@@ -186,7 +186,7 @@ namespace {
 /// Surface gap h of two fibers along z (axis distance of their centres minus d), in d, with
 /// lubrication on or off, every 500 steps up to strain 1. The shear squeezes them: fiber 0
 /// upstream-above, fiber 1 downstream-below, on the compressional axis (45 degrees).
-std::vector<double> squeeze_gaps(bool lubrication) {
+std::vector<double> squeeze_gaps(bool lubrication, const char* scheme = "implicit") {
     const double d = 1.0 / 16.0;
     const double cx = 0.6 * d;  // half the centre offset along x
     const double cy = 0.55 * d; // half the offset along y: kinematically the gap closes to 0.1 d
@@ -194,9 +194,11 @@ std::vector<double> squeeze_gaps(bool lubrication) {
     std::snprintf(text, sizeof text,
                   "[domain]\nsize = [1.5, 1.0, 1.5]\ncells = [24, 16, 24]\n"
                   "[time]\ndt = 1e-4\nstrain = 1.0\n[lubrication]\nenabled = %s\n"
+                  "[coupling]\nscheme = \"%s\"\n"
                   "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n"
                   "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n",
-                  lubrication ? "true" : "false", 0.75 - cx, 0.5 + cy, 0.75 + cx, 0.5 - cy);
+                  lubrication ? "true" : "false", scheme, 0.75 - cx, 0.5 + cy, 0.75 + cx,
+                  0.5 - cy);
     Model model(parse_config(text));
     const FiberSet& f = model.suspension()->fibers();
     std::vector<double> gaps;
@@ -210,14 +212,31 @@ std::vector<double> squeeze_gaps(bool lubrication) {
     return gaps;
 }
 
+TEST(Interactions, LubricationBarelySlowsTheApproachWithTheImplicitCoupling) {
+    // The same squeeze with the default implicit coupling: the massless fibers pass the
+    // lubrication forces to the fluid, where the two fibers' kernels (1.1 dx apart) overlap
+    // and the equal and opposite forces largely cancel. Measured minimum gap 0.1050 d with
+    // lubrication against 0.1000 d without (0.146 against 0.100 with the explicit coupling,
+    // below): the correction acts, in the right direction, but weakly (a known limitation,
+    // docs/interactions.md).
+    const std::vector<double> with = squeeze_gaps(true);
+    const std::vector<double> without = squeeze_gaps(false);
+    const double min_with = *std::min_element(with.begin(), with.end());
+    const double min_without = *std::min_element(without.begin(), without.end());
+    EXPECT_GT(min_with, min_without + 0.003);
+    EXPECT_LT(min_with, min_without + 0.02);
+}
+
 TEST(Interactions, FlowSqueezedParallelFibersApproachSlowerWithLubrication) {
+    // The explicit coupling, whose light fibers answer the lubrication force with their own
+    // inertia: the law's effect in flow.
     // Two fibers along z, offset 1.2 d in x and 1.1 d in y (gap 0.63 d): the shear brings them
     // together and past each other; without any interaction force the gap would close to
     // 0.1 d. The lubrication correction acts only below h = d/4; the IBM's own resistance acts
     // at every gap. Measured (strain 1.4): identical runs until the gap reaches d/4 (strain
     // 0.55), then a minimum gap of 0.146 d with lubrication against 0.100 d without.
-    const std::vector<double> with = squeeze_gaps(true);
-    const std::vector<double> without = squeeze_gaps(false);
+    const std::vector<double> with = squeeze_gaps(true, "explicit");
+    const std::vector<double> without = squeeze_gaps(false, "explicit");
     std::size_t closest = 0;
     for (std::size_t k = 0; k < with.size(); ++k) {
         std::printf("strain %.2f gap/d with %.4f without %.4f\n", 0.05 * static_cast<double>(k + 1),

@@ -1,7 +1,7 @@
 // The implicit coupling's single-fiber stress at the paper's resolution at three time steps,
 // dt = 1e-4, 5e-5 and 2.5e-5 (the Batchelor set-up of validation_coupling_convergence, to
 // strain 1), with the explicit scheme's growth with 1/dt beside it. Measured A V: implicit
-// 0.6910, 0.6914, 0.6915; explicit 0.1705 at 1e-4. Long: about 70 000 steps.
+// 0.6752 and 0.6754 at 1e-4 and 5e-5; explicit 0.1705 at 1e-4. Long: about 70 000 steps.
 #include "coupling/SingleFiberStress.hpp"
 
 #include <gtest/gtest.h>
