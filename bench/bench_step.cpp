@@ -48,8 +48,8 @@ std::string case_text(int scale, int scheme) {
     text += scheme == 2 ? "volume_fraction = 0.0\n" : "volume_fraction = 0.15\n";
     text += "[contact]\nshear_rate = 10\nroughness = 0.05\nfriction = \"load-dependent\"\n"
             "stiffness = 100\n";
-    text += scheme == 1 ? "[coupling]\nscheme = \"explicit\"\n"
-                        : "[coupling]\nscheme = \"implicit\"\n";
+    text +=
+        scheme == 1 ? "[coupling]\nscheme = \"explicit\"\n" : "[coupling]\nscheme = \"implicit\"\n";
     return text;
 }
 
@@ -110,8 +110,7 @@ void BM_ModelStep(benchmark::State& state) {
 
     const double cells = static_cast<double>(model.grid().cell_count());
     const long fibers = model.fiber_count();
-    const double points =
-        static_cast<double>(fibers) * model.parameters().fibers.points;
+    const double points = static_cast<double>(fibers) * model.parameters().fibers.points;
     state.counters["s_per_strain"] = per_step / model.parameters().time.dt;
     state.counters["cpu_s_per_strain"] = cpu_per_step / model.parameters().time.dt;
     state.counters["ns_per_cell"] = 1e9 * per_step / cells;

@@ -84,16 +84,13 @@ inline Triple wrapped(int first, int n) {
 
 /// Offset selector of each direction for a location: 0 on its own face direction, 1 else.
 /// (StaggeredGrid::offset(Loc, d) == 0 ? 0 : 1, as a constant expression.)
-template <Location Loc>
-constexpr int offset_choice(int d) {
-    const bool on_face = (Loc == Location::FaceX && d == 0) ||
-                         (Loc == Location::FaceY && d == 1) ||
+template <Location Loc> constexpr int offset_choice(int d) {
+    const bool on_face = (Loc == Location::FaceX && d == 0) || (Loc == Location::FaceY && d == 1) ||
                          (Loc == Location::FaceZ && d == 2);
     return on_face ? 0 : 1;
 }
 
-template <class View>
-inline double gather(const View& field, const PointStencil& s) {
+template <class View> inline double gather(const View& field, const PointStencil& s) {
     constexpr Location Loc = View::location;
     constexpr int ox = offset_choice<Loc>(0);
     constexpr int oy = offset_choice<Loc>(1);
@@ -168,8 +165,8 @@ inline double gather_with_gradient(const View& field, const PointStencil& s,
 /// included as in scatter.
 template <Location Loc>
 inline void scatter_with_gradient(Field<Loc>& field, const PointStencil& s,
-                                  const StencilDerivative& ds, double value, double gx,
-                                  double gy, double gz) {
+                                  const StencilDerivative& ds, double value, double gx, double gy,
+                                  double gz) {
     constexpr int ox = offset_choice<Loc>(0);
     constexpr int oy = offset_choice<Loc>(1);
     constexpr int oz = offset_choice<Loc>(2);
@@ -240,8 +237,7 @@ inline void scatter(Field<Loc>& field, const PointStencil& s, double value) {
 /// them: x first over every z-plane (ghost planes included, so the corners travel on), then z.
 /// Each stored face receives its ghost's sum once, in a fixed order. Serial: it is O(n^2)
 /// work (50 us at 80 x 128 x 80), less than what a parallel region costs on a loaded machine.
-template <Location Loc>
-void fold_ghosts(Field<Loc>& field) {
+template <Location Loc> void fold_ghosts(Field<Loc>& field) {
     const int ni = field.ni();
     const int nj = field.nj();
     const int nk = field.nk();
@@ -269,8 +265,7 @@ void fold_ghosts(Field<Loc>& field) {
 }
 
 /// Zeroes x-indices [begin, end) of every row (ghost rows included) of z-plane k.
-template <Location Loc>
-inline void clear_columns(Field<Loc>& field, int begin, int end, int k) {
+template <Location Loc> inline void clear_columns(Field<Loc>& field, int begin, int end, int k) {
     const long sj = field.stride_j();
     double* row = field.data() + field.index(begin, -1, k);
     for (int j = -1; j <= field.nj(); ++j, row += sj) {
@@ -280,7 +275,7 @@ inline void clear_columns(Field<Loc>& field, int begin, int end, int k) {
 
 template <class Velocity>
 void interpolate_any(const StaggeredGrid& grid, const Velocity& u, const PointArrays& positions,
-                 PointArrays& out) {
+                     PointArrays& out) {
     const std::size_t n = positions.x.size();
     if (out.x.size() != n) {
         out.resize(n);
@@ -303,8 +298,8 @@ void interpolate_any(const StaggeredGrid& grid, const Velocity& u, const PointAr
 
 template <class Velocity>
 void interpolate_with_rotation_any(const StaggeredGrid& grid, const Velocity& u,
-                               const PointArrays& positions, PointArrays& velocity,
-                               PointArrays& rotation) {
+                                   const PointArrays& positions, PointArrays& velocity,
+                                   PointArrays& rotation) {
     const std::size_t n = positions.x.size();
     if (velocity.x.size() != n) {
         velocity.resize(n);
@@ -352,9 +347,9 @@ void check_wall_clearance(const StaggeredGrid& grid, const FiberSet& fibers) {
     if (first_bad != std::numeric_limits<long>::max()) {
         const int np = fibers.points_per_fiber();
         std::ostringstream msg;
-        msg << "fiber " << first_bad / np << " point " << first_bad % np << " at y = "
-            << y[static_cast<std::size_t>(first_bad)] << " is closer than 1.5 dx = " << margin
-            << " to a wall (y in [0, " << grid.ly()
+        msg << "fiber " << first_bad / np << " point " << first_bad % np
+            << " at y = " << y[static_cast<std::size_t>(first_bad)]
+            << " is closer than 1.5 dx = " << margin << " to a wall (y in [0, " << grid.ly()
             << "]): the immersed-boundary kernel would reach through the wall";
         throw InstabilityError(msg.str());
     }
@@ -365,8 +360,8 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
     interpolate_any(grid, u, positions, out);
 }
 
-void interpolate(const StaggeredGrid& grid, const PredictionView& u,
-                 const PointArrays& positions, PointArrays& out) {
+void interpolate(const StaggeredGrid& grid, const PredictionView& u, const PointArrays& positions,
+                 PointArrays& out) {
     interpolate_any(grid, u, positions, out);
 }
 

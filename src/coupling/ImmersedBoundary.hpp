@@ -32,8 +32,8 @@ void interpolate(const StaggeredGrid& grid, const VectorField& u, const PointArr
 
 /// The same from a view (e.g. the flow solver's predicted velocity u* before its projection):
 /// bitwise the value interpolate gives for a VectorField holding the same face values.
-void interpolate(const StaggeredGrid& grid, const PredictionView& u,
-                 const PointArrays& positions, PointArrays& out);
+void interpolate(const StaggeredGrid& grid, const PredictionView& u, const PointArrays& positions,
+                 PointArrays& out);
 
 /// Omega = (1/2) curl u at each point, interpolated with the kernel's gradient:
 /// out[p] = (1/2) sum_faces grad_X delta_h(x - X_p) x ... (exact for linear fields; the adjoint
@@ -76,9 +76,9 @@ class Spreader {
 
   private:
     StaggeredGrid m_grid;
-    std::vector<int> m_slab_first;   ///< first x-cell of each slab, plus nx at the end
-    std::vector<int> m_cell_slab;    ///< slab of each x-cell
-    std::vector<int> m_clear_begin;  ///< x-indices [begin, end) each slab clears
+    std::vector<int> m_slab_first;  ///< first x-cell of each slab, plus nx at the end
+    std::vector<int> m_cell_slab;   ///< slab of each x-cell
+    std::vector<int> m_clear_begin; ///< x-indices [begin, end) each slab clears
     std::vector<int> m_clear_end;
     std::vector<std::size_t> m_start; ///< first entry of each (slab, z) bucket in m_order
     std::vector<std::size_t> m_fill;

@@ -51,8 +51,7 @@ std::vector<double> fluid_mass_per_point(int points, double ds, double h, double
                 row += 0.25 * kernel_overlap(r) / (h * h * h);
             }
         }
-        mass[static_cast<std::size_t>(p)] =
-            1.0 / (local_mobility_safety * row * section * ds);
+        mass[static_cast<std::size_t>(p)] = 1.0 / (local_mobility_safety * row * section * ds);
     }
     return mass;
 }
@@ -75,7 +74,7 @@ ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
     : m_grid(grid), m_fibers(fibers), m_dt(dt), m_scheme(scheme),
       m_fluid_mass(scheme == CouplingScheme::implicit
                        ? fluid_mass_per_point(params.points, params.segment_length(), grid.dx(),
-                                          params.section())
+                                              params.section())
                        : std::vector<double>{}),
       m_solver(make_solver(params, reynolds, dt, scheme, m_fluid_mass)), m_spreader(grid) {
     // The implicit scheme's rod rotation (thickness_correction): Jeffery's lambda for Cox's
@@ -312,8 +311,8 @@ void ImmersedFibers::thickness_correction() {
 ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
     const FiberSet& f = m_fibers;
     PointArrays at_points;
-    const PointArrays& where = m_scheme == CouplingScheme::implicit ? f.previous_position
-                                                                    : f.position;
+    const PointArrays& where =
+        m_scheme == CouplingScheme::implicit ? f.previous_position : f.position;
     interpolate(m_grid, u, where, at_points);
     const long n = static_cast<long>(f.total_points());
     double worst = 0.0, sum = 0.0;

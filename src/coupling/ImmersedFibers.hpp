@@ -47,8 +47,7 @@ class ImmersedFibers {
     /// scheme: CouplingScheme::explicit_ (the seed's, advance()) or
     /// CouplingScheme::implicit (spread_prediction_force() and correct()).
     ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
-                   double reynolds, double dt,
-                   CouplingScheme scheme = CouplingScheme::explicit_);
+                   double reynolds, double dt, CouplingScheme scheme = CouplingScheme::explicit_);
 
     /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
     /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).
@@ -95,9 +94,9 @@ class ImmersedFibers {
     const FiberSet& fibers() const { return m_fibers; }
 
   private:
-    /// Fills fibers.coupling_torque (the rotlets for the fluid) and fibers.rotation_force (the couples the
-    /// fibers feel) from the rotational slip of every segment.
-    /// Reads m_fluid_rotation, which advance() interpolated with the velocity.
+    /// Fills fibers.coupling_torque (the rotlets for the fluid) and fibers.rotation_force (the
+    /// couples the fibers feel) from the rotational slip of every segment. Reads m_fluid_rotation,
+    /// which advance() interpolated with the velocity.
     void rotational_coupling();
     /// The implicit scheme's rod rotation (docs/fibers.md, "Hydrodynamic thickness"): turns
     /// the predicted velocity J u* at every fiber's points (fluid_velocity) from the material
@@ -111,12 +110,12 @@ class ImmersedFibers {
     CouplingScheme m_scheme;
     std::vector<double> m_fluid_mass; ///< implicit: local fluid mass per point (fiber units)
     FiberSolver m_solver;
-    PointArrays m_force_increment;    ///< implicit: dF of the step, per unit fiber mass
+    PointArrays m_force_increment; ///< implicit: dF of the step, per unit fiber mass
     double m_jeffery_lambda = 1.0; ///< implicit: (r_e^2 - 1)/(r_e^2 + 1); 1 = material line
     Spreader m_spreader;
     std::vector<double> m_weight;
     bool m_rotational = false;
-    double m_relaxation = 0.0; ///< beta: share of a segment's rotational slip removed per step
+    double m_relaxation = 0.0;    ///< beta: share of a segment's rotational slip removed per step
     PointArrays m_fluid_rotation; ///< (1/2) curl u at the points
     Vec3 m_net_force;
     CouplingTimers m_timers;

@@ -20,8 +20,8 @@
 #include "core/Error.hpp"
 
 #include <cmath>
-#include <string>
 #include <numbers>
+#include <string>
 
 namespace fibershear {
 

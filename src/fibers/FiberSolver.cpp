@@ -35,10 +35,9 @@ FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
     m_massless = false;
 }
 
-FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt,
-                         std::vector<double> mass)
-    : m_points(points_per_fiber), m_bending(bending), m_dt(dt),
-      m_ds(1.0 / (points_per_fiber - 1)), m_mass(std::move(mass)), m_massless(true) {
+FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt, std::vector<double> mass)
+    : m_points(points_per_fiber), m_bending(bending), m_dt(dt), m_ds(1.0 / (points_per_fiber - 1)),
+      m_mass(std::move(mass)), m_massless(true) {
     if (points_per_fiber < 3 || !(bending >= 0.0) || !(dt > 0.0)) {
         throw std::invalid_argument("FiberSolver: need points >= 3, bending >= 0 and dt > 0");
     }
@@ -134,9 +133,8 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
     std::vector<double>* vel[3] = {&fibers.velocity.x, &fibers.velocity.y, &fibers.velocity.z};
     const std::vector<double>* coupling[3] = {&fibers.coupling_force.x, &fibers.coupling_force.y,
                                               &fibers.coupling_force.z};
-    const std::vector<double>* interaction[3] = {&fibers.interaction_force.x,
-                                                 &fibers.interaction_force.y,
-                                                 &fibers.interaction_force.z};
+    const std::vector<double>* interaction[3] = {
+        &fibers.interaction_force.x, &fibers.interaction_force.y, &fibers.interaction_force.z};
     const std::vector<double>* rotation[3] = {&fibers.rotation_force.x, &fibers.rotation_force.y,
                                               &fibers.rotation_force.z};
     const std::vector<double>* ub[3] = {&fibers.fluid_velocity.x, &fibers.fluid_velocity.y,
@@ -232,7 +230,8 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         const double* star = s.star.data() + c * un;
         const double* pred = s.pred.data() + c * un;
         if (increment != nullptr) {
-            std::vector<double>& out = c == 0 ? increment->x : (c == 1 ? increment->y : increment->z);
+            std::vector<double>& out =
+                c == 0 ? increment->x : (c == 1 ? increment->y : increment->z);
             const double inv_dt2 = inv_dt * inv_dt;
             for (int i = 0; i < n; ++i) {
                 out[base + static_cast<std::size_t>(i)] =
@@ -249,7 +248,8 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         }
     }
     for (int k = 0; k < m; ++k) {
-        fibers.tension[tbase + static_cast<std::size_t>(k)] = s.tension[static_cast<std::size_t>(k)];
+        fibers.tension[tbase + static_cast<std::size_t>(k)] =
+            s.tension[static_cast<std::size_t>(k)];
         const Vec3 d = position.get(base + static_cast<std::size_t>(k) + 1) -
                        position.get(base + static_cast<std::size_t>(k));
         max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));

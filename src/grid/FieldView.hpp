@@ -10,8 +10,7 @@
 
 namespace fibershear {
 
-template <Location Loc>
-struct FaceView {
+template <Location Loc> struct FaceView {
     static constexpr Location location = Loc;
     const double* values = nullptr;
     long origin = 0;

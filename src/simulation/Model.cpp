@@ -39,8 +39,7 @@ bool first_non_finite(const Field<Loc>& f, int& bad_i, int& bad_j, int& bad_k) {
 }
 
 /// Largest |value| of a field and where (the first such point in storage order).
-template <Location Loc>
-double max_abs(const Field<Loc>& f, int& at_i, int& at_j, int& at_k) {
+template <Location Loc> double max_abs(const Field<Loc>& f, int& at_i, int& at_j, int& at_k) {
     double best = -1.0;
     at_i = at_j = at_k = 0;
     for (int k = 0; k < f.nk(); ++k) {

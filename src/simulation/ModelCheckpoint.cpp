@@ -25,13 +25,11 @@ std::vector<std::pair<const char*, PointArrays FiberSet::*>> fiber_arrays() {
             {"interaction_force", &FiberSet::interaction_force}};
 }
 
-template <Location Loc>
-std::span<const double> storage(const Field<Loc>& f) {
+template <Location Loc> std::span<const double> storage(const Field<Loc>& f) {
     return {f.data(), f.size()};
 }
 
-template <Location Loc>
-std::span<double> storage(Field<Loc>& f) {
+template <Location Loc> std::span<double> storage(Field<Loc>& f) {
     return {f.data(), f.size()};
 }
 
@@ -56,8 +54,8 @@ std::string first_difference(const std::string& here, const std::string& stored)
         }
         if (la != lb) {
             std::ostringstream os;
-            os << "line " << line << " of the case's resolved config is '" << la
-               << "' here and '" << lb << "' in the checkpoint";
+            os << "line " << line << " of the case's resolved config is '" << la << "' here and '"
+               << lb << "' in the checkpoint";
             return os.str();
         }
     }

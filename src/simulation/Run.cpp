@@ -531,10 +531,8 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
                                << ": contacts per fiber "
                                << row.get(Column::contacts_per_fiber).value_or(0.0)
                                << ", max overlap " << row.get(Column::max_overlap).value_or(0.0)
-                               << " d, inextensibility error "
-                               << fibers->inextensibility_error();
-                            const ImmersedFibers::Slip slip =
-                                fibers->slip(model.flow().velocity());
+                               << " d, inextensibility error " << fibers->inextensibility_error();
+                            const ImmersedFibers::Slip slip = fibers->slip(model.flow().velocity());
                             os << ", no-slip residual rms " << slip.rms << " max " << slip.max
                                << " gamma_dot L";
                             log.line(os.str());

@@ -23,8 +23,8 @@ double fiber_stretch(const FiberSet& fibers, int f, int& worst_segment) {
     double worst = 0.0;
     worst_segment = 0;
     for (int p = 0; p + 1 < fibers.points_per_fiber(); ++p) {
-        const Vec3 d = fibers.position.get(fibers.index(f, p + 1)) -
-                       fibers.position.get(fibers.index(f, p));
+        const Vec3 d =
+            fibers.position.get(fibers.index(f, p + 1)) - fibers.position.get(fibers.index(f, p));
         const double e = std::abs(norm(d) / ds - 1.0);
         if (!(e <= worst)) { // catches NaN
             worst = e;
@@ -62,7 +62,9 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
     m_scales.box_z = grid.lz();
 }
 
-void Suspension::initialize(const VectorField& u) { m_immersed.initialize(u); }
+void Suspension::initialize(const VectorField& u) {
+    m_immersed.initialize(u);
+}
 
 void Suspension::interact() {
     // 1. Interactions at X^n. The lubrication is implicit in the relative velocity at the new
@@ -100,8 +102,9 @@ void Suspension::observe(Observables& row, double reynolds_stress) const {
     row.set(Column::contacts_per_fiber, d.contacts_per_fiber);
     row.set(Column::max_overlap, d.max_overlap);
     row.set(Column::end_to_end, mean_end_to_end(m_fibers));
-    row.set(Column::orbit_constant,
-            mean_orbit_constant(m_fibers, cox_equivalent_aspect_ratio(m_params.fibers.aspect_ratio)));
+    row.set(
+        Column::orbit_constant,
+        mean_orbit_constant(m_fibers, cox_equivalent_aspect_ratio(m_params.fibers.aspect_ratio)));
 }
 
 void Suspension::check_stability(long step, double strain) const {
@@ -115,8 +118,8 @@ void Suspension::check_stability(long step, double strain) const {
             if (!(e <= limit)) {
                 std::ostringstream os;
                 os << at.str() << "fiber " << f << " segment " << segment
-                   << " has a relative length error of " << e << ", above limits.max_stretch = "
-                   << limit;
+                   << " has a relative length error of " << e
+                   << ", above limits.max_stretch = " << limit;
                 throw InstabilityError(os.str());
             }
         }
@@ -125,9 +128,8 @@ void Suspension::check_stability(long step, double strain) const {
     for (const PairForce& pair : m_interactions.pairs()) {
         if (pair.in_contact && !(pair.overlap <= overlap_limit)) {
             std::ostringstream os;
-            os << at.str() << "fibers " << pair.fiber_a << " and " << pair.fiber_b
-               << " overlap by " << pair.overlap << " d, above limits.max_overlap = "
-               << overlap_limit << " d";
+            os << at.str() << "fibers " << pair.fiber_a << " and " << pair.fiber_b << " overlap by "
+               << pair.overlap << " d, above limits.max_overlap = " << overlap_limit << " d";
             throw InstabilityError(os.str());
         }
     }

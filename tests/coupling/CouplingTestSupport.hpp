@@ -76,8 +76,7 @@ inline double fiber_bending_energy(const FiberSet& fibers, int f, double bending
 }
 
 /// Sum over the faces of a field (stored points only) times h^3.
-template <Location Loc>
-double integrate(const StaggeredGrid& grid, const Field<Loc>& field) {
+template <Location Loc> double integrate(const StaggeredGrid& grid, const Field<Loc>& field) {
     double sum = 0.0;
     for (int k = 0; k < field.nk(); ++k) {
         for (int j = 0; j < field.nj(); ++j) {

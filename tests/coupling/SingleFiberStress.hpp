@@ -25,7 +25,7 @@ inline double stress_amplitude(CouplingScheme scheme, double dt, double reynolds
     FiberSet fibers(1, params.points);
     const double phi0 = 0.3;
     place_arc(fibers, 0, {1.0, 1.0, 0.75}, {std::sin(phi0), std::cos(phi0), 0.0},
-                    {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
+              {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
     ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
     VectorField correction(grid);

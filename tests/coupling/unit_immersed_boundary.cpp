@@ -15,12 +15,12 @@ using namespace fibershear;
 
 namespace {
 
-template <Location Loc>
-double dot_fields(const Field<Loc>& a, const Field<Loc>& b) {
+template <Location Loc> double dot_fields(const Field<Loc>& a, const Field<Loc>& b) {
     double sum = 0.0;
     for (int k = 0; k < a.nk(); ++k)
         for (int j = 0; j < a.nj(); ++j)
-            for (int i = 0; i < a.ni(); ++i) sum += a(i, j, k) * b(i, j, k);
+            for (int i = 0; i < a.ni(); ++i)
+                sum += a(i, j, k) * b(i, j, k);
     return sum;
 }
 
@@ -63,7 +63,8 @@ TEST(ImmersedBoundary, InterpolationAndSpreadingAreAdjoint) {
     const double h3 = std::pow(grid.dx(), 3);
     const double lhs = h3 * (dot_fields(f.x, u.x) + dot_fields(f.y, u.y) + dot_fields(f.z, u.z));
     double rhs = 0.0;
-    for (int q = 0; q < n; ++q) rhs += weight[q] * dot(force.get(q), ju.get(q));
+    for (int q = 0; q < n; ++q)
+        rhs += weight[q] * dot(force.get(q), ju.get(q));
     // Both sides are the same sum of 200 * 27 * 3 products of order one in another order.
     EXPECT_NEAR(lhs, rhs, 1e-12 * std::abs(rhs) + 1e-12);
     EXPECT_GT(std::abs(rhs), 1.0);
@@ -91,7 +92,8 @@ TEST(ImmersedBoundary, SpreadingCarriesTotalForceAndFirstMoment) {
     for (int q = 0; q < n; ++q) {
         total_points += weight[q] * force.get(q);
         for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) moment_points[a][b] += weight[q] * force.get(q)[a] * x.get(q)[b];
+            for (int b = 0; b < 3; ++b)
+                moment_points[a][b] += weight[q] * force.get(q)[a] * x.get(q)[b];
     }
     const double h3 = std::pow(grid.dx(), 3);
     auto accumulate = [&](const auto& field, Location loc, int a) {
@@ -102,7 +104,8 @@ TEST(ImmersedBoundary, SpreadingCarriesTotalForceAndFirstMoment) {
                     total_grid[a] += v;
                     const double c[3] = {grid.coordinate(loc, 0, i), grid.coordinate(loc, 1, j),
                                          grid.coordinate(loc, 2, k)};
-                    for (int b = 0; b < 3; ++b) moment_grid[a][b] += v * c[b];
+                    for (int b = 0; b < 3; ++b)
+                        moment_grid[a][b] += v * c[b];
                 }
     };
     accumulate(f.x, Location::FaceX, 0);
@@ -121,9 +124,7 @@ TEST(ImmersedBoundary, InterpolatesLinearFieldsExactlyWithStaggeredOffsets) {
     // use fields periodic in x and z: linear in y, plus a constant. Different slopes per
     // component catch a wrong offset (half a cell shifts the value by slope * h / 2).
     const StaggeredGrid grid(8, 10, 6, 0.2);
-    auto field = [&](const Vec3& x) {
-        return Vec3{x.y - 1.0, 3.0 * x.y + 0.5, -2.0 * x.y + 0.25};
-    };
+    auto field = [&](const Vec3& x) { return Vec3{x.y - 1.0, 3.0 * x.y + 0.5, -2.0 * x.y + 0.25}; };
     VectorField u(grid);
     test::fill_velocity(grid, u, field);
     std::mt19937 rng(2);
@@ -155,7 +156,8 @@ TEST(ImmersedBoundary, SpreadingIsIndependentOfTheThreadCount) {
     const PointArrays x = random_points(grid, n, rng);
     PointArrays force;
     force.resize(n);
-    for (int q = 0; q < n; ++q) force.set(q, {r(rng), r(rng), r(rng)});
+    for (int q = 0; q < n; ++q)
+        force.set(q, {r(rng), r(rng), r(rng)});
     const std::vector<double> weight(n, 1.0);
     Spreader spreader(grid);
     EXPECT_GE(spreader.slab_count(), 2);
@@ -167,16 +169,20 @@ TEST(ImmersedBoundary, SpreadingIsIndependentOfTheThreadCount) {
     spreader.spread(x, force, weight, many);
     omp_set_num_threads(saved);
     // Bitwise: each face sums its contributions in an order fixed by the point indices.
-    for (std::size_t q = 0; q < one.x.size(); ++q) ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
-    for (std::size_t q = 0; q < one.y.size(); ++q) ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
-    for (std::size_t q = 0; q < one.z.size(); ++q) ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
+    for (std::size_t q = 0; q < one.x.size(); ++q)
+        ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
+    for (std::size_t q = 0; q < one.y.size(); ++q)
+        ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
+    for (std::size_t q = 0; q < one.z.size(); ++q)
+        ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
 }
 
 TEST(ImmersedBoundary, WallGuardNamesTheFiberAndPoint) {
     const StaggeredGrid grid(8, 16, 8, 0.125);
     FiberSet fibers(3, 5);
     for (int f = 0; f < 3; ++f)
-        for (int p = 0; p < 5; ++p) fibers.position.set(fibers.index(f, p), {0.5, 1.0, 0.5});
+        for (int p = 0; p < 5; ++p)
+            fibers.position.set(fibers.index(f, p), {0.5, 1.0, 0.5});
     EXPECT_NO_THROW(check_wall_clearance(grid, fibers));
     fibers.position.y[fibers.index(2, 3)] = 1.4 * grid.dx();
     try {
@@ -202,7 +208,8 @@ TEST(ImmersedBoundary, SpreadingOverwritesTheFieldAndLeavesGhostsZero) {
     const PointArrays x = random_points(grid, n, rng);
     PointArrays force;
     force.resize(n);
-    for (int q = 0; q < n; ++q) force.set(q, {r(rng), r(rng), r(rng)});
+    for (int q = 0; q < n; ++q)
+        force.set(q, {r(rng), r(rng), r(rng)});
     const std::vector<double> weight(n, 0.7);
     Spreader spreader(grid);
     EXPECT_EQ(spreader.slab_count(), 4);
@@ -211,16 +218,20 @@ TEST(ImmersedBoundary, SpreadingOverwritesTheFieldAndLeavesGhostsZero) {
     spreader.spread(x, force, weight, stale);
     Spreader other(grid);
     other.spread(x, force, weight, fresh);
-    for (std::size_t q = 0; q < stale.x.size(); ++q) ASSERT_EQ(stale.x.data()[q], fresh.x.data()[q]);
-    for (std::size_t q = 0; q < stale.y.size(); ++q) ASSERT_EQ(stale.y.data()[q], fresh.y.data()[q]);
-    for (std::size_t q = 0; q < stale.z.size(); ++q) ASSERT_EQ(stale.z.data()[q], fresh.z.data()[q]);
+    for (std::size_t q = 0; q < stale.x.size(); ++q)
+        ASSERT_EQ(stale.x.data()[q], fresh.x.data()[q]);
+    for (std::size_t q = 0; q < stale.y.size(); ++q)
+        ASSERT_EQ(stale.y.data()[q], fresh.y.data()[q]);
+    for (std::size_t q = 0; q < stale.z.size(); ++q)
+        ASSERT_EQ(stale.z.data()[q], fresh.z.data()[q]);
     auto ghosts_zero = [](const auto& field) {
         for (int k = -1; k <= field.nk(); ++k)
             for (int j = -1; j <= field.nj(); ++j)
                 for (int i = -1; i <= field.ni(); ++i) {
                     const bool ghost = i < 0 || j < 0 || k < 0 || i == field.ni() ||
                                        j == field.nj() || k == field.nk();
-                    if (ghost && field(i, j, k) != 0.0) return false;
+                    if (ghost && field(i, j, k) != 0.0)
+                        return false;
                 }
         return true;
     };
@@ -386,9 +397,12 @@ TEST(ImmersedBoundary, RotletSpreadingIsIndependentOfTheThreadCount) {
     omp_set_num_threads(4);
     spreader.spread(x, force, weight, many, &torque);
     omp_set_num_threads(saved);
-    for (std::size_t q = 0; q < one.x.size(); ++q) ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
-    for (std::size_t q = 0; q < one.y.size(); ++q) ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
-    for (std::size_t q = 0; q < one.z.size(); ++q) ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
+    for (std::size_t q = 0; q < one.x.size(); ++q)
+        ASSERT_EQ(one.x.data()[q], many.x.data()[q]);
+    for (std::size_t q = 0; q < one.y.size(); ++q)
+        ASSERT_EQ(one.y.data()[q], many.y.data()[q]);
+    for (std::size_t q = 0; q < one.z.size(); ++q)
+        ASSERT_EQ(one.z.data()[q], many.z.data()[q]);
 }
 
 TEST(ImmersedBoundary, FusedInterpolationGivesTheSameVelocityAndRotation) {

@@ -24,7 +24,9 @@ FiberParams fiber_params(double b_tilde) {
 
 const StaggeredGrid grid(32, 32, 32, 1.0 / 16.0); // 2 x 2 x 2 L, the paper's dx
 
-Vec3 shear(const Vec3& x) { return {x.y - 1.0, 0.0, 0.0}; }
+Vec3 shear(const Vec3& x) {
+    return {x.y - 1.0, 0.0, 0.0};
+}
 
 } // namespace
 
@@ -138,7 +140,8 @@ TEST(ImmersedFibers, MomentumExchangeIsExactEveryStep) {
     const std::vector<double>& w = immersed.point_weights();
     for (int step = 0; step < 200; ++step) {
         std::vector<Vec3> u_before(fibers.total_points());
-        for (std::size_t q = 0; q < fibers.total_points(); ++q) u_before[q] = fibers.velocity.get(q);
+        for (std::size_t q = 0; q < fibers.total_points(); ++q)
+            u_before[q] = fibers.velocity.get(q);
         immersed.advance(u, force);
         const Vec3 grid_force{test::integrate(grid, force.x), test::integrate(grid, force.y),
                               test::integrate(grid, force.z)};
@@ -146,15 +149,16 @@ TEST(ImmersedFibers, MomentumExchangeIsExactEveryStep) {
         for (std::size_t q = 0; q < fibers.total_points(); ++q) {
             momentum_change += w[q] * (fibers.velocity.get(q) - u_before[q]) / dt;
             coupling += w[q] * fibers.coupling_force.get(q);
-            fluid_accel += w[q] * (fibers.fluid_velocity.get(q) -
-                                   fibers.previous_fluid_velocity.get(q)) / dt;
+            fluid_accel +=
+                w[q] * (fibers.fluid_velocity.get(q) - fibers.previous_fluid_velocity.get(q)) / dt;
         }
         const double scale = 1e-12 * (1.0 + norm(coupling));
         EXPECT_NEAR(norm(grid_force - coupling), 0.0, scale) << step;
         EXPECT_NEAR(norm(immersed.net_coupling_force() - coupling), 0.0, scale) << step;
         // Internal forces cancel: the fibers lose exactly what the fluid gains (plus F^a).
         EXPECT_NEAR(norm(momentum_change - (fluid_accel - grid_force)), 0.0,
-                    1e-9 * (1.0 + norm(momentum_change))) << step;
+                    1e-9 * (1.0 + norm(momentum_change)))
+            << step;
     }
 }
 
@@ -173,7 +177,8 @@ TEST(ImmersedFibers, ResultsDoNotDependOnTheThreadCount) {
         test::fill_velocity(grid, u, shear);
         ImmersedFibers immersed(grid, fibers, fiber_params(0.02), 0.1, 1e-4);
         immersed.initialize(u);
-        for (int step = 0; step < 20; ++step) immersed.advance(u, force);
+        for (int step = 0; step < 20; ++step)
+            immersed.advance(u, force);
         omp_set_num_threads(saved);
     };
     FiberSet one(20, 17), three(20, 17);

@@ -67,8 +67,8 @@ BucklingRun run_buckling(double b_tilde, double t_end, double dt,
         if (step == std::lround(0.25 / dt)) {
             // Tension in the fiber's force unit rho (pi/4) d^2 gamma_dot^2 L^2; times
             // Re (pi/4) r_p^2 it is in eta gamma_dot L^2. Mid-fiber: half-points 7.5, 8.5.
-            run.compression = -0.5 * (fibers.tension[7] + fibers.tension[8]) * reynolds *
-                              params.section();
+            run.compression =
+                -0.5 * (fibers.tension[7] + fibers.tension[8]) * reynolds * params.section();
         }
     }
     std::printf("%s, dt = %g, B~ = %g: end-to-end start %.5f, min %.5f, at t = 0.5 %.5f; "

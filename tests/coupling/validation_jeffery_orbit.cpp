@@ -63,10 +63,13 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, d
         coupled_step(fluid, immersed, correction);
         const Vec3 p = fibers.end_to_end(0);
         double phi = std::atan2(p.x, p.y);
-        while (phi < previous - 0.5 * M_PI) phi += M_PI; // p and -p are the same fiber
-        while (phi > previous + 0.5 * M_PI) phi -= M_PI;
+        while (phi < previous - 0.5 * M_PI)
+            phi += M_PI; // p and -p are the same fiber
+        while (phi > previous + 0.5 * M_PI)
+            phi -= M_PI;
         previous = phi;
-        if (step % std::lround(0.02 / dt) == 0) samples.push_back({step * dt, phi});
+        if (step % std::lround(0.02 / dt) == 0)
+            samples.push_back({step * dt, phi});
     }
     return samples;
 }
@@ -74,7 +77,8 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, d
 /// Jeffery's angle from the gradient axis for aspect ratio r (r <= 0: r = infinity), from
 /// phi0 at t = 0, unwrapped: tan phi = r tan psi with psi = t r / (r^2 + 1) + psi0.
 double jeffery(double r, double phi0, double t) {
-    if (r <= 0.0) return std::atan(std::tan(phi0) + t);
+    if (r <= 0.0)
+        return std::atan(std::tan(phi0) + t);
     const double psi = t * r / (r * r + 1.0) + std::atan(std::tan(phi0) / r);
     const double phi = std::atan2(r * std::sin(psi), std::cos(psi));
     return phi + 2.0 * M_PI * std::round((psi - phi) / (2.0 * M_PI));
@@ -82,7 +86,8 @@ double jeffery(double r, double phi0, double t) {
 
 double max_error(const std::vector<Sample>& s, double r, double phi0) {
     double worst = 0.0;
-    for (const Sample& x : s) worst = std::max(worst, std::abs(x.phi - jeffery(r, phi0, x.t)));
+    for (const Sample& x : s)
+        worst = std::max(worst, std::abs(x.phi - jeffery(r, phi0, x.t)));
     return worst;
 }
 
@@ -102,8 +107,8 @@ struct Orbit {
     double period, r_e, width, error;
 };
 
-Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
-              double t_end = 50.0, double tolerance = 1e-2) {
+Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3, double t_end = 50.0,
+              double tolerance = 1e-2) {
     const double phi0 = 0.3;
     const std::vector<Sample> s = run_orbit(cells_per_length, phi0, t_end, 0.5, scheme, dt);
     // Passages through the gradient axis (phi = pi, 2 pi) are fast and sharp: half a period.
@@ -111,8 +116,7 @@ Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
     const double t2 = crossing(s, 2.0 * M_PI);
     Orbit o{};
     if (t1 < 0.0 || t2 < 0.0) {
-        ADD_FAILURE() << "no full flip by t = " << t_end << " on L = " << cells_per_length
-                      << " dx";
+        ADD_FAILURE() << "no full flip by t = " << t_end << " on L = " << cells_per_length << " dx";
         return o;
     }
     o.period = 2.0 * (t2 - t1);
@@ -123,9 +127,9 @@ Orbit measure(int cells_per_length, CouplingScheme scheme, double dt = 2e-3,
     std::printf("%s, dt = %g, L = %d dx: period %.2f, r_e = %.2f, width L / (r_e dx) = %.3f "
                 "dx, max |phi - phi_J(r_e)| = %.4f rad over t = %g (with r_e 5%% off: %.3f, "
                 "%.3f)\n",
-                scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt,
-                cells_per_length, o.period, o.r_e, o.width, o.error, t_end,
-                max_error(s, 1.05 * o.r_e, phi0), max_error(s, o.r_e / 1.05, phi0));
+                scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt, cells_per_length,
+                o.period, o.r_e, o.width, o.error, t_end, max_error(s, 1.05 * o.r_e, phi0),
+                max_error(s, o.r_e / 1.05, phi0));
     EXPECT_LT(o.error, tolerance);
     EXPECT_GT(max_error(s, 1.05 * o.r_e, phi0), tolerance);
     EXPECT_GT(max_error(s, o.r_e / 1.05, phi0), tolerance);

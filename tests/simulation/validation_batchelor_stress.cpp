@@ -26,8 +26,8 @@ namespace fibershear {
 namespace {
 
 struct Orbit {
-    double amplitude;  ///< A V: Sigma_xy = A sin^2 phi cos^2 phi, times the box volume
-    double residual;   ///< largest |Sigma_xy - A sin^2 cos^2| over the peak |Sigma_xy|
+    double amplitude; ///< A V: Sigma_xy = A sin^2 phi cos^2 phi, times the box volume
+    double residual;  ///< largest |Sigma_xy - A sin^2 cos^2| over the peak |Sigma_xy|
 };
 
 /// One stiff fiber of 8 grid spacings in the shear plane (the Jeffery test's case: 24 x 24 x
@@ -60,7 +60,8 @@ Orbit run(double dt) {
     for (long s = 1; s <= steps; ++s) {
         immersed.advance(fluid.velocity(), fluid.body_force());
         fluid.step();
-        if (s % every == 0 && static_cast<double>(s) * dt > 1.0) { // after the disturbance flow's start-up
+        if (s % every == 0 &&
+            static_cast<double>(s) * dt > 1.0) { // after the disturbance flow's start-up
             const Vec3 p = fibers.end_to_end(0);
             const double phi = std::atan2(p.x, p.y);
             const Tensor3 t = hydrodynamic_moment_stress(fibers, scales);
@@ -84,7 +85,9 @@ Orbit run(double dt) {
     return o;
 }
 
-double leading(double r) { return M_PI / (6.0 * std::log(2.0 * r)); }
+double leading(double r) {
+    return M_PI / (6.0 * std::log(2.0 * r));
+}
 
 /// Batchelor's stresslet with his O(eps^2) corrections, eps = 1/ln(2 r), per fiber (A V).
 double corrected(double r) {
@@ -96,7 +99,8 @@ TEST(BatchelorStress, SingleRigidFiberStressOverItsOrbit) {
     // Cox: r_e = 1.24 r / sqrt(ln r), r_e = 6.86 (validation_jeffery_orbit, same case).
     const double r_e = 6.86;
     double r_cox = r_e;
-    for (int i = 0; i < 50; ++i) r_cox = r_e * std::sqrt(std::log(r_cox)) / 1.24;
+    for (int i = 0; i < 50; ++i)
+        r_cox = r_e * std::sqrt(std::log(r_cox)) / 1.24;
     const Orbit coarse = run(2e-3);
     const Orbit fine = run(1e-3);
     // The direct-forcing coupling F = (U - U_ib)/dt is a penalty: each step the fluid at a

@@ -40,8 +40,7 @@ Parameters dilute_case() {
                         "friction = \"load-dependent\"\nstiffness = 100\n");
 }
 
-template <Location Loc>
-double field_sum(const Field<Loc>& f) {
+template <Location Loc> double field_sum(const Field<Loc>& f) {
     double s = 0.0;
     for (int k = 0; k < f.nk(); ++k) {
         for (int j = 0; j < f.nj(); ++j) {
@@ -104,8 +103,8 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
                 // A massless fiber passes on to the fluid exactly the forces from outside it
                 // (interactions; the rotational couples carry no net force): tension and
                 // bending sum to zero, so the fluid's gain is what the interactions put in.
-                on_fibers -= weight[q] * (fibers.interaction_force.get(q) +
-                                          fibers.rotation_force.get(q));
+                on_fibers -=
+                    weight[q] * (fibers.interaction_force.get(q) + fibers.rotation_force.get(q));
                 scale += norm(weight[q] * fibers.interaction_force.get(q));
             } else {
                 on_fibers = on_fibers - wf; // the fiber feels -F (DESIGN.md section 4 point 2)
@@ -125,10 +124,11 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
         const double r_grid = norm(on_grid - net);
         const double r_fibers = norm(on_fibers + net);
         ASSERT_LE(r_grid, tol) << "step " << s << ": spread " << on_grid.x << ", " << on_grid.y
-                               << ", " << on_grid.z << " vs net " << net.x << ", " << net.y
-                               << ", " << net.z;
+                               << ", " << on_grid.z << " vs net " << net.x << ", " << net.y << ", "
+                               << net.z;
         ASSERT_LE(r_fibers, tol) << "step " << s;
-        worst_momentum = std::max(worst_momentum, std::max(r_grid, r_fibers) / (scale + rotlet_scale));
+        worst_momentum =
+            std::max(worst_momentum, std::max(r_grid, r_fibers) / (scale + rotlet_scale));
         if (norm(net) > largest_net) {
             largest_net = norm(net);
             largest_net_step = s;
@@ -140,18 +140,17 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
     const Observables o = model.observe();
     std::cout << "steps " << steps << ", worst stretch " << worst_stretch
               << ", worst momentum residual / sum|wF| " << worst_momentum
-              << ", largest |net coupling force| " << largest_net << " at step "
-              << largest_net_step << " (largest sum |w F| " << largest_scale << "), last |net| "
+              << ", largest |net coupling force| " << largest_net << " at step " << largest_net_step
+              << " (largest sum |w F| " << largest_scale << "), last |net| "
               << norm(suspension.immersed().net_coupling_force()) << ", eta_r "
               << *o.get(Column::eta_r) << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemes, DiluteFibers,
-                         ::testing::Values(CouplingScheme::implicit,
-                                           CouplingScheme::explicit_),
+                         ::testing::Values(CouplingScheme::implicit, CouplingScheme::explicit_),
                          [](const ::testing::TestParamInfo<CouplingScheme>& scheme) {
                              return scheme.param == CouplingScheme::implicit ? "Implicit"
-                                                                           : "Explicit";
+                                                                             : "Explicit";
                          });
 
 } // namespace

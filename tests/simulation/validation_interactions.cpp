@@ -10,10 +10,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
-#include <cmath>
 
 namespace fibershear {
 namespace {
@@ -197,8 +197,7 @@ std::vector<double> squeeze_gaps(bool lubrication, const char* scheme = "implici
                   "[coupling]\nscheme = \"%s\"\n"
                   "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n"
                   "[[fibers.list]]\ncenter = [%.6f, %.6f, 0.75]\ndirection = [0, 0, 1]\n",
-                  lubrication ? "true" : "false", scheme, 0.75 - cx, 0.5 + cy, 0.75 + cx,
-                  0.5 - cy);
+                  lubrication ? "true" : "false", scheme, 0.75 - cx, 0.5 + cy, 0.75 + cx, 0.5 - cy);
     Model model(parse_config(text));
     const FiberSet& f = model.suspension()->fibers();
     std::vector<double> gaps;

@@ -39,9 +39,9 @@ std::string array_case(int nx, int nz, double tilt_jitter) {
 }
 
 struct Identity {
-    double eta_r = 0.0;     ///< window mean of 1 + Sigma^f_xy
-    double momentum = 0.0;  ///< window mean of wall_shear_stress - reynolds_stress
-    double pair_xy = 0.0;   ///< window mean of the pair virial's xy part
+    double eta_r = 0.0;    ///< window mean of 1 + Sigma^f_xy
+    double momentum = 0.0; ///< window mean of wall_shear_stress - reynolds_stress
+    double pair_xy = 0.0;  ///< window mean of the pair virial's xy part
 };
 
 Identity run_identity_text(const std::string& text, double phi_expected, const char* name) {
