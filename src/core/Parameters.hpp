@@ -200,6 +200,11 @@ struct LimitParams {
     double cfl = 0.5;          ///< max (|u|/dx + |v|/dy + |w|/dz) dt
     double max_stretch = 0.01; ///< max relative segment-length error
     double max_overlap = 0.5;  ///< max surface overlap -delta in d
+    /// max rms no-slip residual |U - J u| of the coupling, gamma_dot L (docs/fibers.md): the
+    /// implicit coupling keeps it near 5e-4 in dense runs; a diverging coupling passes 1 long
+    /// before the fibers leave the box (the explicit scheme's AR 10 blow-up: 0.1 at strain
+    /// 0.8, 17 at 0.9).
+    double max_slip = 1.0;
 
     bool operator==(const LimitParams&) const = default;
 };

@@ -310,7 +310,7 @@ void ImmersedFibers::thickness_correction() {
 
 ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
     const FiberSet& f = m_fibers;
-    PointArrays at_points;
+    PointArrays& at_points = m_slip_scratch;
     const PointArrays& where =
         m_scheme == CouplingScheme::implicit ? f.previous_position : f.position;
     interpolate(m_grid, u, where, at_points);

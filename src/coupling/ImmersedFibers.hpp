@@ -110,8 +110,9 @@ class ImmersedFibers {
     CouplingScheme m_scheme;
     std::vector<double> m_fluid_mass; ///< implicit: local fluid mass per point (fiber units)
     FiberSolver m_solver;
-    PointArrays m_force_increment; ///< implicit: dF of the step, per unit fiber mass
-    double m_jeffery_lambda = 1.0; ///< implicit: (r_e^2 - 1)/(r_e^2 + 1); 1 = material line
+    PointArrays m_force_increment;      ///< implicit: dF of the step, per unit fiber mass
+    mutable PointArrays m_slip_scratch; ///< J u at the points for slip() (sized on first use)
+    double m_jeffery_lambda = 1.0;      ///< implicit: (r_e^2 - 1)/(r_e^2 + 1); 1 = material line
     Spreader m_spreader;
     std::vector<double> m_weight;
     bool m_rotational = false;

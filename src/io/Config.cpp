@@ -572,6 +572,9 @@ std::vector<KeySpec> make_key_specs() {
         "limits.max_stretch", "-", "> 0", "largest relative fiber segment stretch"));
     keys.push_back(real_key<limits, &LimitParams::max_overlap, positive>(
         "limits.max_overlap", "d", "> 0", "largest fiber surface overlap"));
+    keys.push_back(real_key<limits, &LimitParams::max_slip, positive>(
+        "limits.max_slip", "gamma_dot L", "> 0",
+        "largest root-mean-square no-slip residual of the coupling at an output"));
 
     const Parameters defaults;
     for (KeySpec& k : keys) {

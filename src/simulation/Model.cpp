@@ -176,6 +176,7 @@ void Model::check_stability(long step, double strain) const {
     }
     if (m_suspension) {
         m_suspension->check_stability(step, strain);
+        m_suspension->check_coupling(step, strain, m_flow.velocity());
     }
 }
 

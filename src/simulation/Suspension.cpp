@@ -135,6 +135,19 @@ void Suspension::check_stability(long step, double strain) const {
     }
 }
 
+void Suspension::check_coupling(long step, double strain, const VectorField& u) const {
+    const ImmersedFibers::Slip s = slip(u);
+    if (!(s.rms <= m_params.limits.max_slip)) {
+        std::ostringstream os;
+        os << "step " << step << ", strain " << strain
+           << ": the coupling's no-slip residual |U - J u| has an rms of " << s.rms
+           << " gamma_dot L (max " << s.max
+           << "), above limits.max_slip = " << m_params.limits.max_slip
+           << ": the fibers no longer move with the fluid";
+        throw InstabilityError(os.str());
+    }
+}
+
 std::vector<std::pair<std::string, double>> Suspension::timings() const {
     const CouplingTimers& c = m_immersed.timers();
     return {{"fibers: interactions", m_timers.interactions},

@@ -69,6 +69,9 @@ class Suspension {
     /// overlap exceeds limits.max_overlap (in d) or a position is not finite, naming the step,
     /// the strain, the quantity and the fiber.
     void check_stability(long step, double strain) const;
+    /// Throws InstabilityError when the coupling's rms no-slip residual against u = u^(n+1)
+    /// exceeds limits.max_slip: the fibers no longer move with the fluid.
+    void check_coupling(long step, double strain, const VectorField& u) const;
 
     std::vector<std::pair<std::string, double>> timings() const;
 
