@@ -225,7 +225,6 @@ void ImmersedFibers::correct(const PredictionView& prediction, VectorField& corr
     }
     FiberSet& f = m_fibers;
     const double t0 = omp_get_wtime();
-    std::swap(f.previous_fluid_velocity, f.fluid_velocity);
     if (m_rotational) {
         interpolate_with_rotation(m_grid, prediction, f.position, f.fluid_velocity,
                                   m_fluid_rotation);

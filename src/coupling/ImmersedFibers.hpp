@@ -58,15 +58,17 @@ class ImmersedFibers {
     void advance(const VectorField& u, VectorField& body_force);
 
     /// Implicit scheme (docs/fibers.md, "The implicit coupling"), first half, at X^n: checks
-    /// the wall clearance and overwrites body_force with the forces F^(n-1) and rotlets
-    /// N^(n-1) of the last step spread at X^n, for the fluid's predictor (with its implicit
-    /// viscous solve) to carry.
+    /// the wall clearance and overwrites body_force with the forces F^(n-1) of the last step
+    /// spread at X^n, for the fluid's predictor (with its implicit viscous solve) to carry.
     void spread_prediction_force(VectorField& body_force);
     /// Implicit scheme, second half, after the fluid's predictor u*: interpolates J u* (and
-    /// (1/2) curl u*) at X^n, updates the rotlets, solves every fiber as a massless elastica
-    /// carried by the local fluid mass (FiberSolver::step_massless), adds the force increment
-    /// to coupling_force, and overwrites `correction` with the increments spread at X^n. The
-    /// caller adds dt * correction to u* before the projection.
+    /// (1/2) curl u*) at X^n into fluid_velocity, turns it to the rod rotation of
+    /// thickness_correction() when fibers.rotational_coupling > 0 (fluid_velocity then holds
+    /// the points' predicted velocity, which the lubrication also reads as its prediction), solves
+    /// every fiber as a massless elastica carried by the local fluid mass
+    /// (FiberSolver::step_massless), adds the force increment to coupling_force, and overwrites
+    /// `correction` with the increments spread at X^n. The caller adds dt * correction to u* before
+    /// the projection.
     void correct(const PredictionView& prediction, VectorField& correction);
     /// The local fluid mass per point the implicit scheme's fiber solve uses, in the fiber's
     /// mass unit (pi/4) r_p^2 ds (docs/fibers.md); empty for the explicit scheme.

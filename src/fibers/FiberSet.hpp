@@ -67,6 +67,7 @@ class FiberSet {
     PointArrays velocity;                ///< U = (X^n - X^(n-1)) / dt
     PointArrays fluid_velocity;          ///< U_ib^n, the fluid velocity interpolated at the points
     PointArrays previous_fluid_velocity; ///< U_ib^(n-1), for the fluid acceleration term
+                                         ///< (explicit scheme only)
     PointArrays coupling_force;          ///< F = (U - U_ib) / dt: force of the fiber on the fluid
     PointArrays interaction_force;       ///< F^f: lubrication + contact + wall, per unit length
     /// Torque of the fiber on the fluid at each point through the rotational coupling (the
