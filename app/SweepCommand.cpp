@@ -63,6 +63,36 @@ std::string point_name(const SweepSpec& spec, const SweepPoint& point) {
            describe_point(point) + ")";
 }
 
+/// True when an unfinished point can go on from its checkpoint: it was started with the
+/// same case (its case.toml is `case_text`), and `fibershear run` wrote its config.toml and at
+/// least one checkpoint file.
+bool resumable_point(const fs::path& point_dir, const std::string& case_text) {
+    std::error_code ec;
+    const fs::path stored = point_dir / "case.toml";
+    if (!fs::is_regular_file(stored, ec) || read_text(stored) != case_text ||
+        !fs::is_regular_file(point_dir / "config.toml", ec) ||
+        !fs::is_directory(point_dir / "checkpoint", ec)) {
+        return false;
+    }
+    for (const auto& entry : fs::directory_iterator(point_dir / "checkpoint", ec)) {
+        if (entry.path().extension() == ".h5") {
+            return true;
+        }
+    }
+    return false;
+}
+
+/// Appends `file` to `file`.previous (the output of the earlier attempts of a resumed point).
+void keep_previous(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) {
+        return;
+    }
+    const fs::path previous = file.string() + ".previous";
+    std::ofstream out(previous, std::ios::app | std::ios::binary);
+    out << read_text(file);
+}
+
 } // namespace
 
 int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& err) {
@@ -121,15 +151,33 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     std::mutex mutex;
     std::map<std::size_t, int> statuses; // exit status of each point that failed
     const RunPointFn run = [&](const SweepPoint& point, const toml::table&,
-                               const fs::path& point_dir, PointState) {
-        fs::create_directories(point_dir);
-        write_file_atomic(point_dir / "case.toml", cases[point.index]);
+                               const fs::path& point_dir, PointState state) {
         const fs::path stdout_file = point_dir / "run.stdout";
         const fs::path stderr_file = point_dir / "run.stderr";
-        const int status =
-            spawn_and_wait({exe.string(), "run", (point_dir / "case.toml").string(), "--out",
-                            point_dir.string(), "--force", "--threads", std::to_string(threads)},
-                           stdout_file, stderr_file);
+        std::vector<std::string> argv;
+        if (state == PointState::partial && !command.force &&
+            resumable_point(point_dir, cases[point.index])) {
+            // An interrupted point goes on from its newest checkpoint; its earlier output is
+            // kept beside the new one.
+            keep_previous(stdout_file);
+            keep_previous(stderr_file);
+            argv = {exe.string(), "resume", point_dir.string(), "--threads",
+                    std::to_string(threads)};
+            err << "sweep: " << point_name(spec, point) << ": resumed from its checkpoint"
+                << std::endl;
+        } else {
+            fs::create_directories(point_dir);
+            write_file_atomic(point_dir / "case.toml", cases[point.index]);
+            argv = {exe.string(),
+                    "run",
+                    (point_dir / "case.toml").string(),
+                    "--out",
+                    point_dir.string(),
+                    "--force",
+                    "--threads",
+                    std::to_string(threads)};
+        }
+        const int status = spawn_and_wait(argv, stdout_file, stderr_file);
         if (status == static_cast<int>(ExitStatus::ok)) {
             return;
         }

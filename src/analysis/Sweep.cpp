@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -236,9 +237,9 @@ SweepSpec parse_sweep(std::string_view toml_text, const fs::path& base_dir,
         throw InputError(source + ": no [sweep] section");
     }
     for (const auto& [key, node] : *sweep) {
-        if (key != "mode" && key != "values") {
+        if (key != "mode" && key != "values" && key != "labels") {
             throw InputError(source + ": unknown key sweep." + std::string(key.str()) +
-                             " (sweep takes mode and values)");
+                             " (sweep takes mode, values and labels)");
         }
     }
     if (const toml::node* mode = sweep->get("mode")) {
@@ -314,6 +315,32 @@ SweepSpec parse_sweep(std::string_view toml_text, const fs::path& base_dir,
             count *= list.size();
         }
     }
+    // Optional names of the points, one each, for their directories and sweep.csv.
+    if (const toml::node* labels = sweep->get("labels")) {
+        const auto* list = labels->as_array();
+        if (list == nullptr || list->size() != count) {
+            throw InputError(source + ": sweep.labels must be an array of " +
+                             std::to_string(count) + " strings, one per point");
+        }
+        for (const auto& item : *list) {
+            const auto* text = item.as_string();
+            const bool plain = text != nullptr && !text->get().empty() &&
+                               text->get().size() <= 64 &&
+                               std::all_of(text->get().begin(), text->get().end(), [](char c) {
+                                   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' ||
+                                          c == '-' || c == '.' || c == '=';
+                               });
+            if (!plain) {
+                throw InputError(source + ": sweep.labels: each label must be 1 to 64 of "
+                                          "A-Z a-z 0-9 _ - . = (it names a directory)");
+            }
+            if (std::find(spec.labels.begin(), spec.labels.end(), text->get()) !=
+                spec.labels.end()) {
+                throw InputError(source + ": sweep.labels: '" + text->get() + "' is given twice");
+            }
+            spec.labels.push_back(text->get());
+        }
+    }
     const std::size_t width = std::max<std::size_t>(3, std::to_string(count - 1).size());
     for (std::size_t i = 0; i < count; ++i) {
         SweepPoint point;
@@ -330,9 +357,14 @@ SweepSpec parse_sweep(std::string_view toml_text, const fs::path& base_dir,
             }
         }
         point.directory = "point_" + padded(i, width);
+        if (!spec.labels.empty()) {
+            point.directory += "_" + spec.labels[i];
+        }
         for (std::size_t k = 0; k < lists.size(); ++k) {
             SweepOverride o{spec.keys[k], lists[k][pick[k]]};
-            point.directory += "_" + o.key + "=" + directory_label(*o.value);
+            if (spec.labels.empty()) {
+                point.directory += "_" + o.key + "=" + directory_label(*o.value);
+            }
             point.overrides.push_back(std::move(o));
         }
         // Keep names within common file-system limits; the index keeps them unique.
@@ -514,7 +546,7 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
         }
         return format_number(entry[field].get<double>());
     };
-    std::string text;
+    std::string text = spec.labels.empty() ? "" : "label,";
     for (std::size_t k = 0; k < spec.keys.size(); ++k) {
         text += (k ? "," : "") + csv_escape(spec.keys[k]);
     }
@@ -526,6 +558,9 @@ fs::path write_sweep_csv(const SweepSpec& spec, const fs::path& sweep_dir) {
     }
     text += "\n";
     for (const SweepPoint& point : spec.points) {
+        if (!spec.labels.empty()) {
+            text += csv_escape(spec.labels[point.index]) + ",";
+        }
         for (std::size_t k = 0; k < point.overrides.size(); ++k) {
             if (k) {
                 text += ',';

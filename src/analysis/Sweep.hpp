@@ -16,6 +16,9 @@
 ///   [sweep.values]
 ///   "contact.shear_rate" = [1, 10, 100]
 ///   "fibers.aspect_ratio" = [10, 16]
+///   labels = ["a", "b", ...]      # optional, under [sweep]: one name per point; a point's
+///                                 # directory is then point_NNN_NAME and sweep.csv starts
+///                                 # with a label column
 /// Keys are expanded in the order they appear in the file; in product mode the first key
 /// varies slowest.
 
@@ -56,10 +59,11 @@ struct SweepPoint {
 
 /// A parsed and expanded sweep.
 struct SweepSpec {
-    std::string source;            ///< the sweep file, for messages
-    toml::table base;              ///< the base case (file base, then inline sections)
-    std::string mode = "product";  ///< "product" or "zip"
-    std::vector<std::string> keys; ///< swept keys in file order
+    std::string source;              ///< the sweep file, for messages
+    toml::table base;                ///< the base case (file base, then inline sections)
+    std::string mode = "product";    ///< "product" or "zip"
+    std::vector<std::string> keys;   ///< swept keys in file order
+    std::vector<std::string> labels; ///< sweep.labels: one name per point, or empty
     std::vector<SweepPoint> points;
 };
 

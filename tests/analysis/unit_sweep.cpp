@@ -122,6 +122,48 @@ mode = "zip"
     }
 }
 
+TEST(Sweep, LabelsNameThePointsAndLeadTheTable) {
+    const fs::path dir = fresh_directory("labels");
+    const SweepSpec spec = parse_sweep(R"(
+[sweep]
+mode = "zip"
+labels = ["base", "rough.2"]
+[sweep.values]
+"contact.shear_rate" = [10, 1000]
+"contact.roughness" = [0.05, 0.2]
+)",
+                                       ".", "test");
+    ASSERT_EQ(spec.points.size(), 2u);
+    EXPECT_EQ(spec.points[0].directory, "point_000_base");
+    EXPECT_EQ(spec.points[1].directory, "point_001_rough.2");
+    run_sweep(spec, dir, fake_run);
+    const CsvTable table = CsvTable::read(dir / "sweep.csv");
+    ASSERT_EQ(table.rows(), 2u);
+    EXPECT_EQ(table.columns().front(), "label");
+    EXPECT_EQ(table.texts("label")[1], "rough.2");
+    EXPECT_EQ(table.texts("contact.roughness")[1], "0.2");
+    EXPECT_DOUBLE_EQ(table.numbers("eta_r")[1], 12.0);
+    fs::remove_all(dir);
+
+    auto message = [](const std::string& text) {
+        try {
+            parse_sweep(text, ".", "test");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const std::string values = "[sweep.values]\n\"contact.shear_rate\" = [1, 10]\n";
+    EXPECT_NE(message("[sweep]\nlabels = [\"a\"]\n" + values).find("array of 2 strings"),
+              std::string::npos);
+    EXPECT_NE(message("[sweep]\nlabels = [\"a\", \"b/c\"]\n" + values).find("names a directory"),
+              std::string::npos);
+    EXPECT_NE(message("[sweep]\nlabels = [\"a\", \"a\"]\n" + values).find("given twice"),
+              std::string::npos);
+    EXPECT_NE(message("[sweep]\nlabels = [1, 2]\n" + values).find("sweep.labels"),
+              std::string::npos);
+}
+
 TEST(Sweep, BadSweepFilesAreClearErrors) {
     auto fails = [](const std::string& text, const std::string& needle) {
         try {

@@ -211,5 +211,86 @@ volume_fraction = 0.0
     EXPECT_EQ(table.rows(), 2u);
 }
 
+TEST_F(SweepCommand, InterruptedPointResumesFromItsCheckpointAsIfUninterrupted) {
+    // Start-up Couette flow (from rest, so that the state evolves), 24^3 cells, 2000 steps,
+    // a checkpoint every 0.2 strain: stopped after its first checkpoint, the point goes on
+    // from its newest one when the sweep is rerun, and ends as an uninterrupted run does.
+    write_text(dir() / "startup.toml", R"([domain]
+size = [1.0, 1.0, 1.0]
+cells = [24, 24, 24]
+[flow]
+initial = "rest"
+[time]
+dt = 0.001
+strain = 2.0
+average_from = 1.0
+[output]
+every = 0.05
+checkpoint_every = 0.2
+[fibers]
+volume_fraction = 0.0
+[sweep]
+labels = ["startup"]
+[sweep.values]
+"flow.reynolds" = [1.0]
+)");
+    const fs::path point = dir() / "out" / "point_000_startup";
+    const fs::path err = dir() / "sweep.err";
+    const std::string shell = "cd '" + dir().string() +
+                              "' && exec '" FIBERSHEAR_EXE
+                              "' sweep startup.toml --out out --threads 1 2> '" +
+                              err.string() + "' > /dev/null";
+    std::vector<std::string> args{"/bin/sh", "-c", shell};
+    std::vector<char*> argv;
+    for (auto& a : args) {
+        argv.push_back(a.data());
+    }
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+    auto has_checkpoint = [&] {
+        std::error_code ec;
+        for (const auto& entry : fs::directory_iterator(point / "checkpoint", ec)) {
+            if (entry.path().extension() == ".h5") {
+                return true;
+            }
+        }
+        return false;
+    };
+    const auto start = std::chrono::steady_clock::now();
+    while (!has_checkpoint() &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ::kill(pid, SIGTERM);
+    int raw = 0;
+    ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+    ASSERT_TRUE(WIFEXITED(raw)) << read_text(err);
+    ASSERT_EQ(WEXITSTATUS(raw), 143) << read_text(err);
+    const auto stopped = nlohmann::json::parse(read_text(point / "summary.json"));
+    ASSERT_EQ(stopped["status"], "interrupted") << "the point finished before the signal";
+    const double stopped_at = stopped["strain"].get<double>();
+    EXPECT_GT(stopped_at, 0.0);
+    EXPECT_LT(stopped_at, 2.0);
+
+    const CommandResult resumed = run("sweep startup.toml --out out --threads 1");
+    ASSERT_EQ(resumed.status, 0) << resumed.err;
+    EXPECT_NE(resumed.err.find("resumed from its checkpoint"), std::string::npos) << resumed.err;
+    EXPECT_NE(read_text(point / "log.txt").find("resum"), std::string::npos);
+    EXPECT_TRUE(fs::exists(point / "run.stdout.previous"));
+
+    // The same case run in one go: the same time series and averages, to the last bit.
+    const CommandResult whole = run("run out/point_000_startup/case.toml --out whole --threads 1");
+    ASSERT_EQ(whole.status, 0) << whole.err;
+    EXPECT_EQ(read_text(point / "timeseries.csv"), read_text(dir() / "whole" / "timeseries.csv"));
+    const auto a = nlohmann::json::parse(read_text(point / "summary.json"));
+    const auto b = nlohmann::json::parse(read_text(dir() / "whole" / "summary.json"));
+    EXPECT_EQ(a["averages"], b["averages"]);
+    const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+    ASSERT_EQ(table.rows(), 1u);
+    EXPECT_EQ(table.numbers("wall_shear_stress")[0],
+              b["averages"]["wall_shear_stress"]["mean"].get<double>());
+}
+
 } // namespace
 } // namespace fibershear
