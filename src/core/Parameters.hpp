@@ -63,11 +63,8 @@ template <typename Enum> constexpr std::string_view choice_name(Enum value) {
 
 /// [flow]
 struct FlowParams {
-    double reynolds = 0.1; ///< Re = rho gamma_dot L^2 / eta, > 0
-    InitialFlow initial_flow = InitialFlow::couette;
-    /// The same choice as text, for the code that has not moved to `initial_flow` yet
-    /// (simulation/Model.cpp); io keeps the two equal.
-    std::string initial = "couette";
+    double reynolds = 0.1;                           ///< Re = rho gamma_dot L^2 / eta, > 0
+    InitialFlow initial_flow = InitialFlow::couette; ///< flow.initial
 
     bool operator==(const FlowParams&) const = default;
 };
@@ -146,10 +143,6 @@ struct ContactParams {
     ContactStiffness stiffness_law = ContactStiffness::rate_independent;
     double stiffness = 100.0; ///< K: F_n = K 6 pi eta d^2 gamma_dot (|delta|/h_r)^1.5
     double tangential_stiffness = 2.0 / 7.0; ///< k_t / k_n
-    /// `friction_law` and `stiffness_law` again, for the code that has not moved to the enums
-    /// yet (interactions/ForceLaws.hpp); io keeps them equal.
-    std::string friction = "load-dependent";
-    bool paper_stiffness = false;
 
     bool operator==(const ContactParams&) const = default;
 };
@@ -157,10 +150,7 @@ struct ContactParams {
 /// [lubrication]
 struct LubricationParams {
     bool enabled = true;
-    LubricationPrefactors prefactor_set = LubricationPrefactors::paper;
-    /// `prefactor_set` as text, for interactions/ForceLaws.hpp until it reads the enum; io
-    /// keeps the two equal.
-    std::string prefactors = "paper";
+    LubricationPrefactors prefactor_set = LubricationPrefactors::paper; ///< lubrication.prefactors
 
     bool operator==(const LubricationParams&) const = default;
 };

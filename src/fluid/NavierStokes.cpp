@@ -440,7 +440,7 @@ double NavierStokes::reynolds_stress() const {
 }
 
 double NavierStokes::max_stable_dt(const StaggeredGrid& grid, double cfl_limit) {
-    return cfl_limit * grid.dx() / (0.5 * grid.ly());
+    return advective_dt_limit(grid.dx(), grid.ly(), cfl_limit);
 }
 
 } // namespace fibershear

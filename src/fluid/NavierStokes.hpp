@@ -99,9 +99,9 @@ class NavierStokes {
     const FluidTimers& timers() const { return m_timers; }
     void reset_timers() { m_timers = FluidTimers{}; }
 
-    /// The largest dt with cfl <= cfl_limit for the Couette wall speed Ly/2:
-    /// cfl_limit dx / (Ly/2). AB2 with centred convection needs a CFL well below 1; the
-    /// Crank-Nicolson diffusion adds no limit.
+    /// The largest dt with cfl <= cfl_limit for the Couette wall speed Ly/2 on this grid
+    /// (advective_dt_limit, fluid/FluidKernels.hpp). AB2 with centred convection needs a CFL
+    /// well below 1; the Crank-Nicolson diffusion adds no limit.
     static double max_stable_dt(const StaggeredGrid& grid, double cfl_limit);
 
   private:

@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 #include <string>
 
 namespace fibershear {
@@ -57,7 +56,7 @@ struct HertzNormalLaw {
     static HertzNormalLaw from(const ContactParams& contact, const FiberParams& fibers,
                                double reynolds) {
         const double rp = fibers.slenderness();
-        if (contact.paper_stiffness) {
+        if (contact.stiffness_law == ContactStiffness::paper) {
             return {friction_load_scale(reynolds, rp, contact.shear_rate), 1.0};
         }
         return {contact.stiffness * hydrodynamic_force_scale(reynolds, rp),
@@ -90,7 +89,7 @@ struct HertzNormalLaw {
 
 /// Coulomb friction limit |F_t| <= mu |F_n| with mu from contact.friction.
 struct FrictionLaw {
-    enum class Kind { load_dependent, constant, none };
+    using Kind = FrictionModel;
     Kind kind = Kind::load_dependent;
     double coefficient = 0.5; ///< mu for Kind::constant
     double load_scale = 1.0;  ///< F0, fiber unit times L (Kind::load_dependent)
@@ -98,15 +97,7 @@ struct FrictionLaw {
     static FrictionLaw from(const ContactParams& contact, const FiberParams& fibers,
                             double reynolds) {
         FrictionLaw law;
-        if (contact.friction == "load-dependent") {
-            law.kind = Kind::load_dependent;
-        } else if (contact.friction == "constant") {
-            law.kind = Kind::constant;
-        } else if (contact.friction == "none") {
-            law.kind = Kind::none;
-        } else {
-            throw std::invalid_argument("contact.friction: unknown law '" + contact.friction + "'");
-        }
+        law.kind = contact.friction_law;
         law.coefficient = contact.friction_coefficient;
         law.load_scale = friction_load_scale(reynolds, fibers.slenderness(), contact.shear_rate);
         return law;
@@ -218,14 +209,7 @@ struct LubricationLaw {
                                const FiberParams& fibers, double reynolds) {
         LubricationLaw law;
         law.enabled = lub.enabled;
-        if (lub.prefactors == "paper") {
-            law.theory = false;
-        } else if (lub.prefactors == "theory") {
-            law.theory = true;
-        } else {
-            throw std::invalid_argument("lubrication.prefactors: unknown value '" + lub.prefactors +
-                                        "'");
-        }
+        law.theory = lub.prefactor_set == LubricationPrefactors::theory;
         law.reynolds = reynolds;
         law.slenderness = fibers.slenderness();
         law.diameter = fibers.diameter();

@@ -832,15 +832,6 @@ nlohmann::json node_to_json(const toml::node& node) {
     return show(node);
 }
 
-/// The text members that mirror the choice enums, for the code that still reads them
-/// (Parameters.hpp), set from the enums.
-void mirror_choices(Parameters& p) {
-    p.flow.initial = std::string(choice_name(p.flow.initial_flow));
-    p.contact.friction = std::string(choice_name(p.contact.friction_law));
-    p.contact.paper_stiffness = p.contact.stiffness_law == ContactStiffness::paper;
-    p.lubrication.prefactors = std::string(choice_name(p.lubrication.prefactor_set));
-}
-
 } // namespace
 
 const std::vector<KeyInfo>& config_keys() {
@@ -915,7 +906,6 @@ Parameters parse_config(std::string_view toml_text, const std::vector<std::strin
     }
     Parameters p;
     read_parameters(root, p);
-    mirror_choices(p);
     if (!p.time.average_from) {
         p.time.average_from = 0.5 * p.time.strain;
     }

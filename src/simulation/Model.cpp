@@ -69,7 +69,7 @@ std::string where(const StaggeredGrid& grid, Location loc, int i, int j, int k) 
 Model::Model(const Parameters& params)
     : m_params(params), m_grid(params.domain),
       m_flow(m_grid, params.flow.reynolds, params.time.dt) {
-    if (params.flow.initial == "rest") {
+    if (params.flow.initial_flow == InitialFlow::rest) {
         m_flow.set_rest();
     } else {
         m_flow.set_couette();

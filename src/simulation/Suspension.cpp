@@ -2,7 +2,7 @@
 
 #include "core/Error.hpp"
 #include "fibers/Placement.hpp"
-#include "rheology/Observables.hpp"
+#include "rheology/Microstructure.hpp"
 
 #include <omp.h>
 

@@ -48,7 +48,7 @@ TEST(HertzLaw, RateIndependentStiffness) {
 
 TEST(HertzLaw, PaperLiteralLaw) {
     Parameters p = paper_case();
-    p.contact.paper_stiffness = true;
+    p.contact.stiffness_law = ContactStiffness::paper;
     const auto law = HertzNormalLaw::from(p.contact, p.fibers, p.flow.reynolds);
     // F0 (|delta|/L)^1.5, F0 = 24 fiber units at Gamma 10, Re 0.1.
     EXPECT_NEAR(law.force(-0.01), 24.0 * 1e-3, 1e-15);
@@ -112,17 +112,15 @@ TEST(FrictionLaw, BrizmerTractionFiniteAndSmoothAtZeroLoad) {
 
 TEST(FrictionLaw, ConstantAndNone) {
     Parameters p = paper_case();
-    p.contact.friction = "constant";
+    p.contact.friction_law = FrictionModel::constant;
     p.contact.friction_coefficient = 0.4;
     const auto c = FrictionLaw::from(p.contact, p.fibers, p.flow.reynolds);
     EXPECT_EQ(c.mu(3.0), 0.4);
     EXPECT_NEAR(c.traction_limit(3.0), 1.2, 1e-15);
-    p.contact.friction = "none";
+    p.contact.friction_law = FrictionModel::none;
     const auto n = FrictionLaw::from(p.contact, p.fibers, p.flow.reynolds);
     EXPECT_EQ(n.mu(3.0), 0.0);
     EXPECT_EQ(n.traction_limit(3.0), 0.0);
-    p.contact.friction = "bogus";
-    EXPECT_THROW(FrictionLaw::from(p.contact, p.fibers, p.flow.reynolds), std::invalid_argument);
 }
 
 TEST(TangentialSpringLaw, SticksRotatesAndSlipsOntoTheCoulombLimit) {
@@ -175,9 +173,9 @@ TEST(LubricationLaw, PaperFormulas) {
 
 TEST(LubricationLaw, TheoryPrefactorsAreTheReynoldsLimits) {
     Parameters p = paper_case();
-    p.lubrication.prefactors = "theory";
+    p.lubrication.prefactor_set = LubricationPrefactors::theory;
     const auto theory = LubricationLaw::from(p.lubrication, p.contact, p.fibers, 0.1);
-    p.lubrication.prefactors = "paper";
+    p.lubrication.prefactor_set = LubricationPrefactors::paper;
     const auto paper = LubricationLaw::from(p.lubrication, p.contact, p.fibers, 0.1);
     const double d = 1.0 / 16.0;
     const double a = d / 2.0;

@@ -246,16 +246,17 @@ TEST(Interactions, FrictionSticksThenSlipsAtExactlyMuFn) {
     const double kt = (2.0 / 7.0) * 1.5 * fn / (-delta);
     const double v = 1.0;
     const double dt = 1e-4;
-    for (const std::string law : {"constant", "load-dependent", "none"}) {
+    for (const FrictionModel law :
+         {FrictionModel::constant, FrictionModel::load_dependent, FrictionModel::none}) {
         Parameters p = no_walls();
         p.lubrication.enabled = false;
-        p.contact.friction = law;
+        p.contact.friction_law = law;
         p.contact.friction_coefficient = 0.5;
         double limit = 0.5 * fn;
-        if (law == "load-dependent") {
+        if (law == FrictionModel::load_dependent) {
             const double f0 = 24.0 / (10.0 * re);
             limit = 0.27 * fn / std::tanh(0.27 * std::pow(fn / f0, 0.35));
-        } else if (law == "none") {
+        } else if (law == FrictionModel::none) {
             limit = 0.0;
         }
         Interactions inter(p, box);
@@ -276,7 +277,7 @@ TEST(Interactions, FrictionSticksThenSlipsAtExactlyMuFn) {
                 EXPECT_NEAR(pf.tangential_force, limit, 1e-12 * fn);
             }
         }
-        if (law != "none") {
+        if (law != FrictionModel::none) {
             EXPECT_GT(stick_steps, 5);
             EXPECT_LT(stick_steps, 400);
             EXPECT_NEAR(inter.diagnostics().friction_ratio, limit / fn, 1e-12);
@@ -290,7 +291,7 @@ TEST(Interactions, ContactSlidingAcrossNodeKeepsForceAndSpringContinuous) {
     // never slips: one contact every step, constant F_n, |F_t| growing by k_t v dt per step.
     Parameters p = no_walls();
     p.lubrication.enabled = false;
-    p.contact.friction = "constant";
+    p.contact.friction_law = FrictionModel::constant;
     p.contact.friction_coefficient = 1e6;
     const double delta = -0.4 * hr;
     const double fn = hertz(delta);
@@ -393,7 +394,7 @@ TEST(Interactions, ImplicitLubricationParallelSqueezeAtThePredictedRate) {
     // h/|dh/dt| > 0.1, so the quasi-steady rate holds to ~1e-3; implicit Euler adds
     // O(dt |d ln c/dt|) ~ 1e-3. Tolerance 1%.
     Parameters p = no_walls();
-    p.contact.friction = "none";
+    p.contact.friction_law = FrictionModel::none;
     const double A1 = 3.0 * pi * std::sqrt(2.0) / 8.0;
     const double A2 = 207.0 * pi * std::sqrt(2.0) / 160.0;
     auto c2 = [&](double h) {
@@ -529,7 +530,7 @@ namespace {
 double pressed_contact_overlap(double stiffness, double dt, double load) {
     Parameters p = no_walls();
     p.lubrication.enabled = false;
-    p.contact.friction = "none";
+    p.contact.friction_law = FrictionModel::none;
     p.contact.stiffness = stiffness;
     Interactions inter(p, box);
     FiberSet f = crossing(2.0 + 0.5 * ds, 2.0 + 0.5 * ds, d + hr, 0.5 * ds);

@@ -29,7 +29,6 @@ TEST(Config, EmptyInputIsTheDefaultCase) {
     // The defaults of docs/design.md section 2.
     EXPECT_EQ(p.flow.reynolds, 0.1);
     EXPECT_EQ(p.flow.initial_flow, InitialFlow::couette);
-    EXPECT_EQ(p.flow.initial, "couette");
     EXPECT_EQ(p.fibers.placement, FiberPlacement::lattice);
     EXPECT_EQ(p.coupling.scheme, CouplingScheme::implicit);
     EXPECT_EQ(p.fibers.aspect_ratio, 16.0);
@@ -38,7 +37,6 @@ TEST(Config, EmptyInputIsTheDefaultCase) {
     EXPECT_EQ(p.contact.shear_rate, 10.0);
     EXPECT_EQ(p.contact.roughness, 0.05);
     EXPECT_EQ(p.contact.friction_law, FrictionModel::load_dependent);
-    EXPECT_EQ(p.contact.friction, "load-dependent");
     EXPECT_EQ(p.contact.stiffness_law, ContactStiffness::rate_independent);
     EXPECT_EQ(p.lubrication.prefactor_set, LubricationPrefactors::paper);
     EXPECT_EQ(p.time.dt, 1e-4);
@@ -242,13 +240,10 @@ TEST(Config, SetParsesTomlValuesAndBareWords) {
          "fibers.list=[{center=[0.5,0.5,0.5], direction=[1,0,0]}]"});
     EXPECT_EQ(p.domain.cells, (std::array<int, 3>{16, 16, 16}));
     EXPECT_EQ(p.contact.friction_law, FrictionModel::constant);
-    EXPECT_EQ(p.contact.friction, "constant");
     EXPECT_EQ(p.contact.stiffness_law, ContactStiffness::paper);
-    EXPECT_TRUE(p.contact.paper_stiffness);
     EXPECT_FALSE(p.lubrication.enabled);
     EXPECT_EQ(p.flow.reynolds, 0.5); // the override wins over the file
     EXPECT_EQ(p.flow.initial_flow, InitialFlow::rest);
-    EXPECT_EQ(p.flow.initial, "rest");
     EXPECT_EQ(p.fibers.seed, 7U);
     EXPECT_EQ(p.output.every, 0.25);
     ASSERT_EQ(p.fibers.list.size(), 1U);
@@ -270,7 +265,7 @@ TEST(Config, ParseOverrideSplitsAtTheFirstEquals) {
 
 TEST(Config, ResolvedConfigRoundTrips) {
     Parameters p;
-    p.flow = {0.37, InitialFlow::rest, "rest"};
+    p.flow = {0.37, InitialFlow::rest};
     p.domain.size = {1.5, 3.0, 0.75};
     p.domain.cells = {20, 40, 10};
     p.time.dt = 3.0e-4;
@@ -283,16 +278,9 @@ TEST(Config, ResolvedConfigRoundTrips) {
     p.fibers.list = {FiberSpec{{0.1, 1.5, 0.2}, {1.0, 0.1, 0.0}, "straight", 0.0},
                      FiberSpec{{1.0, 1.0, 0.5}, {0.0, 0.0, 1.0}, "arc", 1.0 / 3.0}};
     p.fibers.placement = FiberPlacement::random;
-    p.contact = {100.0,
-                 0.005,
-                 FrictionModel::constant,
-                 0.3,
-                 ContactStiffness::rate_independent,
-                 42.5,
-                 0.3,
-                 "constant",
-                 false};
-    p.lubrication = {false, LubricationPrefactors::theory, "theory"};
+    p.contact = {100.0, 0.005, FrictionModel::constant, 0.3, ContactStiffness::rate_independent,
+                 42.5,  0.3};
+    p.lubrication = {false, LubricationPrefactors::theory};
     p.coupling.scheme = CouplingScheme::explicit_;
     p.walls = {2.0, 0.01, 0.1};
     p.output = {0.05, true, 1.0, 2.0, 3.0, 15.0};
