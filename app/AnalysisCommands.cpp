@@ -125,6 +125,28 @@ void register_analysis_commands(CLI::App& app, int* exit_status) {
         ->add_option("--threads", state->sweep.threads,
                      "OpenMP threads per point (default: all threads / jobs)")
         ->check(CLI::PositiveNumber);
+    sweep->add_flag("--collect", state->sweep.collect,
+                    "only write sweep.csv from the finished points (after a Slurm array)");
+    sweep->add_option("--task", state->sweep.task,
+                      "run point I only (0-based; what each Slurm array task runs)");
+    CLI::Option* scheduler =
+        sweep
+            ->add_option(
+                "--scheduler", state->sweep.scheduler,
+                "slurm: write a job-array script (one task per point) and a collecting job")
+            ->check(CLI::IsMember({"slurm"}));
+    sweep->add_option("--partition", state->sweep.partition, "Slurm partition")->needs(scheduler);
+    sweep
+        ->add_option("--time", state->sweep.time_limit,
+                     "Slurm time limit per task (default 1-00:00:00)")
+        ->needs(scheduler);
+    sweep
+        ->add_option("--cpus-per-task", state->sweep.cpus_per_task,
+                     "Slurm CPUs (OpenMP threads) per task (default 1)")
+        ->check(CLI::PositiveNumber)
+        ->needs(scheduler);
+    sweep->add_flag("--submit", state->sweep.submit, "with --scheduler: submit with sbatch")
+        ->needs(scheduler);
     sweep->callback([state, exit_status] {
         finish(exit_status,
                guarded([&] { return command_sweep(state->sweep, std::cout, std::cerr); }));

@@ -68,11 +68,18 @@ int command_plot(const PlotCommand& command, std::ostream& out);
 /// `fibershear sweep SWEEP.toml [--jobs N] [--out DIR] [--force] [--threads T] [--dry-run]`.
 struct SweepCommand {
     std::string file;
-    std::string out;      ///< empty: runs/<sweep file stem>
-    int jobs = 1;         ///< points run at once, each a child process
-    int threads = 0;      ///< OpenMP threads per point; 0: max(1, omp_get_max_threads()/jobs)
-    bool force = false;   ///< rerun finished points too (and accept a changed case)
-    bool dry_run = false; ///< validate and list the points on stdout, run nothing
+    std::string out;         ///< empty: runs/<sweep file stem>
+    int jobs = 1;            ///< points run at once, each a child process
+    int threads = 0;         ///< OpenMP threads per point; 0: max(1, omp_get_max_threads()/jobs)
+    bool force = false;      ///< rerun finished points too (and accept a changed case)
+    bool dry_run = false;    ///< validate and list the points on stdout, run nothing
+    bool collect = false;    ///< only write sweep.csv from the finished points' summaries
+    std::optional<int> task; ///< run this point only (a Slurm array task), no sweep.csv
+    std::string scheduler;   ///< "slurm": write job scripts instead of running the points
+    std::string partition;   ///< Slurm partition (empty: the cluster's default)
+    std::string time_limit = "1-00:00:00"; ///< Slurm time limit per task
+    int cpus_per_task = 1;                 ///< threads of each task (--threads wins when given)
+    bool submit = false;                   ///< submit the scripts with sbatch
 };
 
 /// Expands and validates every point (InputError, nothing run), then runs each unfinished one

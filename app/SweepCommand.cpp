@@ -4,6 +4,7 @@
 #include "AnalysisCommands.hpp"
 #include "ChildProcess.hpp"
 
+#include "analysis/SlurmScripts.hpp"
 #include "analysis/Sweep.hpp"
 #include "core/Error.hpp"
 #include "io/Config.hpp"
@@ -11,8 +12,12 @@
 
 #include <omp.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -93,6 +98,120 @@ void keep_previous(const fs::path& file) {
     out << read_text(file);
 }
 
+/// `--collect`: sweep.csv from the points' summaries, and how many have finished.
+int collect_sweep(const SweepSpec& spec, const fs::path& dir, std::ostream& out) {
+    if (!fs::is_directory(dir)) {
+        throw InputError("sweep --collect: no sweep directory " + dir.string());
+    }
+    std::size_t finished = 0;
+    std::string missing;
+    for (const SweepPoint& point : spec.points) {
+        if (point_finished(dir / point.directory)) {
+            ++finished;
+        } else {
+            if (!missing.empty()) {
+                missing += ' ';
+            }
+            missing += std::to_string(point.index);
+        }
+    }
+    const fs::path csv = write_sweep_csv(spec, dir);
+    out << "fibershear sweep: " << dir.string() << ": " << finished << " of " << spec.points.size()
+        << " points finished" << (missing.empty() ? "" : " (unfinished tasks: " + missing + ")")
+        << "\n"
+        << "table: " << csv.string() << "\n";
+    return 0;
+}
+
+/// The absolute path of `program` on $PATH, or empty.
+fs::path find_on_path(const std::string& program) {
+    const char* path = std::getenv("PATH");
+    std::istringstream dirs(path == nullptr ? "" : path);
+    for (std::string entry; std::getline(dirs, entry, ':');) {
+        const fs::path candidate = fs::path(entry.empty() ? "." : entry) / program;
+        if (::access(candidate.c_str(), X_OK) == 0) {
+            return fs::absolute(candidate);
+        }
+    }
+    return {};
+}
+
+/// The job id that `sbatch --parsable` printed ("ID" or "ID;cluster").
+std::string job_id(const fs::path& sbatch_stdout) {
+    std::string id = last_line(sbatch_stdout);
+    id = id.substr(0, id.find(';'));
+    const bool numeric = !id.empty() && std::all_of(id.begin(), id.end(), [](char c) {
+        return std::isdigit(static_cast<unsigned char>(c)) != 0;
+    });
+    if (!numeric) {
+        throw IoError("sbatch printed no job id (" + sbatch_stdout.string() + ")");
+    }
+    return id;
+}
+
+/// `--scheduler slurm`: the array and collecting scripts in DIR/slurm, and with `--submit`
+/// both submitted, the collection after the array (afterany).
+int write_scheduler_scripts(const SweepCommand& command, const SweepSpec& spec, const fs::path& exe,
+                            const fs::path& dir, std::ostream& out, std::ostream& err) {
+    if (command.scheduler != "slurm") {
+        throw InputError("sweep: --scheduler '" + command.scheduler + "': must be \"slurm\"");
+    }
+    if (command.task) {
+        throw InputError("sweep: --task runs one point; it does not take --scheduler");
+    }
+    SlurmOptions options;
+    options.partition = command.partition;
+    options.time_limit = command.time_limit;
+    options.cpus_per_task = command.threads > 0 ? command.threads : command.cpus_per_task;
+    check_slurm_time_limit(options.time_limit);
+    if (options.cpus_per_task < 1) {
+        throw InputError("sweep: --cpus-per-task must be >= 1");
+    }
+    const fs::path abs_dir = fs::absolute(dir).lexically_normal();
+    const fs::path abs_file = fs::absolute(command.file).lexically_normal();
+    const std::string name = "fibershear-" + fs::path(command.file).stem().string();
+    fs::create_directories(abs_dir / "slurm");
+    write_file_atomic(abs_dir / "sweep.toml", read_text(abs_file));
+    const fs::path array = abs_dir / "slurm" / "array.sbatch";
+    const fs::path collect = abs_dir / "slurm" / "collect.sbatch";
+    write_file_atomic(
+        array, slurm_array_script(options, spec.points.size(), name, exe, abs_file, abs_dir));
+    write_file_atomic(collect, slurm_collect_script(options, name, exe, abs_file, abs_dir));
+    for (const fs::path& script : {array, collect}) {
+        fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec,
+                        fs::perm_options::add);
+    }
+    out << "fibershear sweep: " << spec.points.size() << " points as a Slurm job array\n"
+        << "array script:   " << array.string() << "\n"
+        << "collect script: " << collect.string() << "\n";
+    if (!command.submit) {
+        out << "submit with: jobid=$(sbatch --parsable " << array.string()
+            << ") && sbatch --dependency=afterany:$jobid " << collect.string() << "\n";
+        return 0;
+    }
+    const fs::path sbatch = find_on_path("sbatch");
+    if (sbatch.empty()) {
+        throw InputError("sweep --submit: sbatch is not on the PATH; the scripts are written (" +
+                         array.string() + "): submit them on the cluster");
+    }
+    const fs::path log = abs_dir / "slurm" / "sbatch.out";
+    const fs::path log_err = abs_dir / "slurm" / "sbatch.err";
+    auto submit = [&](const std::vector<std::string>& args) {
+        const int status = spawn_and_wait(args, log, log_err);
+        if (status != 0) {
+            throw IoError("sbatch failed with status " + std::to_string(status) + ": " +
+                          last_line(log_err));
+        }
+        return job_id(log);
+    };
+    const std::string array_id = submit({sbatch.string(), "--parsable", array.string()});
+    const std::string collect_id = submit(
+        {sbatch.string(), "--parsable", "--dependency=afterany:" + array_id, collect.string()});
+    out << "submitted: array job " << array_id << ", collecting job " << collect_id << "\n";
+    err << "sweep: follow the tasks in " << (abs_dir / "slurm").string() << "/task_*.out\n";
+    return 0;
+}
+
 } // namespace
 
 int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& err) {
@@ -116,8 +235,17 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         }
         return 0;
     }
+    if (command.collect) {
+        return collect_sweep(spec, dir, out);
+    }
     if (command.jobs < 1 || static_cast<std::size_t>(command.jobs) > k_max_jobs) {
         throw InputError("sweep: --jobs must be in 1.." + std::to_string(k_max_jobs));
+    }
+    if (command.task &&
+        (*command.task < 0 || static_cast<std::size_t>(*command.task) >= spec.points.size())) {
+        throw InputError("sweep: --task " + std::to_string(*command.task) + ": must be in 0.." +
+                         std::to_string(spec.points.size() - 1) + " (the points of " + spec.source +
+                         ")");
     }
 
     // A finished point run with another case would be skipped and mixed into the table.
@@ -139,11 +267,15 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     if (ec) {
         throw IoError("cannot create " + dir.string() + ": " + ec.message());
     }
-    write_file_atomic(dir / "sweep.toml", read_text(file));
-
     fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (ec) {
         throw IoError("cannot find the fibershear executable (/proc/self/exe): " + ec.message());
+    }
+    if (!command.scheduler.empty()) {
+        return write_scheduler_scripts(command, spec, exe, dir, out, err);
+    }
+    if (!command.task) { // array tasks run at once: the scripts' writer copied the file
+        write_file_atomic(dir / "sweep.toml", read_text(file));
     }
     const int threads =
         command.threads > 0 ? command.threads : std::max(1, omp_get_max_threads() / command.jobs);
@@ -199,6 +331,32 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             throw std::runtime_error(why);
         }
     };
+
+    if (command.task) {
+        const SweepPoint& point = spec.points[static_cast<std::size_t>(*command.task)];
+        const fs::path point_dir = dir / point.directory;
+        if (!command.force && point_finished(point_dir)) {
+            err << "sweep: " << point_name(spec, point) << ": finished before, nothing to do\n";
+            return 0;
+        }
+        const PointState state = fs::exists(point_dir) ? PointState::partial : PointState::fresh;
+        err << "sweep: " << point_name(spec, point) << ": running, " << threads << " thread"
+            << (threads == 1 ? "" : "s") << std::endl;
+        SignalForwarding forwarding;
+        try {
+            run(point, point.case_table(spec.base), point_dir, state);
+        } catch (const std::exception& e) {
+            err << "error: " << point_name(spec, point) << " failed: " << e.what() << "\n";
+            const int signal = forwarded_signal();
+            if (signal != 0) {
+                return interrupted_status(signal);
+            }
+            const auto it = statuses.find(point.index);
+            return it == statuses.end() ? static_cast<int>(ExitStatus::internal_error) : it->second;
+        }
+        err << "sweep: " << point_name(spec, point) << ": done\n";
+        return 0;
+    }
 
     SweepRunOptions options;
     options.jobs = command.jobs;

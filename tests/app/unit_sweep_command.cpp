@@ -292,5 +292,96 @@ labels = ["startup"]
               b["averages"]["wall_shear_stress"]["mean"].get<double>());
 }
 
+TEST_F(SweepCommand, SlurmArrayTasksRunThePointsAndTheCollectingJobWritesTheTable) {
+    // Each task's body run as Slurm runs it: the script under bash, SLURM_ARRAY_TASK_ID set.
+    write_text(dir() / "re.toml", k_sweep);
+    const CommandResult scripts =
+        run("sweep re.toml --out out --scheduler slurm --partition debug --time 0:10:00");
+    ASSERT_EQ(scripts.status, 0) << scripts.err;
+    const fs::path slurm = dir() / "out" / "slurm";
+    ASSERT_TRUE(fs::exists(slurm / "array.sbatch")) << scripts.out;
+    EXPECT_NE(read_text(slurm / "array.sbatch").find("#SBATCH --array=0-1\n"), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir() / "out" / k_point0)); // nothing runs here
+    auto bash = [&](const std::string& env, const std::string& script) {
+        const std::string command = "cd / && env " + env + " bash '" + (slurm / script).string() +
+                                    "' > '" + (dir() / "task.out").string() + "' 2>&1";
+        const int raw = std::system(command.c_str());
+        return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    };
+    for (const char* task : {"1", "0"}) {
+        ASSERT_EQ(bash(std::string("SLURM_ARRAY_TASK_ID=") + task + " SLURM_CPUS_PER_TASK=1",
+                       "array.sbatch"),
+                  0)
+            << read_text(dir() / "task.out");
+        EXPECT_FALSE(fs::exists(dir() / "out" / "sweep.csv")); // tasks never write the table
+    }
+    // A task whose point is finished ends at once.
+    ASSERT_EQ(bash("SLURM_ARRAY_TASK_ID=0 SLURM_CPUS_PER_TASK=1", "array.sbatch"), 0);
+    EXPECT_NE(read_text(dir() / "task.out").find("finished before"), std::string::npos);
+    ASSERT_EQ(bash("SLURM_JOB_ID=7", "collect.sbatch"), 0) << read_text(dir() / "task.out");
+    EXPECT_NE(read_text(dir() / "task.out").find("2 of 2 points finished"), std::string::npos);
+    const CsvTable table = CsvTable::read(dir() / "out" / "sweep.csv");
+    ASSERT_EQ(table.rows(), 2u);
+    // The same numbers as the points run by a local sweep.
+    const CommandResult local = run("sweep re.toml --out local --jobs 2");
+    ASSERT_EQ(local.status, 0) << local.err;
+    const CsvTable reference = CsvTable::read(dir() / "local" / "sweep.csv");
+    for (std::size_t row = 0; row < 2; ++row) {
+        EXPECT_EQ(table.numbers("wall_shear_stress")[row],
+                  reference.numbers("wall_shear_stress")[row]);
+    }
+    EXPECT_NEAR(table.numbers("wall_shear_stress")[0], 1.0, 1e-12);
+}
+
+TEST_F(SweepCommand, SubmitCallsSbatchForTheArrayThenTheCollectionAfterIt) {
+    write_text(dir() / "re.toml", k_sweep);
+    // A stand-in sbatch that logs its arguments and prints a job id, as --parsable does.
+    fs::create_directories(dir() / "bin");
+    write_text(dir() / "bin" / "sbatch", "#!/bin/sh\necho \"$@\" >> '" +
+                                             (dir() / "sbatch.log").string() +
+                                             "'\necho \"4242;cluster\"\n");
+    fs::permissions(dir() / "bin" / "sbatch", fs::perms::owner_all);
+    // Without sbatch on the PATH: the scripts are written, and the message says what to do.
+    fs::create_directories(dir() / "empty");
+    const std::string without =
+        "cd '" + dir().string() + "' && PATH='" + (dir() / "empty").string() +
+        "' '" FIBERSHEAR_EXE "' sweep re.toml --out out --scheduler slurm --submit "
+        "> out.txt 2>&1";
+    const int no_sbatch = std::system(without.c_str());
+    ASSERT_TRUE(WIFEXITED(no_sbatch));
+    EXPECT_EQ(WEXITSTATUS(no_sbatch), 2);
+    EXPECT_NE(read_text(dir() / "out.txt").find("sbatch is not on the PATH"), std::string::npos)
+        << read_text(dir() / "out.txt");
+    EXPECT_TRUE(fs::exists(dir() / "out" / "slurm" / "array.sbatch"));
+
+    const std::string command = "cd '" + dir().string() + "' && PATH='" + (dir() / "bin").string() +
+                                "':\"$PATH\" '" FIBERSHEAR_EXE
+                                "' sweep re.toml --out out --scheduler slurm --submit "
+                                "--cpus-per-task 2 > out.txt 2>&1";
+    const int raw = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(raw));
+    ASSERT_EQ(WEXITSTATUS(raw), 0) << read_text(dir() / "out.txt");
+    const auto calls = testing::lines_of(read_text(dir() / "sbatch.log"));
+    ASSERT_EQ(calls.size(), 2u);
+    EXPECT_EQ(calls[0], "--parsable " + (dir() / "out" / "slurm" / "array.sbatch").string());
+    EXPECT_EQ(calls[1], "--parsable --dependency=afterany:4242 " +
+                            (dir() / "out" / "slurm" / "collect.sbatch").string());
+    EXPECT_NE(read_text(dir() / "out.txt").find("array job 4242"), std::string::npos);
+    EXPECT_NE(read_text(dir() / "out" / "slurm" / "array.sbatch").find("--cpus-per-task=2\n"),
+              std::string::npos);
+}
+
+TEST_F(SweepCommand, TaskOutOfRangeAndSchedulerOptionsAloneAreRefused) {
+    write_text(dir() / "re.toml", k_sweep);
+    const CommandResult task = run("sweep re.toml --out out --task 2");
+    EXPECT_EQ(task.status, 2);
+    EXPECT_NE(task.err.find("--task 2: must be in 0..1"), std::string::npos) << task.err;
+    const CommandResult alone = run("sweep re.toml --out out --partition debug");
+    EXPECT_EQ(alone.status, 2);
+    EXPECT_NE(alone.err.find("--scheduler"), std::string::npos) << alone.err;
+    EXPECT_EQ(run("sweep re.toml --out out --scheduler pbs").status, 2);
+    EXPECT_FALSE(fs::exists(dir() / "out" / k_point0));
+}
+
 } // namespace
 } // namespace fibershear
