@@ -264,25 +264,36 @@ SweepSpec parse_sweep(std::string_view toml_text, const fs::path& base_dir,
     for (const auto& [key, node] : *values) {
         const std::string name(key.str());
         if (node.is_table()) {
-            throw InputError(source + ": sweep.values: write the full key in quotes, e.g. \"" +
-                             name + ".key\" = [...], not a sub-table");
+            throw InputError(std::string(source)
+                                 .append(": sweep.values: write the full key in quotes, e.g. \"")
+                                 .append(name)
+                                 .append(".key\" = [...], not a sub-table"));
         }
         const auto* list = node.as_array();
         if (list == nullptr || list->empty()) {
-            throw InputError(source + ": sweep.values.\"" + name +
-                             "\" must be a non-empty array of values");
+            throw InputError(std::string(source)
+                                 .append(": sweep.values.\"")
+                                 .append(name)
+                                 .append("\" must be a non-empty array of values"));
         }
         const auto dot = name.find('.');
         if (dot == std::string::npos || dot == 0 || dot + 1 == name.size()) {
-            throw InputError(source + ": sweep key '" + name + "' must be section.key");
+            throw InputError(std::string(source)
+                                 .append(": sweep key '")
+                                 .append(name)
+                                 .append("' must be section.key"));
         }
         const auto& known = config_keys();
         const bool is_known = std::any_of(known.begin(), known.end(),
                                           [&](const KeyInfo& info) { return info.name == name; });
         if (!known.empty() && !is_known) {
             const std::string hint = closest_key(name);
-            throw InputError(source + ": sweep key '" + name + "' is not an input key" +
-                             (hint.empty() ? "" : " (did you mean " + hint + "?)"));
+            std::string message = std::string(source).append(": sweep key '").append(name);
+            message += "' is not an input key";
+            if (!hint.empty()) {
+                message.append(" (did you mean ").append(hint).append("?)");
+            }
+            throw InputError(message);
         }
         entries.push_back({name, list, key.source().begin});
     }

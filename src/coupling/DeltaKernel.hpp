@@ -40,7 +40,7 @@ inline KernelStencil roma_stencil(double r) {
     const double c = std::floor(r + 0.5);
     const double a = r - c;
     const double root = std::sqrt(1.0 - 3.0 * a * a);
-    KernelStencil s;
+    KernelStencil s; // NOLINT(cppcoreguidelines-pro-type-member-init): every member set below
     s.first = static_cast<int>(c) - 1;
     s.weight[1] = (1.0 + root) / 3.0;
     s.weight[0] = (2.0 - 3.0 * a - root) / 6.0;

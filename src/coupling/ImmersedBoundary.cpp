@@ -38,7 +38,7 @@ struct PointStencil {
 /// Both offsets are computed in full: the half-cell shift moves the nearest index and changes
 /// every weight. coord: the point in grid spacings.
 inline PointStencil point_stencil(const double coord[3], const int n[3], const double inv_n[3]) {
-    PointStencil s;
+    PointStencil s; // NOLINT(cppcoreguidelines-pro-type-member-init): filled for d = 0..2 below
     for (int d = 0; d < 3; ++d) {
         for (int o = 0; o < 2; ++o) {
             const double r = coord[d] - 0.5 * o;
@@ -62,7 +62,7 @@ struct StencilDerivative {
 };
 
 inline StencilDerivative stencil_derivative(const double coord[3]) {
-    StencilDerivative s;
+    StencilDerivative s; // NOLINT(cppcoreguidelines-pro-type-member-init): filled below
     for (int d = 0; d < 3; ++d) {
         for (int o = 0; o < 2; ++o) {
             const KernelDerivative k = roma_stencil_derivative(coord[d] - 0.5 * o);

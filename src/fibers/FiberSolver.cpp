@@ -66,14 +66,19 @@ FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt, std::v
         column[static_cast<std::size_t>(j)] = 1.0;
         solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), column.data());
         for (int i = 0; i < n; ++i) {
-            inverse[static_cast<std::size_t>(i * n + j)] = column[static_cast<std::size_t>(i)];
+            inverse[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                    static_cast<std::size_t>(j)] = column[static_cast<std::size_t>(i)];
         }
     }
-    auto inv = [&](int i, int j) { return inverse[static_cast<std::size_t>(i * n + j)]; };
-    m_q.resize(static_cast<std::size_t>(m * m));
+    auto inv = [&](int i, int j) {
+        return inverse[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                       static_cast<std::size_t>(j)];
+    };
+    m_q.resize(static_cast<std::size_t>(m) * static_cast<std::size_t>(m));
     for (int k = 0; k < m; ++k) {
         for (int l = 0; l < m; ++l) {
-            m_q[static_cast<std::size_t>(k * m + l)] =
+            m_q[(static_cast<std::size_t>(k) * static_cast<std::size_t>(m) +
+                 static_cast<std::size_t>(l))] =
                 (inv(k + 1, l + 1) - inv(k + 1, l) - inv(k, l + 1) + inv(k, l)) / m_ds;
         }
     }
@@ -191,8 +196,10 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
     for (int k = 0; k < m; ++k) {
         for (int l = 0; l <= k; ++l) {
             const double gram = sx[k] * sx[l] + sy[k] * sy[l] + sz[k] * sz[l];
-            s.schur[static_cast<std::size_t>(k * m + l)] =
-                gram * m_q[static_cast<std::size_t>(k * m + l)];
+            s.schur[(static_cast<std::size_t>(k) * static_cast<std::size_t>(m) +
+                     static_cast<std::size_t>(l))] =
+                gram * m_q[(static_cast<std::size_t>(k) * static_cast<std::size_t>(m) +
+                            static_cast<std::size_t>(l))];
         }
         double rhs = -0.5 * ds * (1.0 - (sx[k] * sx[k] + sy[k] * sy[k] + sz[k] * sz[k]));
         for (int c = 0; c < 3; ++c) {

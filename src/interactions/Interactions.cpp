@@ -245,7 +245,8 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                 sz = m_verlet.shift_z.data() + begin;
             } else {
                 for (int j = 0; j < size; ++j) {
-                    const SegmentPair& pair = cell_pairs[static_cast<std::size_t>(begin + j)];
+                    const SegmentPair& pair =
+                        cell_pairs[static_cast<std::size_t>(begin) + static_cast<std::size_t>(j)];
                     // Segment k of fiber f starts at point f N_p + k = id + f.
                     const int a = pair.first + pair.first / per_fiber;
                     const int b = pair.second + pair.second / per_fiber;

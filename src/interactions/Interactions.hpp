@@ -96,19 +96,19 @@ class Interactions {
   private:
     /// A segment pair after the closest-point kernel.
     struct Candidate {
-        int fiber_a, fiber_b, segment_a, segment_b;
-        double s, t, distance, sin_angle, overlap;
-        bool parallel;
+        int fiber_a = 0, fiber_b = 0, segment_a = 0, segment_b = 0;
+        double s = 0.0, t = 0.0, distance = 0.0, sin_angle = 0.0, overlap = 0.0;
+        bool parallel = false;
         Vec3 separation; ///< P_a - P_b with b's minimum image
         Vec3 shift;      ///< minimum-image shift added to fiber b's points
     };
     /// Where a contact's force goes: the two points of each segment and their weights.
     struct Split {
-        std::size_t a0, a1, b0, b1;
-        double s, t;
-        Vec3 normal;    ///< unit normal, from b to a
-        double damping; ///< lubrication coefficient C (total force per hdot)
-        Vec3 force;     ///< total force on a (b gets -force)
+        std::size_t a0 = 0, a1 = 0, b0 = 0, b1 = 0;
+        double s = 0.0, t = 0.0;
+        Vec3 normal;          ///< unit normal, from b to a
+        double damping = 0.0; ///< lubrication coefficient C (total force per hdot)
+        Vec3 force;           ///< total force on a (b gets -force)
     };
 
     /// Segment pairs as structure of arrays: the first point of each segment and the

@@ -255,7 +255,7 @@ std::filesystem::path CheckpointWriter::commit() {
     file.write_attribute("/", "program", std::string("fibershear"));
     file.write_attribute("/", "format_version", k_checkpoint_format_version);
     file.write_attribute("/", "step", m_step);
-    const std::filesystem::path final_path = file.path();
+    std::filesystem::path final_path = file.path();
     file.commit();
     sync_directory(m_directory);
     rotate();
@@ -329,7 +329,11 @@ CheckpointReader CheckpointReader::verified(const std::filesystem::path& path) {
         } else if (kind == k_kind_string) {
             read_checked_string(file, name);
         } else {
-            damaged(path, "dataset '" + name + "' has an unknown kind '" + kind + "'");
+            damaged(path, std::string("dataset '")
+                              .append(name)
+                              .append("' has an unknown kind '")
+                              .append(kind)
+                              .append("'"));
         }
     }
     return CheckpointReader(std::move(file), step, version, names);

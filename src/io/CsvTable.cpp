@@ -93,7 +93,10 @@ CsvTable CsvTable::parse(std::string_view text, const std::string& source) {
         name = trim(name);
         for (const auto& existing : table.m_columns) {
             if (existing == name) {
-                throw InputError(source + ": column '" + name + "' appears twice in the header");
+                throw InputError(std::string(source)
+                                     .append(": column '")
+                                     .append(name)
+                                     .append("' appears twice in the header"));
             }
         }
         table.m_columns.push_back(name);

@@ -118,7 +118,7 @@ std::filesystem::path FlowSnapshotWriter::write(const FaceXField& u, const FaceY
         }
     }
 
-    const std::filesystem::path h5 = m_directory / index_name("flow", entry.index, "h5");
+    std::filesystem::path h5 = m_directory / index_name("flow", entry.index, "h5");
     {
         Hdf5File file = Hdf5File::create(h5);
         const std::size_t dims[3] = {static_cast<std::size_t>(nz), static_cast<std::size_t>(ny),

@@ -171,7 +171,7 @@ FiberSnapshotWriter::FiberSnapshotWriter(std::filesystem::path directory, VtkEnc
 
 std::filesystem::path FiberSnapshotWriter::write(const FiberSet& fibers, double strain) {
     const SnapshotEntry entry{m_entries.empty() ? 0 : m_entries.back().index + 1, strain};
-    const std::filesystem::path vtp = m_directory / index_name(entry.index);
+    std::filesystem::path vtp = m_directory / index_name(entry.index);
     write_file_atomic(vtp, fibers_to_vtp(fibers, m_encoding));
     m_entries.push_back(entry);
 

@@ -160,7 +160,7 @@ class TimeSeries {
                          {"too_short", a->too_short},
                          {"drifting", a->drifting}};
             for (const std::string& w : a->warnings) {
-                warnings.push_back(name + ": " + w);
+                warnings.push_back(std::string(name).append(": ").append(w));
             }
         }
         return out;

@@ -34,6 +34,8 @@ struct RunOptions {
 };
 
 /// What a finished run reports; `summary` is what summary.json holds.
+// The implicit moves are noexcept; clang-tidy flags nlohmann::json's assert_invariant in them.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct RunResult {
     long steps = 0;
     double strain = 0.0;
