@@ -9,6 +9,7 @@
 #include "core/Error.hpp"
 #include "io/Config.hpp"
 #include "io/Output.hpp"
+#include "simulation/CostModel.hpp"
 
 #include <omp.h>
 
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -224,15 +226,26 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     if (command.dry_run) {
         out << spec.source << ": " << spec.points.size() << " valid points (" << spec.mode
             << "), into " << dir.string() << "\n";
+        double core_seconds = 0.0;
         for (const SweepPoint& point : spec.points) {
             const Parameters params = parse_config(cases[point.index]);
             const auto& cells = params.domain.cells;
             const double cell_count = static_cast<double>(cells[0]) * cells[1] * cells[2];
+            const double cost = estimate_cost(params).core_seconds;
+            core_seconds += cost;
+            char hours[32];
+            std::snprintf(hours, sizeof hours, "%.3g", cost / 3600.0);
             out << "  " << point_name(spec, point) << ": " << requested_fiber_count(params)
                 << " fibers, " << format_number(cell_count) << " cells, "
-                << std::llround(params.time.strain / params.time.dt) << " steps"
-                << (point_finished(dir / point.directory) ? ", finished" : "") << "\n";
+                << std::llround(params.time.strain / params.time.dt) << " steps, about " << hours
+                << " core-hours" << (point_finished(dir / point.directory) ? ", finished" : "")
+                << "\n";
         }
+        char total[96];
+        std::snprintf(total, sizeof total,
+                      "about %.3g core-hours in all (cost model, docs/performance.md)\n",
+                      core_seconds / 3600.0);
+        out << "  " << total;
         return 0;
     }
     if (command.collect) {

@@ -71,8 +71,13 @@ int run_and_report(const Parameters& params, RunOptions options, const char* com
 }
 
 int command_check(const std::string& case_file, const std::vector<std::string>& sets) {
-    const Parameters params = load_config(std::filesystem::path(case_file), sets);
-    std::cout << case_file << ": valid\n";
+    std::optional<std::filesystem::path> file;
+    if (!case_file.empty()) {
+        file = case_file;
+    }
+    const Parameters params = load_config(file, sets);
+    std::cout << (case_file.empty() ? std::string("the built-in default case") : case_file)
+              << ": valid\n";
     std::size_t width = 0;
     for (const DerivedQuantity& q : derived_quantities(params)) {
         width = std::max(width, q.name.size());
@@ -148,7 +153,7 @@ int run_command_line(int argc, char** argv) {
     std::string check_file;
     std::vector<std::string> check_sets;
     CLI::App* check = app.add_subcommand("check", "validate a case and print derived quantities");
-    check->add_option("case", check_file, "input file (TOML)")->required();
+    check->add_option("case", check_file, "input file (TOML); none: the built-in default case");
     check->add_option("--set", check_sets, "override one key: --set section.key=value")
         ->allow_extra_args(false);
 

@@ -6,6 +6,7 @@
 #include "analysis/Sweep.hpp"
 #include "core/Parameters.hpp"
 #include "io/Config.hpp"
+#include "simulation/CostModel.hpp"
 #include "simulation/DerivedQuantities.hpp"
 
 #include <gtest/gtest.h>
@@ -57,17 +58,10 @@ double paper_phi_m(double aspect_ratio) {
     return phi_m.at(static_cast<int>(std::lround(aspect_ratio)));
 }
 
-/// Planning cost of one point in core-seconds (docs/studies.md), measured on this machine
-/// (one thread, shared with other jobs) over the first 200 steps of the reduced base case:
-/// 100 ns per cell per step for the flow, and (1.2 + 8 phi) us per fiber point per step for the
-/// fibers (solve, interpolation and spreading about 1.2 us; the interactions grow with phi:
-/// 0.15 us at phi 0.05, 1.2 us at phi 0.15).
+/// Planning cost of one point in core-seconds: the code's cost model (simulation/CostModel),
+/// the one `fibershear check` prints.
 double core_seconds(const Parameters& p) {
-    const double cells =
-        static_cast<double>(p.domain.cells[0]) * p.domain.cells[1] * p.domain.cells[2];
-    const double fiber_points = static_cast<double>(requested_fiber_count(p)) * p.fibers.points;
-    const double steps = p.time.strain / p.time.dt;
-    return steps * (100e-9 * cells + (1.2e-6 + 8e-6 * p.fibers.volume_fraction) * fiber_points);
+    return estimate_cost(p).core_seconds;
 }
 
 void check_common(const fs::path& file, const Parameters& p) {

@@ -1,0 +1,41 @@
+#pragma once
+/// \file CostModel.hpp
+/// The estimated compute cost of a case, for planning runs and sweeps (`fibershear check`,
+/// log.txt, docs/performance.md "Cost model"): per step, a cost per grid cell (the flow
+/// solver, plus the spreading's clearing and folding of the force field), a cost per fiber
+/// point (fiber solve, interpolation, spreading) and a cost per segment that grows with the
+/// volume fraction (the pair interactions: the neighbours and contacts per segment grow with
+/// the number density). The constants were measured on the development machine (a 2-core VM,
+/// one thread per run and two runs at a time, as a sweep with --jobs 2 runs) from the part
+/// timings of log.txt over whole runs with contacts; a run alone on a quiet machine is some
+/// 20 % faster. Threads: the measured speed-up of the whole step at the paper's size, 1.55
+/// on 2 threads, extrapolated as T^0.63.
+
+#include "core/Parameters.hpp"
+
+namespace fibershear {
+
+/// The model's constants, seconds per step and per item on one thread.
+struct CostConstants {
+    double per_cell = 63e-9;             ///< flow step 45 ns + spreading's field passes 18 ns
+    double per_point_implicit = 515e-9;  ///< fiber solve 165 + interpolation 155 + spreading 195
+    double per_point_explicit = 570e-9;  ///< interpolation with rotation 210 instead of 155
+    double per_segment_per_phi = 1.6e-6; ///< interactions: 160 ns per segment at phi = 0.10
+    double thread_exponent = 0.63;       ///< wall time / T^exponent on T threads
+};
+
+/// A case's estimated cost.
+struct CostEstimate {
+    double seconds_per_step = 0.0;   ///< one thread
+    double seconds_per_strain = 0.0; ///< one thread
+    double core_seconds = 0.0;       ///< the whole case (time.strain) on one thread
+    /// Wall seconds of the whole case on `threads` threads.
+    double wall_seconds(int threads, const CostConstants& k = {}) const;
+};
+
+/// The estimate for a validated case: cells, fiber points and segments from the parameters
+/// (the fiber count that placement aims at), the coupling scheme, and time.strain / time.dt
+/// steps.
+CostEstimate estimate_cost(const Parameters& params, const CostConstants& k = {});
+
+} // namespace fibershear

@@ -1,0 +1,81 @@
+// The cost model of `fibershear check` (simulation/CostModel.hpp): its scaling with the
+// steps, the cells and the fibers, and its distance from costs measured on the development
+// machine (docs/performance.md, "Cost model"), which it must stay within 30 % of.
+#include "simulation/CostModel.hpp"
+
+#include "io/Config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace fibershear {
+namespace {
+
+Parameters reduced_base() {
+    return parse_config(R"([domain]
+size = [2.0, 2.5, 2.0]
+cells = [32, 40, 32]
+[time]
+dt = 1e-4
+strain = 20.0
+[fibers]
+volume_fraction = 0.10
+aspect_ratio = 16
+points = 17
+placement = "random"
+orientation_spread = 0.4
+)");
+}
+
+TEST(CostModel, ScalesWithStepsCellsAndFibers) {
+    const Parameters base = reduced_base();
+    const CostEstimate e = estimate_cost(base);
+    Parameters p = base;
+    p.time.dt = 0.5e-4;
+    EXPECT_DOUBLE_EQ(estimate_cost(p).core_seconds, 2.0 * e.core_seconds);
+    EXPECT_DOUBLE_EQ(estimate_cost(p).seconds_per_step, e.seconds_per_step);
+    p = base;
+    p.time.strain = 40.0;
+    EXPECT_DOUBLE_EQ(estimate_cost(p).core_seconds, 2.0 * e.core_seconds);
+    EXPECT_DOUBLE_EQ(e.seconds_per_strain, e.seconds_per_step * 1e4);
+
+    // Flow only: the cost per cell alone, linear in the cells.
+    const CostConstants k;
+    p = base;
+    p.fibers.volume_fraction = 0.0;
+    EXPECT_NEAR(estimate_cost(p).seconds_per_step, k.per_cell * 40960.0, 1e-15);
+    // The fibers: points at c_p, segments at a cost that grows with phi.
+    const double fibers = static_cast<double>(requested_fiber_count(base));
+    const double phi = fibers * base.fibers.section() / base.domain.volume();
+    EXPECT_NEAR(e.seconds_per_step,
+                k.per_cell * 40960.0 + k.per_point_implicit * 17.0 * fibers +
+                    k.per_segment_per_phi * phi * 16.0 * fibers,
+                1e-12);
+    p = base;
+    p.coupling.scheme = CouplingScheme::explicit_;
+    EXPECT_GT(estimate_cost(p).seconds_per_step, e.seconds_per_step);
+    // Twice the threads: 2^0.63 = 1.55 times faster.
+    EXPECT_NEAR(e.wall_seconds(1) / e.wall_seconds(2), 1.5476, 1e-3);
+}
+
+TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
+    // Reduced base, implicit, strain 0-20 in the sensitivity sweep (one thread, two runs at a
+    // time): 1271 s of time loop for 20 strain units.
+    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 63.6, 1.0, 0.30);
+    // The paper's size, phi 0.15, implicit, lattice start: bench_step 139 ms per step on one
+    // thread.
+    const Parameters paper = parse_config(R"([domain]
+size = [5.0, 8.0, 5.0]
+cells = [80, 128, 80]
+[time]
+dt = 1e-4
+strain = 1.0
+[fibers]
+volume_fraction = 0.15
+)");
+    EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.139, 1.0, 0.30);
+}
+
+} // namespace
+} // namespace fibershear
