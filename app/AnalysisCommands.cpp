@@ -103,6 +103,9 @@ void register_analysis_commands(CLI::App& app, int* exit_status) {
         ->check(CLI::IsMember({"power-law", "maron-pierce"}));
     state->plot_beta_option =
         plot->add_option("--beta", state->plot_beta, "with --fit maron-pierce: fixed exponent");
+    plot->add_flag("--budget", state->plot.budget,
+                   "sweep.csv: stacked bars of eta_r's parts per row (categories from --x, "
+                   "default the label column)");
     plot->add_option("--out", state->plot.out,
                      "run directory: folder for the PNGs; sweep.csv: the PNG's path");
     plot->callback([state, exit_status] {

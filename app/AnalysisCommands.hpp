@@ -59,7 +59,8 @@ struct PlotCommand {
     std::string group_by;
     std::string fit; ///< empty, "power-law" or "maron-pierce": overlay the fitted curve
     std::optional<double> beta;
-    std::string out; ///< run directory: folder for the PNGs; sweep.csv: the PNG path
+    std::string out;     ///< run directory: folder for the PNGs; sweep.csv: the PNG path
+    bool budget = false; ///< sweep.csv: the stacked stress budget per row instead of y vs x
 };
 
 /// Draws the figures and prints one line per PNG written on `out`; returns 0.

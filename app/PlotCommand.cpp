@@ -36,6 +36,13 @@ int command_plot(const PlotCommand& command, std::ostream& out) {
         throw InputError("plot: " + command.target + ": no such run directory or CSV file");
     }
 
+    if (command.budget) {
+        if (!command.fit.empty() || !command.group_by.empty()) {
+            throw InputError("plot: --budget takes no --fit or --group-by");
+        }
+        out << plot_budget(target, command.x_column, command.out).string() << "\n";
+        return 0;
+    }
     SweepPlotSpec spec;
     spec.x_column = command.x_column;
     spec.y_column = command.y_column.empty() ? std::string("eta_r") : command.y_column;

@@ -138,6 +138,7 @@ struct Figure {
     bool log_x = false;
     bool log_y = false;
     std::vector<Series> series;
+    std::vector<std::string> categories; ///< x tick labels at x = 0, 1, ... (bar charts)
 };
 
 std::string figure_script(const Figure& figure) {
@@ -162,6 +163,15 @@ std::string figure_script(const Figure& figure) {
     }
     if (figure.log_y) {
         s << "set logscale y\n";
+    }
+    if (!figure.categories.empty()) {
+        s << "set boxwidth 0.6\nset style fill solid 0.8 border -1\nset yrange [0:*]\n"
+          << "set xrange [-0.6:" << number_text(static_cast<double>(figure.categories.size()) - 0.4)
+          << "]\nset xtics rotate by -35 (";
+        for (std::size_t i = 0; i < figure.categories.size(); ++i) {
+            s << (i ? ", " : "") << gnuplot_quote(figure.categories[i]) << " " << i;
+        }
+        s << ")\n";
     }
     s << "plot ";
     for (std::size_t i = 0; i < figure.series.size(); ++i) {
@@ -387,6 +397,62 @@ fs::path plot_sweep(const fs::path& csv, const SweepPlotSpec& spec, const fs::pa
     fs::path png = png_arg;
     if (png.empty()) {
         png = csv.parent_path() / (spec.y_column + "_vs_" + x_column + ".png");
+    }
+    draw(figure, png, options);
+    return png;
+}
+
+fs::path plot_budget(const fs::path& csv, const std::string& category_column,
+                     const fs::path& png_arg, const PlotOptions& options) {
+    const CsvTable table = CsvTable::read(csv);
+    if (table.columns().empty() || table.rows() == 0) {
+        throw InputError(table.source() + ": no rows to plot");
+    }
+    const std::string column = !category_column.empty()    ? category_column
+                               : table.has_column("label") ? std::string("label")
+                                                           : table.columns().front();
+    const std::vector<std::string> names = table.texts(column);
+    const std::vector<double> eta = table.numbers("eta_r");
+    const std::vector<double> hydro = table.numbers("eta_hydro");
+    const std::vector<double> contact = table.numbers("eta_contact");
+    const bool has_error = table.has_column("eta_r_stderr");
+    const std::vector<double> error =
+        has_error ? table.numbers("eta_r_stderr") : std::vector<double>{};
+    Figure figure{column, "eta_r = solvent + hydrodynamic + contact", false, false, {}, {}};
+    // Boxes drawn tallest first, each shorter one over it: the visible bands are the parts.
+    Series total{"contact (eta_contact)", {}, {}, {}, "boxes lc rgb '#d62728'"};
+    Series fluid{"hydrodynamic (eta_hydro - 1)", {}, {}, {}, "boxes lc rgb '#1f77b4'"};
+    Series solvent{"solvent (1)", {}, {}, {}, "boxes lc rgb '#bbbbbb'"};
+    Series bars{"eta_r +- stderr", {}, {}, {}, "yerrorbars pt 7 lc rgb 'black'"};
+    for (std::size_t r = 0; r < table.rows(); ++r) {
+        if (!std::isfinite(hydro[r]) || !std::isfinite(contact[r])) {
+            continue; // an unfinished point
+        }
+        const double x = static_cast<double>(figure.categories.size());
+        figure.categories.push_back(names[r]);
+        total.x.push_back(x);
+        total.y.push_back(hydro[r] + contact[r]);
+        fluid.x.push_back(x);
+        fluid.y.push_back(hydro[r]);
+        solvent.x.push_back(x);
+        solvent.y.push_back(1.0);
+        if (has_error && std::isfinite(eta[r])) {
+            bars.x.push_back(x);
+            bars.y.push_back(eta[r]);
+            bars.y_error.push_back(std::isfinite(error[r]) ? error[r] : 0.0);
+        }
+    }
+    if (figure.categories.empty()) {
+        throw InputError(table.source() +
+                         ": no row has both 'eta_hydro' and 'eta_contact' (no finished point?)");
+    }
+    figure.series = {total, fluid, solvent};
+    if (!bars.x.empty()) {
+        figure.series.push_back(bars);
+    }
+    fs::path png = png_arg;
+    if (png.empty()) {
+        png = csv.parent_path() / "budget_eta_r.png";
     }
     draw(figure, png, options);
     return png;

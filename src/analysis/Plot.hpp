@@ -61,4 +61,14 @@ std::filesystem::path plot_sweep(const std::filesystem::path& csv, const SweepPl
                                  const std::filesystem::path& png = {},
                                  const PlotOptions& options = {});
 
+/// The stress budget of each row of a sweep.csv as stacked bars: the solvent's 1, the fibers'
+/// hydrodynamic part eta_hydro - 1 and the contact part eta_contact (their sum is eta_r), with
+/// eta_r's error bar on top; one bar per finished row, labelled by `category_column` (default:
+/// the `label` column when there is one, else the first column). Writes `png` (default:
+/// budget_eta_r.png next to the csv) and returns its path. InputError for a missing column.
+std::filesystem::path plot_budget(const std::filesystem::path& csv,
+                                  const std::string& category_column = {},
+                                  const std::filesystem::path& png = {},
+                                  const PlotOptions& options = {});
+
 } // namespace fibershear

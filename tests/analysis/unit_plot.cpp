@@ -128,3 +128,31 @@ TEST(Plot, SweepWithErrorBarsGroupsAndAFittedCurve) {
     EXPECT_THROW(plot_sweep(dir / "sweep.csv", wrong), InputError);
     fs::remove_all(dir);
 }
+
+TEST(Plot, BudgetStacksTheSolventTheHydrodynamicAndTheContactParts) {
+    const fs::path dir = fresh_directory("budget");
+    // eta_r = eta_hydro + eta_contact on each finished row; the last row is unfinished.
+    write(dir / "sweep.csv", "label,contact.shear_rate,eta_r,eta_r_stderr,eta_hydro,eta_contact\n"
+                             "base,10,2.5,0.1,2.0,0.5\nmu5,10,3.25,0.2,2.25,1.0\nslow,1,,,,\n");
+    const fs::path png = plot_budget(dir / "sweep.csv");
+    EXPECT_EQ(png, dir / "budget_eta_r.png");
+    ASSERT_TRUE(fs::exists(png));
+    EXPECT_TRUE(is_png(png));
+    EXPECT_EQ(leftover_temporaries(dir), 0u);
+    // The script beside it: one bar per finished row, labelled from the label column, the
+    // tallest box the sum of the parts (= eta_r), then the hydrodynamic part, then 1.
+    std::ifstream in(dir / "budget_eta_r.gp");
+    std::stringstream script;
+    script << in.rdbuf();
+    const std::string text = script.str();
+    EXPECT_NE(text.find("set xtics rotate by -35 ('base' 0, 'mu5' 1)"), std::string::npos) << text;
+    EXPECT_NE(text.find("$d0 << EOD\n0 2.5\n1 3.25\nEOD"), std::string::npos) << text;
+    EXPECT_NE(text.find("$d1 << EOD\n0 2\n1 2.25\nEOD"), std::string::npos) << text;
+    EXPECT_NE(text.find("$d2 << EOD\n0 1\n1 1\nEOD"), std::string::npos) << text;
+    EXPECT_NE(text.find("$d3 << EOD\n0 2.5 0.1\n1 3.25 0.2\nEOD"), std::string::npos) << text;
+    // Categories from another column, and a table without the parts.
+    EXPECT_NO_THROW(plot_budget(dir / "sweep.csv", "contact.shear_rate", dir / "by_gamma.png"));
+    write(dir / "flow.csv", "label,eta_r\nbase,1.0\n");
+    EXPECT_THROW(plot_budget(dir / "flow.csv"), InputError);
+    fs::remove_all(dir);
+}
