@@ -100,7 +100,7 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
         for (const Parameters& p : points_of(file)) {
             check_common(file, p);
             EXPECT_LT(p.domain.volume(), 200.0 / 4.0) << file; // smaller than the paper's box
-            EXPECT_GE(p.time.strain, 6.0) << file;
+            EXPECT_GE(p.time.strain, 30.0) << file;
             ++count;
             total += core_seconds(p);
         }
@@ -114,8 +114,9 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
     EXPECT_EQ(reduced_names.size(), 5u);
     EXPECT_GE(count, 16u);
     EXPECT_LE(count, 24u);
-    // Under 2.5 h on 2 cores (two points at a time, one thread each).
-    EXPECT_LT(total / 2.0, 2.5 * 3600.0) << "estimated " << total / 7200.0 << " h";
+    // At strain 30 (a steady state, docs/reproduction.md) within one working day on 2 cores
+    // (two points at a time, one thread each): about 4.7 h by the cost model.
+    EXPECT_LT(total / 2.0, 6.0 * 3600.0) << "estimated " << total / 7200.0 << " h";
     RecordProperty("reduced_points", static_cast<int>(count));
     RecordProperty("reduced_estimate_hours_on_2_cores", std::to_string(total / 7200.0));
 }
