@@ -9,12 +9,14 @@
 #include "core/Error.hpp"
 #include "core/Version.hpp"
 #include "io/Config.hpp"
+#include "simulation/CostModel.hpp"
 #include "simulation/DerivedQuantities.hpp"
 #include "simulation/Run.hpp"
 
 #include <CLI/CLI.hpp>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -86,6 +88,15 @@ int command_check(const std::string& case_file, const std::vector<std::string>& 
         std::cout << "  " << q.name << std::string(width - q.name.size(), ' ') << " = " << q.value
                   << "  (" << q.note << ")\n";
     }
+    const int threads = std::max(1, omp_get_max_threads());
+    const std::string name =
+        "cost (" + std::to_string(threads) + " thread" + (threads == 1 ? ")" : "s)");
+    char hours[32];
+    std::snprintf(hours, sizeof hours, "%.3g",
+                  estimate_cost(params).wall_seconds(threads) / 3600.0);
+    std::cout << "  " << name << std::string(width > name.size() ? width - name.size() : 0, ' ')
+              << " = " << hours
+              << " hours  (wall-clock estimate of the whole run at OpenMP's thread count)\n";
     return 0;
 }
 

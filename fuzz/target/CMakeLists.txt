@@ -13,7 +13,8 @@ find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 
 add_executable(fuzz_config ${FIBERSHEAR_SOURCE_DIR}/fuzz/fuzz_config.cpp
                ${FIBERSHEAR_SOURCE_DIR}/src/io/Config.cpp
-               ${FIBERSHEAR_SOURCE_DIR}/src/simulation/DerivedQuantities.cpp)
+               ${FIBERSHEAR_SOURCE_DIR}/src/simulation/DerivedQuantities.cpp
+               ${FIBERSHEAR_SOURCE_DIR}/src/simulation/CostModel.cpp)
 target_include_directories(fuzz_config PRIVATE ${FIBERSHEAR_SOURCE_DIR}/src ${TOMLPP_INCLUDE_DIR})
 # toml++'s internal assertions are off, as in the Release build the program links (Debian's
 # libtomlplusplus, g++, NDEBUG): toml++ 3.3 asserts a precondition in parse_key() that

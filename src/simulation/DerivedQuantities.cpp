@@ -6,8 +6,6 @@
 #include "io/Config.hpp"
 #include "simulation/CostModel.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -84,16 +82,12 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
     }
     out.push_back({"time.dt", format_real(p.time.dt), "1/gamma_dot"});
     const CostEstimate cost = estimate_cost(p);
-    const int threads = std::max(1, omp_get_max_threads());
     char text[160];
     std::snprintf(text, sizeof text, "%.3g s per strain unit, %.3g core-hours in all",
                   cost.seconds_per_strain, cost.core_seconds / 3600.0);
     out.push_back({"cost (1 thread)", text,
                    "estimate, docs/performance.md \"Cost model\"; within about 30 % on the "
                    "development machine"});
-    std::snprintf(text, sizeof text, "%.3g hours", cost.wall_seconds(threads) / 3600.0);
-    out.push_back({"cost (" + std::to_string(threads) + " thread" + (threads == 1 ? "" : "s") + ")",
-                   text, "wall-clock estimate of the whole run at OpenMP's thread count"});
     return out;
 }
 

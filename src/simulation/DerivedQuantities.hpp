@@ -22,7 +22,7 @@ struct DerivedQuantity {
 /// (fibers/FiberKernels.hpp bending_coefficient), F0 and the Hertz scale
 /// (interactions/ForceLaws.hpp), memory estimate, the flow's time-step limit
 /// (fluid/FluidKernels.hpp advective_dt_limit) and the contact estimate
-/// (contact_dt_estimate).
+/// (contact_dt_estimate), and the estimated cost on one thread (simulation/CostModel.hpp).
 std::vector<DerivedQuantity> derived_quantities(const Parameters& params);
 
 /// Rough stability limit of the time step set by the Hertz contact, in 1/gamma_dot

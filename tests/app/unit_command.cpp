@@ -299,7 +299,13 @@ TEST_F(Command, CheckValidatesAndPrintsDerivedQuantities) {
     const Result bad = run("check bad.toml");
     EXPECT_EQ(bad.status, 2);
     EXPECT_NE(bad.err.find("flow.reynolds = 0: must be > 0"), std::string::npos) << bad.err;
-    EXPECT_EQ(run("check").status, 2); // the case file is required
+    // Without a case: the built-in default case, the one `fibershear run` runs, with its cost.
+    const Result builtin = run("check");
+    EXPECT_EQ(builtin.status, 0) << builtin.err;
+    EXPECT_NE(builtin.out.find("the built-in default case: valid"), std::string::npos);
+    EXPECT_NE(builtin.out.find("fibers                       = 261"), std::string::npos)
+        << builtin.out;
+    EXPECT_NE(builtin.out.find("cost (1 thread)"), std::string::npos) << builtin.out;
 }
 
 TEST(Examples, EveryExampleIsValid) {
