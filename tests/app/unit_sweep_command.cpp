@@ -51,6 +51,18 @@ const char* const k_point1 = "point_001_flow.reynolds=1";
 
 using SweepCommand = CommandTest;
 
+/// `fibershear sweep FILE --out out --threads 1` started in `dir` in the background, stderr to
+/// `err`; its pid (0 when it could not be started).
+pid_t start_sweep(const fs::path& dir, const std::string& file, const fs::path& err) {
+    std::string shell = "cd '" + dir.string() + "' && exec '" FIBERSHEAR_EXE "' sweep " + file +
+                        " --out out --threads 1 2> '" + err.string() + "' > /dev/null";
+    std::string sh = "/bin/sh";
+    std::string flag = "-c";
+    char* argv[] = {sh.data(), flag.data(), shell.data(), nullptr};
+    pid_t pid = 0;
+    return posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv, environ) == 0 ? pid : 0;
+}
+
 TEST_F(SweepCommand, RunsEveryPointAndWritesTheTable) {
     write_text(dir() / "re.toml", k_sweep);
     const CommandResult r = run("sweep re.toml --out out --jobs 2");
@@ -179,18 +191,8 @@ volume_fraction = 0.0
 "flow.reynolds" = [0.1, 1.0]
 )");
     const fs::path err = dir() / "sweep.err";
-    const std::string shell = "cd '" + dir().string() +
-                              "' && exec '" FIBERSHEAR_EXE
-                              "' sweep long.toml --out out --threads 1 2> '" +
-                              err.string() + "' > /dev/null";
-    std::vector<std::string> args{"/bin/sh", "-c", shell};
-    std::vector<char*> argv;
-    for (auto& a : args) {
-        argv.push_back(a.data());
-    }
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+    const pid_t pid = start_sweep(dir(), "long.toml", err);
+    ASSERT_GT(pid, 0);
     // Wait until the first point's child is running.
     const auto start = std::chrono::steady_clock::now();
     while (read_text(err).find(": running") == std::string::npos &&
@@ -236,18 +238,8 @@ labels = ["startup"]
 )");
     const fs::path point = dir() / "out" / "point_000_startup";
     const fs::path err = dir() / "sweep.err";
-    const std::string shell = "cd '" + dir().string() +
-                              "' && exec '" FIBERSHEAR_EXE
-                              "' sweep startup.toml --out out --threads 1 2> '" +
-                              err.string() + "' > /dev/null";
-    std::vector<std::string> args{"/bin/sh", "-c", shell};
-    std::vector<char*> argv;
-    for (auto& a : args) {
-        argv.push_back(a.data());
-    }
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+    const pid_t pid = start_sweep(dir(), "startup.toml", err);
+    ASSERT_GT(pid, 0);
     auto has_checkpoint = [&] {
         std::error_code ec;
         for (const auto& entry : fs::directory_iterator(point / "checkpoint", ec)) {
