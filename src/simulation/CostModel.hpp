@@ -7,9 +7,10 @@
 /// volume fraction (the pair interactions: the neighbours and contacts per segment grow with
 /// the number density). The constants were measured on the development machine (a 2-core VM,
 /// one thread per run and two runs at a time, as a sweep with --jobs 2 runs) from the part
-/// timings of log.txt over whole runs with contacts; a run alone on a quiet machine is some
-/// 20 % faster. Threads: the measured speed-up of the whole step at the paper's size, 1.55
-/// on 2 threads, extrapolated as T^0.63.
+/// timings of log.txt, and set 20 % below the whole-run costs with contacts, so that short
+/// runs (fewer contacts) and long ones both fall within 30 %; a run alone on a quiet machine
+/// is some 20 % faster still. Threads: the measured speed-up of the whole step at the paper's
+/// size, 1.55 on 2 threads, extrapolated as T^0.63.
 
 #include "core/Parameters.hpp"
 
@@ -17,11 +18,11 @@ namespace fibershear {
 
 /// The model's constants, seconds per step and per item on one thread.
 struct CostConstants {
-    double per_cell = 63e-9;             ///< flow step 45 ns + spreading's field passes 18 ns
-    double per_point_implicit = 515e-9;  ///< fiber solve 165 + interpolation 155 + spreading 195
-    double per_point_explicit = 570e-9;  ///< interpolation with rotation 210 instead of 155
-    double per_segment_per_phi = 1.6e-6; ///< interactions: 160 ns per segment at phi = 0.10
-    double thread_exponent = 0.63;       ///< wall time / T^exponent on T threads
+    double per_cell = 50e-9;              ///< flow step and the spreading's field passes
+    double per_point_implicit = 412e-9;   ///< fiber solve, interpolation, spreading twice
+    double per_point_explicit = 456e-9;   ///< interpolation with rotation, one spread with rotlets
+    double per_segment_per_phi = 1.28e-6; ///< interactions: 128 ns per segment at phi = 0.10
+    double thread_exponent = 0.63;        ///< wall time / T^exponent on T threads
 };
 
 /// A case's estimated cost.

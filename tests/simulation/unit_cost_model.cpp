@@ -60,11 +60,16 @@ TEST(CostModel, ScalesWithStepsCellsAndFibers) {
 }
 
 TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
-    // Reduced base, implicit, strain 0-20 in the sensitivity sweep (one thread, two runs at a
-    // time): 1271 s of time loop for 20 strain units.
+    // Measured on the development machine, one thread per run, two runs at a time
+    // (docs/performance.md, "Cost model"), in seconds per strain unit: the reduced base over
+    // strain 0-20 in the sensitivity sweep (1271 s in all), and over strain 0-1 beside the
+    // default case;
     EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 63.6, 1.0, 0.30);
-    // The paper's size, phi 0.15, implicit, lattice start: bench_step 139 ms per step on one
-    // thread.
+    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 44.4, 1.0, 0.30);
+    // the built-in default case over strain 0-1 beside the reduced base;
+    EXPECT_NEAR(estimate_cost(parse_config(default_case_toml())).seconds_per_strain / 35.8, 1.0,
+                0.30);
+    // the paper's size, phi 0.15, implicit, lattice start: bench_step, 139 ms per step.
     const Parameters paper = parse_config(R"([domain]
 size = [5.0, 8.0, 5.0]
 cells = [80, 128, 80]
