@@ -12,20 +12,17 @@
 namespace fibershear {
 namespace {
 
+/// The built-in default case (AR 16, 17 points, dt 1e-4, implicit) in another box.
+Parameters default_case_in(const char* size, const char* cells, double phi, double strain) {
+    return parse_config(default_case_toml(),
+                        {std::string("domain.size=") + size, std::string("domain.cells=") + cells,
+                         "fibers.volume_fraction=" + std::to_string(phi),
+                         "time.strain=" + std::to_string(strain)});
+}
+
+/// The reduced studies' box at phi 0.10, strain 20.
 Parameters reduced_base() {
-    return parse_config(R"([domain]
-size = [2.0, 2.5, 2.0]
-cells = [32, 40, 32]
-[time]
-dt = 1e-4
-strain = 20.0
-[fibers]
-volume_fraction = 0.10
-aspect_ratio = 16
-points = 17
-placement = "random"
-orientation_spread = 0.4
-)");
+    return default_case_in("[2.0,2.5,2.0]", "[32,40,32]", 0.10, 20.0);
 }
 
 TEST(CostModel, ScalesWithStepsCellsAndFibers) {
@@ -70,15 +67,7 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
     EXPECT_NEAR(estimate_cost(parse_config(default_case_toml())).seconds_per_strain / 35.8, 1.0,
                 0.30);
     // the paper's size, phi 0.15, implicit, lattice start: bench_step, 139 ms per step.
-    const Parameters paper = parse_config(R"([domain]
-size = [5.0, 8.0, 5.0]
-cells = [80, 128, 80]
-[time]
-dt = 1e-4
-strain = 1.0
-[fibers]
-volume_fraction = 0.15
-)");
+    const Parameters paper = default_case_in("[5.0,8.0,5.0]", "[80,128,80]", 0.15, 1.0);
     EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.139, 1.0, 0.30);
 }
 
