@@ -121,6 +121,10 @@ void register_analysis_commands(CLI::App& app, int* exit_status) {
     sweep->add_option("--jobs", state->sweep.jobs, "points run at once (default 1)")
         ->check(CLI::Range(1, static_cast<int>(k_max_jobs)));
     sweep->add_option("--out", state->sweep.out, "sweep directory (default runs/<sweep stem>)");
+    sweep->add_option("--results", state->sweep.results,
+                      "results store (e.g. a folder in the repository): points finished there "
+                      "are not run again; each point that finishes is copied there (case, "
+                      "config, summary, time series; no checkpoints)");
     sweep->add_flag("--force", state->sweep.force, "rerun finished points too");
     sweep->add_flag("--dry-run", state->sweep.dry_run,
                     "validate and list the points (fibers, cells, steps); run nothing");

@@ -70,6 +70,7 @@ int command_plot(const PlotCommand& command, std::ostream& out);
 struct SweepCommand {
     std::string file;
     std::string out;         ///< empty: runs/<sweep file stem>
+    std::string results;     ///< results store: finished points taken from and copied to it
     int jobs = 1;            ///< points run at once, each a child process
     int threads = 0;         ///< OpenMP threads per point; 0: max(1, omp_get_max_threads()/jobs)
     bool force = false;      ///< rerun finished points too (and accept a changed case)

@@ -71,12 +71,12 @@ std::string point_name(const SweepSpec& spec, const SweepPoint& point) {
 }
 
 /// True when an unfinished point can go on from its checkpoint: it was started with the
-/// same case (its case.toml is `case_text`), and `fibershear run` wrote its config.toml and at
-/// least one checkpoint file.
+/// same case (its case.toml is `case_text`, or parses to the same parameters: same_case), and
+/// `fibershear run` wrote its config.toml and at least one checkpoint file.
 bool resumable_point(const fs::path& point_dir, const std::string& case_text) {
     std::error_code ec;
     const fs::path stored = point_dir / "case.toml";
-    if (!fs::is_regular_file(stored, ec) || read_text(stored) != case_text ||
+    if (!fs::is_regular_file(stored, ec) || !same_case(read_text(stored), case_text) ||
         !fs::is_regular_file(point_dir / "config.toml", ec) ||
         !fs::is_directory(point_dir / "checkpoint", ec)) {
         return false;
@@ -98,6 +98,46 @@ void keep_previous(const fs::path& file) {
     const fs::path previous = file.string() + ".previous";
     std::ofstream out(previous, std::ios::app | std::ios::binary);
     out << read_text(file);
+}
+
+/// `--results STORE`, before anything runs: a point finished in the store with the same case
+/// is copied into the sweep directory (so that the sweep skips it and sweep.csv has its row);
+/// one finished there with another case is refused unless `force` (then it is rerun and
+/// replaced).
+void take_stored_points(const SweepSpec& spec, const std::vector<std::string>& cases,
+                        const fs::path& store, const fs::path& dir, bool force, std::ostream& err) {
+    for (const SweepPoint& point : spec.points) {
+        const fs::path point_dir = dir / point.directory;
+        const StoredPoint stored = stored_point(store / point.directory, cases[point.index]);
+        if (stored == StoredPoint::different && !force) {
+            throw InputError("sweep: " + point_name(spec, point) + ": the results store " +
+                             store.string() +
+                             " holds it finished with a different case; --force reruns every "
+                             "point and replaces it, or choose another --results");
+        }
+        if (stored == StoredPoint::same && !force && !point_finished(point_dir)) {
+            store_point(store / point.directory, point_dir);
+            err << "sweep: " << point_name(spec, point) << ": finished in the results store "
+                << store.string() << ", taken from there" << std::endl;
+        }
+    }
+}
+
+/// `--results STORE`, after the points ran: every finished point not yet in the store with
+/// its case is copied there, then the sweep file and sweep.csv.
+void store_sweep(const SweepSpec& spec, const std::vector<std::string>& cases, const fs::path& file,
+                 const fs::path& dir, const fs::path& store) {
+    for (const SweepPoint& point : spec.points) {
+        const fs::path point_dir = dir / point.directory;
+        if (point_finished(point_dir) &&
+            stored_point(store / point.directory, cases[point.index]) != StoredPoint::same) {
+            store_point(point_dir, store / point.directory);
+        }
+    }
+    write_file_atomic(store / "sweep.toml", read_text(file));
+    if (fs::is_regular_file(dir / "sweep.csv")) {
+        write_file_atomic(store / "sweep.csv", read_text(dir / "sweep.csv"));
+    }
 }
 
 /// `--collect`: sweep.csv from the points' summaries, and how many have finished.
@@ -238,7 +278,13 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             out << "  " << point_name(spec, point) << ": " << requested_fiber_count(params)
                 << " fibers, " << format_number(cell_count) << " cells, "
                 << std::llround(params.time.strain / params.time.dt) << " steps, about " << hours
-                << " core-hours" << (point_finished(dir / point.directory) ? ", finished" : "")
+                << " core-hours"
+                << (point_finished(dir / point.directory) ||
+                            (!command.results.empty() &&
+                             stored_point(fs::path(command.results) / point.directory,
+                                          cases[point.index]) == StoredPoint::same)
+                        ? ", finished"
+                        : "")
                 << "\n";
         }
         char total[96];
@@ -249,7 +295,11 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         return 0;
     }
     if (command.collect) {
-        return collect_sweep(spec, dir, out);
+        const int status = collect_sweep(spec, dir, out);
+        if (!command.results.empty()) {
+            store_sweep(spec, cases, file, dir, command.results);
+        }
+        return status;
     }
     if (command.jobs < 1 || static_cast<std::size_t>(command.jobs) > k_max_jobs) {
         throw InputError("sweep: --jobs must be in 1.." + std::to_string(k_max_jobs));
@@ -267,7 +317,7 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             const fs::path point_dir = dir / point.directory;
             const fs::path stored = point_dir / "case.toml";
             if (point_finished(point_dir) && fs::exists(stored) &&
-                read_text(stored) != cases[point.index]) {
+                !same_case(read_text(stored), cases[point.index])) {
                 throw InputError("sweep: " + point_name(spec, point) +
                                  " finished with a different case (" + stored.string() +
                                  "); --force reruns every point, or choose another --out");
@@ -279,6 +329,10 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     fs::create_directories(dir, ec);
     if (ec) {
         throw IoError("cannot create " + dir.string() + ": " + ec.message());
+    }
+    const fs::path store(command.results);
+    if (!store.empty() && command.scheduler.empty()) {
+        take_stored_points(spec, cases, store, dir, command.force, err);
     }
     fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (ec) {
@@ -324,6 +378,9 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         }
         const int status = spawn_and_wait(argv, stdout_file, stderr_file);
         if (status == static_cast<int>(ExitStatus::ok)) {
+            if (!store.empty()) {
+                store_point(point_dir, store / point.directory);
+            }
             return;
         }
         {
@@ -387,6 +444,10 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         stop_signal = forwarded_signal();
     }
 
+    if (!store.empty()) {
+        store_sweep(spec, cases, file, dir, store);
+        out << "results store: " << store.string() << "\n";
+    }
     out << "fibershear sweep: " << dir.string() << ": " << spec.points.size() << " points, "
         << outcome.ran.size() << " run, " << outcome.skipped.size()
         << " skipped (finished before), " << outcome.failed.size() << " failed, "

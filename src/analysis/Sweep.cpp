@@ -421,6 +421,46 @@ bool point_finished(const fs::path& point_dir) {
     return it != summary.end() && it->is_string() && it->get<std::string>() == "done";
 }
 
+void store_point(const fs::path& point_dir, const fs::path& store_point_dir) {
+    std::error_code ec;
+    fs::create_directories(store_point_dir, ec);
+    if (ec) {
+        throw IoError("cannot create " + store_point_dir.string() + ": " + ec.message());
+    }
+    for (const std::string_view name : stored_point_files) {
+        const fs::path from = point_dir / name;
+        std::ifstream in(from, std::ios::binary);
+        if (!in) {
+            throw IoError("cannot store " + point_dir.string() + ": " + std::string(name) +
+                          " is missing");
+        }
+        std::ostringstream text;
+        text << in.rdbuf();
+        write_file_atomic(store_point_dir / name, text.str());
+    }
+}
+
+bool same_case(const std::string& a, const std::string& b) {
+    if (a == b) {
+        return true;
+    }
+    try {
+        return parse_config(a) == parse_config(b);
+    } catch (const InputError&) {
+        return false;
+    }
+}
+
+StoredPoint stored_point(const fs::path& store_point_dir, const std::string& case_text) {
+    if (!point_finished(store_point_dir)) {
+        return StoredPoint::absent;
+    }
+    std::ifstream in(store_point_dir / "case.toml", std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return in && same_case(text.str(), case_text) ? StoredPoint::same : StoredPoint::different;
+}
+
 std::string describe_point(const SweepPoint& point) {
     std::string text;
     for (std::size_t k = 0; k < point.overrides.size(); ++k) {

@@ -24,6 +24,7 @@
 
 #include <toml++/toml.h>
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -85,6 +86,35 @@ void validate_sweep_points(const SweepSpec& spec);
 /// "done", which `fibershear run` writes (its other statuses are "instability" and
 /// "interrupted").
 bool point_finished(const std::filesystem::path& point_dir);
+
+/// The files of a finished point that a results store keeps (docs/studies.md, "Results that
+/// outlast a session"): what a report needs, never checkpoints or snapshots. summary.json is
+/// last, so that a store entry counts as finished only when the others are in place.
+inline constexpr std::array<std::string_view, 4> stored_point_files{
+    "case.toml", "config.toml", "timeseries.csv", "summary.json"};
+
+/// Copies a finished point's stored_point_files from `point_dir` into `store_point_dir`
+/// (created), each atomically, summary.json last. IoError when a file is missing or cannot be
+/// written.
+void store_point(const std::filesystem::path& point_dir,
+                 const std::filesystem::path& store_point_dir);
+
+/// Whether two resolved cases (config.toml text) are the same case: the same text, or texts
+/// that parse to the same parameters (a case written before a key was added, without it, is
+/// the same as one with that key at its default). False when either does not parse.
+bool same_case(const std::string& a, const std::string& b);
+
+/// What a results store holds for one point.
+enum class StoredPoint {
+    absent,   ///< no finished entry
+    same,     ///< a finished entry whose case.toml is `case_text`
+    different ///< a finished entry of another case
+};
+
+/// Looks up a point's entry in a results store: finished (point_finished) and of which case
+/// (same_case).
+StoredPoint stored_point(const std::filesystem::path& store_point_dir,
+                         const std::string& case_text);
 
 /// Whether a point's directory is new or left by an interrupted run.
 enum class PointState {

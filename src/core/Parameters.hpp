@@ -137,6 +137,7 @@ struct FiberParams {
 /// [contact]
 struct ContactParams {
     double shear_rate = 10.0; ///< Gamma = 6 pi eta d^2 gamma_dot / F0, > 0
+    double load_scale = 1.0;  ///< c: F0 = c 6 pi eta d^2 gamma_dot / Gamma, > 0
     double roughness = 0.05;  ///< eps_r = h_r / d, in (0, 0.25)
     FrictionModel friction_law = FrictionModel::load_dependent; ///< contact.friction
     double friction_coefficient = 0.5;                          ///< mu when friction = "constant"

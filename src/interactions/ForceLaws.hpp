@@ -32,9 +32,19 @@ inline double hydrodynamic_force_scale(double reynolds, double slenderness) {
            viscous_to_fiber_force(reynolds, slenderness);
 }
 
-/// Friction load scale F0 = 6 pi eta d^2 gamma_dot / Gamma in the fiber unit: 24 / (Gamma Re).
-inline double friction_load_scale(double reynolds, double slenderness, double shear_rate) {
-    return hydrodynamic_force_scale(reynolds, slenderness) / shear_rate;
+/// Friction load scale F0 = c 6 pi eta d^2 gamma_dot / Gamma in the fiber unit: 24 c / (Gamma Re),
+/// c = contact.load_scale (the factor on the unit of F0 that the seed paper leaves ambiguous,
+/// 1 by default). Gamma and c enter only as c / Gamma, so (c, Gamma) and (1, Gamma / c) are the
+/// same run (docs/design.md section 4 point 5).
+inline double friction_load_scale(double reynolds, double slenderness, double shear_rate,
+                                  double load_scale = 1.0) {
+    return hydrodynamic_force_scale(reynolds, slenderness) * (load_scale / shear_rate);
+}
+
+/// friction_load_scale of a contact section: contact.shear_rate and contact.load_scale.
+inline double friction_load_scale(double reynolds, double slenderness,
+                                  const ContactParams& contact) {
+    return friction_load_scale(reynolds, slenderness, contact.shear_rate, contact.load_scale);
 }
 
 /// The lubrication range d/4 in diameters: the gap below which the correction acts.
@@ -48,7 +58,7 @@ inline double interaction_range(const FiberParams& fibers) {
 
 /// Hertz normal law |F_n| = F_ref (|delta| / ell)^(3/2) for delta = h - h_r <= 0.
 /// Default (docs/design.md 4.5): F_ref = K 6 pi eta d^2 gamma_dot, ell = h_r (rate independent).
-/// Option "paper" (seed eq. hertz): F_ref = F0, ell = L = 1.
+/// Option "paper" (seed eq. hertz): F_ref = F0 (with contact.load_scale), ell = L = 1.
 struct HertzNormalLaw {
     double reference_force = 0.0; ///< F_ref, fiber unit times L
     double length_scale = 1.0;    ///< ell, L
@@ -57,7 +67,7 @@ struct HertzNormalLaw {
                                double reynolds) {
         const double rp = fibers.slenderness();
         if (contact.stiffness_law == ContactStiffness::paper) {
-            return {friction_load_scale(reynolds, rp, contact.shear_rate), 1.0};
+            return {friction_load_scale(reynolds, rp, contact), 1.0};
         }
         return {contact.stiffness * hydrodynamic_force_scale(reynolds, rp),
                 contact.roughness * fibers.diameter()};
@@ -99,7 +109,7 @@ struct FrictionLaw {
         FrictionLaw law;
         law.kind = contact.friction_law;
         law.coefficient = contact.friction_coefficient;
-        law.load_scale = friction_load_scale(reynolds, fibers.slenderness(), contact.shear_rate);
+        law.load_scale = friction_load_scale(reynolds, fibers.slenderness(), contact);
         return law;
     }
 

@@ -490,6 +490,10 @@ std::vector<KeySpec> make_key_specs() {
     keys.push_back(real_key<contact, &ContactParams::shear_rate, positive>(
         "contact.shear_rate", "-", "> 0",
         "dimensionless shear rate Gamma = 6 pi eta d^2 gamma_dot / F0"));
+    keys.push_back(real_key<contact, &ContactParams::load_scale, positive>(
+        "contact.load_scale", "-", "> 0",
+        "factor c on the friction load scale: F0 = c 6 pi eta d^2 gamma_dot / Gamma (the "
+        "paper's unit of F0 is ambiguous; only c / Gamma enters)"));
     keys.push_back(real_key<contact, &ContactParams::roughness, below_0_25>(
         "contact.roughness", "-", "in (0, 0.25)", "asperity height eps_r = h_r / d"));
     keys.push_back(choice_key<contact, &ContactParams::friction_law>(

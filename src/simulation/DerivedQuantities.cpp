@@ -55,14 +55,15 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
                    std::to_string(std::llround(std::ceil(p.time.strain / p.time.dt - 1e-9))),
                    "time.strain / time.dt"});
     const double re = p.flow.reynolds;
-    const double f0 = friction_load_scale(re, r_p, p.contact.shear_rate);
+    const double f0 = friction_load_scale(re, r_p, p.contact);
     out.push_back({"B", format_real(bending_coefficient(p.fibers.bending_rigidity, r_p, re)),
                    "bending coefficient B~ / ((pi/4) r_p^2 Re), fiber force unit"});
     out.push_back({"F0", format_real(f0),
-                   "friction load scale 24 / (Gamma Re), fiber force unit rho (pi d^2/4) "
+                   "friction load scale 24 c / (Gamma Re), c = contact.load_scale, fiber force "
+                   "unit rho (pi d^2/4) "
                    "gamma_dot^2 L^2"});
     out.push_back({"F0 (viscous units)", format_real(f0 / viscous_to_fiber_force(re, r_p)),
-                   "6 pi r_p^2 / Gamma, eta gamma_dot L^2"});
+                   "6 pi r_p^2 c / Gamma, eta gamma_dot L^2"});
     if (p.contact.stiffness_law == ContactStiffness::rate_independent) {
         out.push_back({"Hertz scale",
                        format_real(p.contact.stiffness * hydrodynamic_force_scale(re, r_p) /

@@ -71,14 +71,21 @@ void expect_equal(std::int64_t here, std::int64_t stored, const std::string& wha
     }
 }
 
-} // namespace
-
-std::string case_config_text(const Parameters& params) {
+/// params with what a resume may change ([output], [limits], time.strain and
+/// time.average_from) at its defaults.
+Parameters case_defining(const Parameters& params) {
     Parameters p = params;
     p.output = OutputParams{};
     p.limits = LimitParams{};
     p.time.strain = TimeParams{}.strain;
     p.time.average_from.reset();
+    return p;
+}
+
+} // namespace
+
+std::string case_config_text(const Parameters& params) {
+    const Parameters p = case_defining(params);
     // Without to_toml's comments and blank lines: a reworded comment must not make the
     // checkpoints of earlier builds look like another case.
     std::istringstream lines(to_toml(p));
@@ -103,6 +110,17 @@ std::string case_config_text(const Parameters& params) {
         }
     }
     return text;
+}
+
+bool same_case_config(const std::string& stored_config, const Parameters& params) {
+    if (stored_config == case_config_text(params)) {
+        return true;
+    }
+    try {
+        return case_defining(parse_config(stored_config)) == case_defining(params);
+    } catch (const InputError&) {
+        return false;
+    }
 }
 
 std::uint64_t case_config_hash(const Parameters& params) {
@@ -164,7 +182,8 @@ void save_model(const Model& model, const Clock& clock, CheckpointWriter& out) {
 void load_model(Model& model, Clock& clock, const CheckpointReader& in) {
     const Parameters& params = model.parameters();
     const std::string config = case_config_text(params);
-    if (in.get_uint64("case/hash") != case_config_hash(params)) {
+    if (in.get_uint64("case/hash") != case_config_hash(params) &&
+        !same_case_config(in.get_string("case/config"), params)) {
         throw InputError("checkpoint " + in.path().string() + " is of another case: " +
                          first_difference(config, in.get_string("case/config")));
     }

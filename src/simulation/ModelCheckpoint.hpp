@@ -41,6 +41,13 @@ std::string case_config_text(const Parameters& params);
 /// FNV-1a 64 of case_config_text(params).
 std::uint64_t case_config_hash(const Parameters& params);
 
+/// Whether `stored_config` (a checkpoint's case/config) is the case of `params`: the same
+/// case_config_text, or a text that parses to the same parameters once normalised the same
+/// way. The second form accepts the checkpoints of builds that had fewer input keys: a key
+/// added later is absent from their text and takes its default, which must be the physics
+/// they ran. False when the text does not parse.
+bool same_case_config(const std::string& stored_config, const Parameters& params);
+
 /// Writes everything needed to continue bit-for-bit (see the file comment) with `out.put`;
 /// the caller commits. IoError from the writer on failure.
 void save_model(const Model& model, const Clock& clock, CheckpointWriter& out);

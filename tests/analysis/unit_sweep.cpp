@@ -3,6 +3,7 @@
 #include "analysis/Sweep.hpp"
 
 #include "core/Error.hpp"
+#include "io/Config.hpp"
 #include "io/CsvTable.hpp"
 
 #include <unistd.h>
@@ -162,6 +163,22 @@ labels = ["base", "rough.2"]
               std::string::npos);
     EXPECT_NE(message("[sweep]\nlabels = [1, 2]\n" + values).find("sweep.labels"),
               std::string::npos);
+}
+
+TEST(Sweep, SameCaseComparesTheParametersNotTheText) {
+    const std::string text = to_toml(parse_config("[fibers]\nvolume_fraction = 0.05\n"));
+    EXPECT_TRUE(same_case(text, text));
+    // An older build's resolved case, without a key added since (at its default).
+    std::string older = text;
+    const std::size_t at = older.find("\nload_scale = ");
+    ASSERT_NE(at, std::string::npos);
+    older.erase(at + 1, older.find('\n', at + 1) - at);
+    EXPECT_TRUE(same_case(older, text));
+    std::string scaled = text;
+    scaled.replace(scaled.find("load_scale = 1.0"), 16, "load_scale = 2.0");
+    EXPECT_FALSE(same_case(scaled, text));
+    EXPECT_FALSE(same_case("[fibers]\nvolume_fraction = 0.06\n", text));
+    EXPECT_FALSE(same_case("= broken", text));
 }
 
 TEST(Sweep, BadSweepFilesAreClearErrors) {

@@ -175,6 +175,52 @@ TEST_F(SweepCommand, ChangedCaseIsRefusedUnlessForced) {
     EXPECT_NEAR(summary["strain"].get<double>(), 0.4, 1e-12);
 }
 
+TEST_F(SweepCommand, ResultsStoreKeepsFinishedPointsAndANewRunDirectorySkipsThem) {
+    write_text(dir() / "re.toml", k_sweep);
+    const CommandResult first = run("sweep re.toml --out run1 --results store");
+    ASSERT_EQ(first.status, 0) << first.err;
+    for (const char* point : {k_point0, k_point1}) {
+        for (const char* file : {"case.toml", "config.toml", "timeseries.csv", "summary.json"}) {
+            EXPECT_EQ(read_text(dir() / "store" / point / file),
+                      read_text(dir() / "run1" / point / file))
+                << point << "/" << file;
+        }
+        // What a report needs, and nothing a session should not commit.
+        EXPECT_FALSE(fs::exists(dir() / "store" / point / "checkpoint")) << point;
+        EXPECT_FALSE(fs::exists(dir() / "store" / point / "log.txt")) << point;
+    }
+    EXPECT_EQ(read_text(dir() / "store" / "sweep.csv"), read_text(dir() / "run1" / "sweep.csv"));
+    EXPECT_EQ(read_text(dir() / "store" / "sweep.toml"), k_sweep);
+
+    // The next session: the run directory is gone, the store is committed. Nothing reruns,
+    // and the table is the same.
+    fs::remove_all(dir() / "run1");
+    const CommandResult again = run("sweep re.toml --out run2 --results store");
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.out.find("0 run, 2 skipped"), std::string::npos) << again.out;
+    EXPECT_NE(again.err.find("taken from there"), std::string::npos) << again.err;
+    EXPECT_EQ(read_text(dir() / "run2" / "sweep.csv"), read_text(dir() / "store" / "sweep.csv"));
+    const CommandResult listed = run("sweep re.toml --out run3 --results store --dry-run");
+    EXPECT_NE(listed.out.find(std::string(k_point1) + ": flow.reynolds=1): 0 fibers"),
+              std::string::npos)
+        << listed.out;
+    EXPECT_NE(listed.out.find("core-hours, finished"), std::string::npos) << listed.out;
+
+    // A stored point of another case is refused, and replaced with --force.
+    std::string text = k_sweep;
+    text.replace(text.find("strain = 0.6"), 12, "strain = 0.4");
+    write_text(dir() / "re.toml", text);
+    const CommandResult refused = run("sweep re.toml --out run4 --results store");
+    EXPECT_EQ(refused.status, 2);
+    EXPECT_NE(refused.err.find("results store"), std::string::npos) << refused.err;
+    EXPECT_FALSE(fs::exists(dir() / "run4" / k_point0));
+    const CommandResult forced = run("sweep re.toml --out run4 --results store --force");
+    ASSERT_EQ(forced.status, 0) << forced.err;
+    const auto summary =
+        nlohmann::json::parse(read_text(dir() / "store" / k_point0 / "summary.json"));
+    EXPECT_NEAR(summary["strain"].get<double>(), 0.4, 1e-12);
+}
+
 TEST_F(SweepCommand, SignalStopsTheSweepWithStatus143) {
     // One point long enough (16^3 cells, 40000 steps: tens of seconds) to be interrupted.
     write_text(dir() / "long.toml", R"([domain]

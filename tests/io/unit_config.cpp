@@ -278,8 +278,9 @@ TEST(Config, ResolvedConfigRoundTrips) {
     p.fibers.list = {FiberSpec{{0.1, 1.5, 0.2}, {1.0, 0.1, 0.0}, "straight", 0.0},
                      FiberSpec{{1.0, 1.0, 0.5}, {0.0, 0.0, 1.0}, "arc", 1.0 / 3.0}};
     p.fibers.placement = FiberPlacement::random;
-    p.contact = {100.0, 0.005, FrictionModel::constant, 0.3, ContactStiffness::rate_independent,
-                 42.5,  0.3};
+    p.contact = {
+        100.0, 2.5, 0.005, FrictionModel::constant, 0.3, ContactStiffness::rate_independent,
+        42.5,  0.3};
     p.lubrication = {false, LubricationPrefactors::theory};
     p.coupling.scheme = CouplingScheme::explicit_;
     p.walls = {2.0, 0.01, 0.1};
