@@ -40,3 +40,14 @@ foreach(source IN LISTS test_sources)
   endif()
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The report generator (tools/report.py, standard library only): its fits on synthetic
+# results, and a run over the committed results/ that must fill docs/reproduction.in.md.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME tools.report COMMAND ${Python3_EXECUTABLE}
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_test.py -v)
+  set_tests_properties(tools.report PROPERTIES LABELS unit)
+else()
+  message(WARNING "no Python 3 interpreter: the tools.report test is not registered")
+endif()

@@ -88,10 +88,11 @@ void validate_sweep_points(const SweepSpec& spec);
 bool point_finished(const std::filesystem::path& point_dir);
 
 /// The files of a finished point that a results store keeps (docs/studies.md, "Results that
-/// outlast a session"): what a report needs, never checkpoints or snapshots. summary.json is
+/// outlast a session"): what a report needs (log.txt for the part timings and the cost of
+/// every attempt), never checkpoints or snapshots. summary.json is
 /// last, so that a store entry counts as finished only when the others are in place.
-inline constexpr std::array<std::string_view, 4> stored_point_files{
-    "case.toml", "config.toml", "timeseries.csv", "summary.json"};
+inline constexpr std::array<std::string_view, 5> stored_point_files{
+    "case.toml", "config.toml", "log.txt", "timeseries.csv", "summary.json"};
 
 /// Copies a finished point's stored_point_files from `point_dir` into `store_point_dir`
 /// (created), each atomically, summary.json last. IoError when a file is missing or cannot be

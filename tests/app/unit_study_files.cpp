@@ -114,7 +114,7 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
     EXPECT_EQ(reduced_names.size(), 5u);
     EXPECT_GE(count, 16u);
     EXPECT_LE(count, 24u);
-    // At strain 30 (a steady state, docs/reproduction.md) within one working day on 2 cores
+    // At strain 30 (a steady state, docs/sensitivity.md) within one working day on 2 cores
     // (two points at a time, one thread each): about 3.8 h by the cost model.
     EXPECT_LT(total / 2.0, 6.0 * 3600.0) << "estimated " << total / 7200.0 << " h";
     RecordProperty("reduced_points", static_cast<int>(count));

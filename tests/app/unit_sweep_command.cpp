@@ -180,14 +180,15 @@ TEST_F(SweepCommand, ResultsStoreKeepsFinishedPointsAndANewRunDirectorySkipsThem
     const CommandResult first = run("sweep re.toml --out run1 --results store");
     ASSERT_EQ(first.status, 0) << first.err;
     for (const char* point : {k_point0, k_point1}) {
-        for (const char* file : {"case.toml", "config.toml", "timeseries.csv", "summary.json"}) {
+        for (const char* file :
+             {"case.toml", "config.toml", "log.txt", "timeseries.csv", "summary.json"}) {
             EXPECT_EQ(read_text(dir() / "store" / point / file),
                       read_text(dir() / "run1" / point / file))
                 << point << "/" << file;
         }
         // What a report needs, and nothing a session should not commit.
         EXPECT_FALSE(fs::exists(dir() / "store" / point / "checkpoint")) << point;
-        EXPECT_FALSE(fs::exists(dir() / "store" / point / "log.txt")) << point;
+        EXPECT_FALSE(fs::exists(dir() / "store" / point / "run.stderr")) << point;
     }
     EXPECT_EQ(read_text(dir() / "store" / "sweep.csv"), read_text(dir() / "run1" / "sweep.csv"));
     EXPECT_EQ(read_text(dir() / "store" / "sweep.toml"), k_sweep);
