@@ -76,9 +76,18 @@ def core_hours(point_dir, summary):
     return total * threads / 3600.0
 
 
+# Keys added after a point may have run: an older build's summary lacks them, and its run
+# had their default.
+ADDED_KEY_DEFAULTS = {"contact.load_scale": 1.0}
+
+
 def param(point, dotted):
     node = point["summary"]["parameters"]
     for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            if dotted in ADDED_KEY_DEFAULTS:
+                return ADDED_KEY_DEFAULTS[dotted]
+            raise KeyError("%s: no parameter %s" % (point["dir"], dotted))
         node = node[part]
     return node
 
