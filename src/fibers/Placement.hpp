@@ -2,8 +2,8 @@
 /// \file Placement.hpp
 /// Initial fibers of a run (docs/design.md section 4 point 10): straight fibers at a
 /// prescribed volume fraction, either nearly aligned with the flow on a jittered lattice or
-/// added one by one in random directions within a cone, or an explicit list of fibers
-/// ([[fibers.list]]).
+/// added one by one in random directions within a cone (grown from shorter fibers where that
+/// jams), or an explicit list of fibers ([[fibers.list]]).
 ///
 /// Guarantees of every placement (checked against the exact segment-segment distance of the
 /// fiber axes, minimum image in x and z):
@@ -43,9 +43,21 @@ struct Placement {
 /// with the largest clearance is used. Deterministic for a given `fibers.seed` (std::mt19937_64).
 /// Throws InputError if n fibers cannot be placed, naming the largest phi that can.
 ///
-/// Random placement (fibers.placement = random): random sequential addition of n straight
-/// fibers, directions uniform within fibers.orientation_spread of x; InputError naming the
-/// largest phi it reached when it jams.
+/// Random placement (fibers.placement = random): random sequential addition (RSA) of n straight
+/// fibers, directions uniform within fibers.orientation_spread of x, each redrawn (up to 5000
+/// times) until it keeps the gaps to the fibers before it. Where RSA places all n, that is the
+/// placement, exactly as it always was for the same seed. RSA jams early because the fibers
+/// already placed are never moved: a long fiber in a random direction finds no room long before
+/// the space is full (isotropic, phi of about 0.10 at AR 16 and 0.13 at AR 10 in a 2 x 2.5 x
+/// 2 box). Then a growth takes over (docs/fibers.md, "Initial placement"): RSA of the n fibers
+/// at a quarter of their length, then grown to length 1 in steps, after each step the overlaps
+/// removed by minimising a soft repulsion between the axes (closest points, so fibers move and
+/// turn) and from the walls with FIRE, directions kept within the cone; deterministic for a
+/// given fibers.seed. It keeps both guarantees of every placement exactly and the orientations
+/// close to uniform within the cone (near isotropic for pi/2; the walls tilt them a little towards
+/// the x-z plane). Isotropic in a 2 x 2.5 x 2 box it reaches about phi 0.30 at AR 10, 0.27 at AR 12
+/// and 0.23 at AR 16. InputError naming the largest phi reached (that of RSA and that of the
+/// stalled growth, fibers shorter than 1) when the growth stalls as well.
 ///
 /// Explicit list: one fiber per FiberSpec, ids in list order from 0: centre of mass (the
 /// FiberSet::center trapezoidal mean of the points) at `center`, end-to-end direction along
@@ -77,5 +89,15 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
 double fiber_axis_distance(const FiberSet& fibers, int a, int b, double lx, double lz);
 
 } // namespace placement_geometry
+
+namespace placement_detail {
+
+/// Random sequential addition alone, as fibers.placement = "random" does it before any
+/// fallback (the same draws, the same fibers): InputError naming the volume fraction it
+/// reached where it jams. For tests.
+Placement random_sequential_addition(const FiberParams& fibers, const DomainParams& domain,
+                                     double roughness);
+
+} // namespace placement_detail
 
 } // namespace fibershear

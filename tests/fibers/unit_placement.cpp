@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <utility>
 
 using namespace fibershear;
 using placement_geometry::segment_distance;
@@ -442,15 +444,302 @@ TEST(PlacementRandom, DeterministicBySeed) {
 }
 
 TEST(PlacementRandom, JammingNamesTheVolumeFractionReached) {
-    // Isotropic rods of AR 16 jam far below 0.2 (Onsager: phi ~ d/L for random directions).
+    // Isotropic rods of AR 16 jam far below 0.2 (Onsager: phi ~ d/L for random directions):
+    // random sequential addition alone says so (place_fibers then grows them instead).
     const DomainParams domain = box(3, 2, 3, 16);
     try {
-        place_fibers(sequential_fibers(0.2, 0.5 * std::numbers::pi), domain, 0.05);
+        placement_detail::random_sequential_addition(sequential_fibers(0.2, 0.5 * std::numbers::pi),
+                                                     domain, 0.05);
         FAIL() << "no InputError for isotropic rods at phi = 0.2";
     } catch (const InputError& e) {
         const std::string msg = e.what();
         EXPECT_NE(msg.find("fibers.placement = \"random\""), std::string::npos) << msg;
         EXPECT_NE(msg.find("jammed after"), std::string::npos) << msg;
         EXPECT_NE(msg.find("fibers.placement = \"lattice\" reaches"), std::string::npos) << msg;
+    }
+}
+
+// fibers.placement = "random" where random sequential addition jams: the growth fallback, in the
+// reduced box of the studies (2 x 2.5 x 2 L on 32 x 40 x 32 cells, dx = L/16), eps_r = 0.05,
+// N_p = 17.
+namespace {
+
+DomainParams reduced_box() {
+    return box(2, 2.5, 2, 16);
+}
+
+FiberParams isotropic_fibers(double phi, double aspect_ratio, std::uint64_t seed = 7) {
+    FiberParams f = random_fibers(phi, aspect_ratio, seed);
+    f.placement = FiberPlacement::random;
+    f.orientation_spread = 0.5 * std::numbers::pi;
+    return f;
+}
+
+bool rsa_jams(const FiberParams& fibers, const DomainParams& domain) {
+    try {
+        placement_detail::random_sequential_addition(fibers, domain, 0.05);
+    } catch (const InputError&) {
+        return true;
+    }
+    return false;
+}
+
+Placement timed_placement(const FiberParams& fibers, const DomainParams& domain) {
+    const auto start = std::chrono::steady_clock::now();
+    Placement pl = place_fibers(fibers, domain, 0.05);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("grown placement phi = %.3f AR = %.0f spread = %.3f: %d fibers in %.3f s\n",
+                fibers.volume_fraction, fibers.aspect_ratio, fibers.orientation_spread,
+                pl.fibers.count(), seconds);
+    return pl;
+}
+
+/// Everything the header promises, checked exactly: every pair's surface gap from
+/// fiber_axis_distance (the polylines, minimum image of the centres; pairs whose centres are
+/// farther apart than 1 + d + h_r are skipped, since every point of a unit fiber is within 1/2
+/// of its centre), and the images next to the nearest one too (a 2 L box); every point at least
+/// 1.5 dx + d/2 from both walls; straight fibers of N_p points with every segment of length
+/// 1/(N_p - 1); centres in [0, Lx) x (0, Ly) x [0, Lz) to round-off of the centre's mean.
+void expect_exactly_valid(const Placement& pl, const FiberParams& fibers,
+                          const DomainParams& domain) {
+    const FiberSet& set = pl.fibers;
+    const double d = fibers.diameter();
+    const double h_r = 0.05 * d;
+    expect_valid(pl, fibers, domain, 0.05);
+    ASSERT_EQ(set.count(), fibers.count_for(domain.volume()));
+    ASSERT_EQ(set.points_per_fiber(), fibers.points);
+    const double lx = domain.size[0];
+    const double lz = domain.size[2];
+    const double cutoff = 1.0 + d + h_r;
+    double min_gap = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < set.count(); ++a) {
+        const Vec3 ca = set.center(a);
+        for (int b = a + 1; b < set.count(); ++b) {
+            if (norm(minimum_image(set.center(b) - ca, lx, lz)) > cutoff) {
+                continue;
+            }
+            min_gap =
+                std::min(min_gap, placement_geometry::fiber_axis_distance(set, a, b, lx, lz) - d);
+        }
+    }
+    EXPECT_GE(min_gap, h_r);
+    EXPECT_GE(min_gap_all_images(set, domain, d), h_r);
+    const double ds = 1.0 / (fibers.points - 1);
+    double worst_segment = 0.0;
+    double worst_straightness = 0.0;
+    for (int f = 0; f < set.count(); ++f) {
+        const Vec3 first = set.position.get(set.index(f, 1)) - set.position.get(set.index(f, 0));
+        for (int p = 0; p + 1 < set.points_per_fiber(); ++p) {
+            const Vec3 seg =
+                set.position.get(set.index(f, p + 1)) - set.position.get(set.index(f, p));
+            worst_segment = std::max(worst_segment, std::abs(norm(seg) - ds));
+            worst_straightness = std::max(worst_straightness, norm(seg - first));
+        }
+        const Vec3 c = set.center(f);
+        EXPECT_GE(c.x, -1e-14) << "fiber " << f;
+        EXPECT_LT(c.x, lx + 1e-14) << "fiber " << f;
+        EXPECT_GT(c.y, 0.0) << "fiber " << f;
+        EXPECT_LT(c.y, domain.size[1]) << "fiber " << f;
+        EXPECT_GE(c.z, -1e-14) << "fiber " << f;
+        EXPECT_LT(c.z, lz + 1e-14) << "fiber " << f;
+    }
+    EXPECT_LT(worst_segment, 1e-14);
+    EXPECT_LT(worst_straightness, 1e-14);
+}
+
+struct Orientation {
+    std::array<double, 3> mean_abs{}; ///< <|d_x|>, <|d_y|>, <|d_z|>
+    double p2_y = 0.0;                ///< <P2(d.y)> = <(3 d_y^2 - 1) / 2>
+    double order = 0.0;               ///< S: largest eigenvalue of Q = <(3 d d - I) / 2>
+};
+
+Orientation orientation_of(const FiberSet& set) {
+    Orientation o;
+    std::array<std::array<double, 3>, 3> q{};
+    const int n = set.count();
+    for (int f = 0; f < n; ++f) {
+        const Vec3 e = set.end_to_end(f) / norm(set.end_to_end(f));
+        const std::array<double, 3> v{e.x, e.y, e.z};
+        for (int i = 0; i < 3; ++i) {
+            o.mean_abs[i] += std::abs(v[i]) / n;
+            for (int j = 0; j < 3; ++j) {
+                q[i][j] += (1.5 * v[i] * v[j] - (i == j ? 0.5 : 0.0)) / n;
+            }
+        }
+    }
+    o.p2_y = q[1][1];
+    // Largest eigenvalue of the symmetric Q (eigenvalues in [-1/2, 1]) by power iteration on
+    // Q + I, which makes them positive.
+    std::array<double, 3> v{1.0, 0.3, 0.2};
+    for (int it = 0; it < 500; ++it) {
+        std::array<double, 3> w{};
+        for (int i = 0; i < 3; ++i) {
+            w[i] = v[i];
+            for (int j = 0; j < 3; ++j) {
+                w[i] += q[i][j] * v[j];
+            }
+        }
+        const double len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        for (int i = 0; i < 3; ++i) {
+            v[i] = w[i] / len;
+        }
+    }
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            o.order += v[i] * q[i][j] * v[j];
+        }
+    }
+    return o;
+}
+
+/// Near isotropic. For n independent uniform directions <|d_i|> = 1/2 with a standard error of
+/// ((1/3 - 1/4) / n)^(1/2) = 0.289 / n^(1/2) (0.015 for n = 382, 0.011 for 652) and <P2(d.y)> =
+/// 0 with 0.447 / n^(1/2) (0.023, 0.018); S is 0.04 on average and below 0.08 in 99 % of
+/// samples of 382 such directions. The walls bias the grown packings a little towards the x-z
+/// plane: over seeds 1 to 8 at AR 10 (phi 0.3), 12 (0.27) and 16 (0.22, 0.23) <|d_i|> lay
+/// between 0.456 and 0.528, <P2(d.y)> between -0.07 and 0.015 and S between 0.017 and 0.078.
+/// Tolerances of 0.07 on <|d_i|>, 0.1 on <P2(d.y)> and S < 0.12 allow about three standard
+/// errors plus that bias, while the lattice start (tilts below 0.2 rad) has <|d_x|> >= cos 0.2
+/// = 0.98 and S >= 1.5 cos^2 0.2 - 0.5 = 0.94.
+void expect_near_isotropic(const FiberSet& set) {
+    const Orientation o = orientation_of(set);
+    std::printf("  <|d_x|> = %.3f, <|d_y|> = %.3f, <|d_z|> = %.3f, <P2(d.y)> = %.3f, S = %.3f\n",
+                o.mean_abs[0], o.mean_abs[1], o.mean_abs[2], o.p2_y, o.order);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(o.mean_abs[i], 0.5, 0.07) << "axis " << i;
+    }
+    EXPECT_NEAR(o.p2_y, 0.0, 0.1);
+    EXPECT_LT(o.order, 0.12);
+}
+
+} // namespace
+
+TEST(PlacementRandom, RandomSequentialAdditionIsUnchangedWhereItSucceeds) {
+    // Isotropic AR 16 at phi 0.05 in the reduced box: random sequential addition places all 163
+    // fibers, so place_fibers gives exactly its fibers (the fallback, with its own random stream
+    // and relaxation, would not)...
+    const DomainParams domain = reduced_box();
+    const FiberParams fibers = isotropic_fibers(0.05, 16.0);
+    const Placement pl = place_fibers(fibers, domain, 0.05);
+    const Placement rsa = placement_detail::random_sequential_addition(fibers, domain, 0.05);
+    ASSERT_EQ(pl.fibers.count(), 163);
+    ASSERT_EQ(rsa.fibers.count(), 163);
+    for (std::size_t i = 0; i < pl.fibers.total_points(); ++i) {
+        ASSERT_EQ(pl.fibers.position.get(i).x, rsa.fibers.position.get(i).x) << i;
+        ASSERT_EQ(pl.fibers.position.get(i).y, rsa.fibers.position.get(i).y) << i;
+        ASSERT_EQ(pl.fibers.position.get(i).z, rsa.fibers.position.get(i).z) << i;
+    }
+    // ... and they are the fibers of the code before the fallback existed, bit for bit (points
+    // 0 of fiber 0, 8 of fiber 81 and 16 of fiber 162, as it printed them).
+    const std::array<std::pair<std::size_t, Vec3>, 3> before{
+        std::pair{std::size_t{0},
+                  Vec3{0x1.cad6c1b368628p-4, 0x1.4f8ab24df3ed6p+0, 0x1.bcc3ebbec42ebp-2}},
+        std::pair{std::size_t{81 * 17 + 8},
+                  Vec3{0x1.b2c86dc406b28p-3, 0x1.1810f930628dp+1, 0x1.c690b267e5d81p+0}},
+        std::pair{std::size_t{162 * 17 + 16},
+                  Vec3{0x1.08303db7ba83ap+0, 0x1.04b93bb4bef0fp+1, 0x1.6a498d450947ep+0}}};
+    for (const auto& [i, x] : before) {
+        EXPECT_EQ(pl.fibers.position.get(i).x, x.x) << i;
+        EXPECT_EQ(pl.fibers.position.get(i).y, x.y) << i;
+        EXPECT_EQ(pl.fibers.position.get(i).z, x.z) << i;
+    }
+    expect_valid(pl, fibers, domain, 0.05);
+}
+
+TEST(PlacementRandom, GrowsIsotropicFibersOfAR16ToPhi02) {
+    const DomainParams domain = reduced_box();
+    const FiberParams fibers = isotropic_fibers(0.2, 16.0);
+    ASSERT_TRUE(rsa_jams(fibers, domain)); // at about phi = 0.10
+    const Placement pl = timed_placement(fibers, domain);
+    EXPECT_EQ(pl.fibers.count(), 652);
+    EXPECT_NEAR(pl.volume_fraction, 0.2, 1e-4);
+    expect_exactly_valid(pl, fibers, domain);
+    expect_near_isotropic(pl.fibers);
+}
+
+TEST(PlacementRandom, GrowsIsotropicFibersOfAR10ToPhi03) {
+    // phi = 0.3 is about the most this growth reaches at AR 10 in this box (0.31 stalls just
+    // short of full length; docs/fibers.md, "Initial placement").
+    const DomainParams domain = reduced_box();
+    const FiberParams fibers = isotropic_fibers(0.3, 10.0);
+    ASSERT_TRUE(rsa_jams(fibers, domain)); // at about phi = 0.13
+    const Placement pl = timed_placement(fibers, domain);
+    EXPECT_EQ(pl.fibers.count(), 382);
+    expect_exactly_valid(pl, fibers, domain);
+    expect_near_isotropic(pl.fibers);
+}
+
+TEST(PlacementRandom, GrowthKeepsTheCone) {
+    // AR 10 at phi 0.35 with directions within 0.8 rad of x: beyond random sequential addition,
+    // within reach of the growth, every direction still in the cone.
+    const DomainParams domain = reduced_box();
+    FiberParams fibers = isotropic_fibers(0.35, 10.0);
+    fibers.orientation_spread = 0.8;
+    ASSERT_TRUE(rsa_jams(fibers, domain));
+    const Placement pl = timed_placement(fibers, domain);
+    EXPECT_EQ(pl.fibers.count(), 446);
+    expect_exactly_valid(pl, fibers, domain);
+    double mean_cos = 0.0;
+    for (int f = 0; f < pl.fibers.count(); ++f) {
+        const Vec3 p = pl.fibers.end_to_end(f);
+        const double cos_theta = p.x / norm(p);
+        EXPECT_GE(cos_theta, std::cos(0.8) - 1e-12) << "fiber " << f;
+        mean_cos += cos_theta / pl.fibers.count();
+    }
+    // Uniform on the cap: <cos theta> = (1 + cos 0.8) / 2 = 0.848; the relaxation turns some
+    // fibers towards x (to 0.91 here), none out of the cone.
+    EXPECT_GT(mean_cos, 0.8);
+}
+
+TEST(PlacementRandom, GrowthIsDeterministicBySeed) {
+    const DomainParams domain = reduced_box();
+    const FiberParams fibers = isotropic_fibers(0.13, 16.0, 3);
+    ASSERT_TRUE(rsa_jams(fibers, domain));
+    const Placement a = place_fibers(fibers, domain, 0.05);
+    const Placement b = place_fibers(fibers, domain, 0.05);
+    const Placement c = place_fibers(isotropic_fibers(0.13, 16.0, 4), domain, 0.05);
+    ASSERT_EQ(a.fibers.total_points(), c.fibers.total_points());
+    bool differs = false;
+    for (std::size_t i = 0; i < a.fibers.total_points(); ++i) {
+        ASSERT_EQ(a.fibers.position.get(i).x, b.fibers.position.get(i).x) << i;
+        ASSERT_EQ(a.fibers.position.get(i).y, b.fibers.position.get(i).y) << i;
+        ASSERT_EQ(a.fibers.position.get(i).z, b.fibers.position.get(i).z) << i;
+        differs = differs || a.fibers.position.get(i).y != c.fibers.position.get(i).y;
+    }
+    EXPECT_TRUE(differs);
+}
+
+TEST(PlacementRandom, BeyondJammingNamesTheLargestVolumeFractionReached) {
+    // Isotropic AR 10 at phi 0.45: random sequential addition jams near 0.13 and the growth
+    // stalls well before full length; the error names the volume fraction of the stalled
+    // packing, which lies between the two.
+    const DomainParams domain = reduced_box();
+    const FiberParams fibers = isotropic_fibers(0.45, 10.0);
+    const auto start = std::chrono::steady_clock::now();
+    try {
+        place_fibers(fibers, domain, 0.05);
+        FAIL() << "no InputError for isotropic rods of AR 10 at phi = 0.45";
+    } catch (const InputError& e) {
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const std::string msg = e.what();
+        std::printf("failed in %.3f s: %s\n", seconds, msg.c_str());
+        EXPECT_NE(msg.find("fibers.volume_fraction = 0.45"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("fibers.placement = \"random\""), std::string::npos) << msg;
+        EXPECT_NE(msg.find("jammed after"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("stalled at length"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("(the largest it reached"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("fibers.placement = \"lattice\" reaches"), std::string::npos) << msg;
+        // The first "a volume fraction of" is the addition's, the second the growth's.
+        const std::string key = "a volume fraction of ";
+        const std::size_t first = msg.find(key);
+        ASSERT_NE(first, std::string::npos) << msg;
+        const std::size_t second = msg.find(key, first + key.size());
+        ASSERT_NE(second, std::string::npos) << msg;
+        const double rsa = std::stod(msg.substr(first + key.size()));
+        const double grown = std::stod(msg.substr(second + key.size()));
+        EXPECT_GT(grown, rsa);
+        EXPECT_LT(grown, 0.45);
     }
 }
