@@ -121,5 +121,24 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
     RecordProperty("reduced_estimate_hours_on_2_cores", std::to_string(total / 7200.0));
 }
 
+TEST(StudyFiles, EverySweepFileUnderExamplesStudiesIsValid) {
+    // The calibration, time-step and sensitivity sweeps too: every point parses and validates.
+    std::size_t files = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(k_studies)) {
+        if (entry.path().extension() != ".toml" || entry.path().filename() == "base.toml") {
+            continue;
+        }
+        ++files;
+        SCOPED_TRACE(entry.path().string());
+        const std::vector<Parameters> points = points_of(entry.path());
+        EXPECT_FALSE(points.empty());
+        for (const Parameters& p : points) {
+            EXPECT_DOUBLE_EQ(p.domain.spacing(), 1.0 / 16.0);
+            EXPECT_LT(p.time.averaging_start(), p.time.strain);
+        }
+    }
+    EXPECT_GE(files, 14u);
+}
+
 } // namespace
 } // namespace fibershear
