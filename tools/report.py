@@ -158,7 +158,7 @@ def interpolate_loglin(xs, ys, x):
     """Linear interpolation of y in log x (for quantities that may be small or zero)."""
     if x < xs[0] * (1 - 1e-12) or x > xs[-1] * (1 + 1e-12):
         return None
-    lx = math.log(x)
+    lx = min(max(math.log(x), math.log(xs[0])), math.log(xs[-1]))
     for i in range(len(xs) - 1):
         a, b = math.log(xs[i]), math.log(xs[i + 1])
         if a <= lx <= b:
@@ -184,8 +184,8 @@ def fit_load_scale(xs, ys, k, m):
     then golden-section refinement around the best grid point. (c, misfit), or None."""
     lo = math.log(PAPER_GAMMAS[-1] / xs[-1])
     hi = math.log(PAPER_GAMMAS[0] / xs[0])
-    if hi < lo:
-        return None
+    if hi - lo < math.log(10.0) * (1 - 1e-9):
+        return None  # the curve spans less than a decade beyond the window: c is not free
     n = 400
     grid = [lo + (hi - lo) * i / n for i in range(n + 1)]
     values = [misfit(xs, ys, k, m, math.exp(g)) for g in grid]
@@ -223,6 +223,9 @@ def calibrate(points, k, m, draws=400, seed=1):
     if found is None:
         return {"xs": xs, "rows": rows, "c": None}
     c, cost = found
+    # A best c on the edge of the range the curve allows may have its optimum beyond it.
+    edge = min(abs(math.log(c) - math.log(PAPER_GAMMAS[-1] / xs[-1])),
+               abs(math.log(c) - math.log(PAPER_GAMMAS[0] / xs[0]))) < 1e-3
     rng = random.Random(seed)
     logs = []
     for _ in range(draws):
@@ -232,7 +235,7 @@ def calibrate(points, k, m, draws=400, seed=1):
             logs.append(math.log10(again[0]))
     mean = sum(logs) / len(logs)
     spread = math.sqrt(sum((v - mean) ** 2 for v in logs) / max(1, len(logs) - 1))
-    return {"xs": xs, "rows": rows, "c": c, "cost": cost, "log10_c_sd": spread,
+    return {"xs": xs, "rows": rows, "c": c, "cost": cost, "log10_c_sd": spread, "edge": edge,
             "rms_log": math.sqrt(cost / len(PAPER_GAMMAS))}
 
 
@@ -330,8 +333,9 @@ class Report:
                 v[key] = "-"
             v["calibration.c"] = "not yet determined"
             v["calibration.verdict"] = (
-                "The curve does not yet span the window Gamma / c that the paper's Gamma = 1-1000 "
-                "needs (%s finished points)." % len(points))
+                "The curve does not yet span the paper's three decades Gamma = 1-1000 with a "
+                "decade to spare, so c is not yet free to move (%s finished points)."
+                % len(points))
             self.tables["calibration_fit"] = "(not enough points)"
             return
         c = cal["c"]
@@ -381,6 +385,9 @@ class Report:
                 parts.append("at Gamma = 1000 it is %s %% below the paper's"
                              % g(100 * (1 - high), 2))
             verdict = "No c fits the whole window within 10 %: " + "; ".join(parts) + "."
+        if cal["edge"]:
+            verdict += (" The best c lies on the edge of the range that the finished points "
+                        "allow: points further along the curve may move it.")
         v["calibration.verdict"] = verdict
         self.plot_calibration(cal, k, m)
 

@@ -49,6 +49,9 @@ class Fit(unittest.TestCase):
 
     def test_window_outside_the_curve_gives_no_fit(self):
         self.assertIsNone(report.fit_load_scale([1.0, 10.0], [2.0, 1.9], K, M))
+        # Exactly the window's three decades: c is pinned, not fitted.
+        self.assertIsNone(report.fit_load_scale([1e-4, 1e-3, 1e-2, 1e-1], [6, 5, 3.5, 2.3], K, M))
+        self.assertIsNotNone(report.fit_load_scale([1e-4, 1e-2, 1.0], [6, 3.5, 2.3], K, M))
 
     def test_the_fit_says_which_end_fails(self):
         # A curve with a ceiling at 3 and a floor at 1.9: no shift reaches the paper's 7.58 at
