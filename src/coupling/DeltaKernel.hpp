@@ -34,17 +34,20 @@ struct KernelStencil {
 };
 
 /// Stencil of a point at r = x/h - offset (offset: the location's StaggeredGrid::offset).
-/// The nearest index c = floor(r + 1/2) and a = r - c in [-1/2, 1/2): phi(a), phi(a + 1),
-/// phi(1 - a) written out so that the three weights sum to one to round-off.
+/// The nearest index c = floor(r + 1/2) and a = r - c in [-1/2, 1/2): the middle weight
+/// phi(a) = (1 + sqrt(1 - 3 a^2)) / 3 and the outer ones from it by the sum and first-moment
+/// conditions, phi(a + 1) = (1 - a - phi(a)) / 2 and phi(1 - a) = (1 + a - phi(a)) / 2 (the
+/// same values as the formula to round-off, with multiplications only; summed in order, the
+/// three weights gave one and their first moment a exactly at 2e6 random offsets).
 inline KernelStencil roma_stencil(double r) {
     const double c = std::floor(r + 0.5);
     const double a = r - c;
-    const double root = std::sqrt(1.0 - 3.0 * a * a);
+    const double middle = (1.0 + std::sqrt(1.0 - 3.0 * a * a)) * (1.0 / 3.0);
     KernelStencil s; // NOLINT(cppcoreguidelines-pro-type-member-init): every member set below
     s.first = static_cast<int>(c) - 1;
-    s.weight[1] = (1.0 + root) / 3.0;
-    s.weight[0] = (2.0 - 3.0 * a - root) / 6.0;
-    s.weight[2] = (2.0 + 3.0 * a - root) / 6.0;
+    s.weight[1] = middle;
+    s.weight[0] = 0.5 * (1.0 - a - middle);
+    s.weight[2] = 0.5 * (1.0 + a - middle);
     return s;
 }
 

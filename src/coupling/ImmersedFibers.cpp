@@ -130,11 +130,10 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
 
     double t0 = omp_get_wtime();
     std::swap(f.previous_fluid_velocity, f.fluid_velocity);
-    if (m_rotational) {
-        interpolate_with_rotation(m_grid, u, f.position, f.fluid_velocity, m_fluid_rotation);
-    } else {
-        interpolate(m_grid, u, f.position, f.fluid_velocity);
-    }
+    // One stencil per point at X^n for the interpolation and the spreading.
+    m_spreader.locate(f.position, m_rotational);
+    m_timers.stencils += omp_get_wtime() - t0;
+    interpolate_located(PredictionView(u));
     const long n = static_cast<long>(f.total_points());
     const double inv_dt = 1.0 / m_dt;
     double fx = 0.0, fy = 0.0, fz = 0.0;
@@ -157,7 +156,7 @@ void ImmersedFibers::advance(const VectorField& u, VectorField& body_force) {
     double t1r = omp_get_wtime();
     m_timers.interpolation += t1r - t1;
 
-    m_spreader.spread(f.position, f.coupling_force, m_weight, body_force,
+    m_spreader.spread(f.coupling_force, m_weight, body_force,
                       m_rotational ? &f.coupling_torque : nullptr);
     double t2 = omp_get_wtime();
     m_timers.spreading += t2 - t1r;
@@ -208,6 +207,15 @@ void ImmersedFibers::rotational_coupling() {
     }
 }
 
+void ImmersedFibers::interpolate_located(const PredictionView& u) {
+    FiberSet& f = m_fibers;
+    if (m_rotational) {
+        m_spreader.interpolate_with_rotation(u, f.fluid_velocity, m_fluid_rotation);
+    } else {
+        m_spreader.interpolate(u, f.fluid_velocity);
+    }
+}
+
 void ImmersedFibers::spread_prediction_force(VectorField& body_force) {
     if (m_scheme != CouplingScheme::implicit) {
         throw std::logic_error("ImmersedFibers::spread_prediction_force: not the implicit scheme");
@@ -215,27 +223,45 @@ void ImmersedFibers::spread_prediction_force(VectorField& body_force) {
     FiberSet& f = m_fibers;
     check_wall_clearance(m_grid, f);
     const double t0 = omp_get_wtime();
-    m_spreader.spread(f.position, f.coupling_force, m_weight, body_force);
+    // The stencils at X^n, for this spread, the interpolation of u* and the increment's spread.
+    m_spreader.locate(f.position, m_rotational);
+    m_located = true;
+    m_timers.stencils += omp_get_wtime() - t0;
+    m_spreader.spread(f.coupling_force, m_weight, body_force);
     m_timers.spreading += omp_get_wtime() - t0;
 }
 
+void ImmersedFibers::correct(const PredictionTarget& prediction, double scale) {
+    const double t2 = solve_against(prediction.layout());
+    m_spreader.add(m_force_increment, m_weight, scale, prediction);
+    m_timers.spreading += omp_get_wtime() - t2;
+}
+
 void ImmersedFibers::correct(const PredictionView& prediction, VectorField& correction) {
+    const double t2 = solve_against(prediction);
+    m_spreader.spread(m_force_increment, m_weight, correction);
+    m_timers.spreading += omp_get_wtime() - t2;
+}
+
+double ImmersedFibers::solve_against(const PredictionView& prediction) {
     if (m_scheme != CouplingScheme::implicit) {
         throw std::logic_error("ImmersedFibers::correct: not the implicit scheme");
     }
+    if (!m_located) {
+        throw std::logic_error("ImmersedFibers::correct: without spread_prediction_force first");
+    }
+    m_located = false;
     FiberSet& f = m_fibers;
     const double t0 = omp_get_wtime();
+    interpolate_located(prediction);
     if (m_rotational) {
-        interpolate_with_rotation(m_grid, prediction, f.position, f.fluid_velocity,
-                                  m_fluid_rotation);
         thickness_correction();
-    } else {
-        interpolate(m_grid, prediction, f.position, f.fluid_velocity);
     }
     const double t1 = omp_get_wtime();
     m_timers.interpolation += t1 - t0;
 
-    // The fiber solve moves the points to X^(n+1); the increments go to the fluid at X^n.
+    // The fiber solve moves the points to X^(n+1); the increments go to the fluid at X^n,
+    // where the stencils were located (previous_position is X^n, bit for bit).
     m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
     const double t2 = omp_get_wtime();
     m_timers.fiber_solve += t2 - t1;
@@ -251,8 +277,7 @@ void ImmersedFibers::correct(const PredictionView& prediction, VectorField& corr
         fz += m_weight[p] * f.coupling_force.z[p];
     }
     m_net_force = {fx, fy, fz};
-    m_spreader.spread(f.previous_position, m_force_increment, m_weight, correction);
-    m_timers.spreading += omp_get_wtime() - t2;
+    return t2;
 }
 
 void ImmersedFibers::thickness_correction() {

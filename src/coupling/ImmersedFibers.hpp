@@ -35,8 +35,12 @@ namespace fibershear {
 /// Seconds accumulated in the parts of advance().
 struct CouplingTimers {
     double interpolation = 0.0;
-    double spreading = 0.0;
+    double spreading = 0.0; ///< with the kernel stencils at X^n (stencils)
     double fiber_solve = 0.0;
+    /// The kernel stencils at X^n, once a step for both spreads and the interpolation (the
+    /// explicit scheme: the interpolation and the spread): counted in `spreading` (implicit)
+    /// or `interpolation` (explicit) as well, where the step computes them.
+    double stencils = 0.0;
 };
 
 /// Couples a FiberSet (not owned: it must outlive this object) to a staggered velocity field.
@@ -58,17 +62,24 @@ class ImmersedFibers {
     void advance(const VectorField& u, VectorField& body_force);
 
     /// Implicit scheme (docs/fibers.md, "The implicit coupling"), first half, at X^n: checks
-    /// the wall clearance and overwrites body_force with the forces F^(n-1) of the last step
-    /// spread at X^n, for the fluid's predictor (with its implicit viscous solve) to carry.
+    /// the wall clearance, computes the kernel stencils of X^n (kept for correct(): the same
+    /// weights serve its interpolation and its spread), and overwrites body_force with the
+    /// forces F^(n-1) of the last step spread at X^n, for the fluid's predictor (with its
+    /// implicit viscous solve) to carry.
     void spread_prediction_force(VectorField& body_force);
-    /// Implicit scheme, second half, after the fluid's predictor u*: interpolates J u* (and
-    /// (1/2) curl u*) at X^n into fluid_velocity, turns it to the rod rotation of
+    /// Implicit scheme, second half, after the fluid's predictor u* (and after
+    /// spread_prediction_force of the same step; std::logic_error otherwise): interpolates
+    /// J u* (and (1/2) curl u*) at X^n into fluid_velocity, turns it to the rod rotation of
     /// thickness_correction() when fibers.rotational_coupling > 0 (fluid_velocity then holds
     /// the points' predicted velocity, which the lubrication also reads as its prediction), solves
     /// every fiber as a massless elastica carried by the local fluid mass
-    /// (FiberSolver::step_massless), adds the force increment to coupling_force, and overwrites
-    /// `correction` with the increments spread at X^n. The caller adds dt * correction to u* before
-    /// the projection.
+    /// (FiberSolver::step_massless), adds the force increment to coupling_force, and adds
+    /// `scale` (the flow's dt) times the increments spread at X^n straight into u*
+    /// (Spreader::add; no field in between). The caller then projects u*.
+    void correct(const PredictionTarget& prediction, double scale);
+    /// The same, but overwrites `correction` with the increments spread at X^n instead (the
+    /// caller adds dt * correction to u* before the projection): a pass over a whole field
+    /// more, for callers that keep the spread increment.
     void correct(const PredictionView& prediction, VectorField& correction);
     /// The local fluid mass per point the implicit scheme's fiber solve uses, in the fiber's
     /// mass unit (pi/4) r_p^2 ds (docs/fibers.md); empty for the explicit scheme.
@@ -105,6 +116,11 @@ class ImmersedFibers {
     /// line's rotation to Jeffery's rod of Cox's equivalent aspect ratio, removing the share
     /// 1 - lambda of the strain's part of the rotation. Reads m_fluid_rotation.
     void thickness_correction();
+    /// J u (and (1/2) curl u) at the located points into fluid_velocity (m_fluid_rotation).
+    void interpolate_located(const PredictionView& u);
+    /// correct() up to the increment's spread: interpolation, rod rotation, fiber solve, the
+    /// new coupling force. Returns the wall time at which the solve ended.
+    double solve_against(const PredictionView& prediction);
 
     StaggeredGrid m_grid;
     FiberSet& m_fibers;
@@ -115,7 +131,8 @@ class ImmersedFibers {
     PointArrays m_force_increment;      ///< implicit: dF of the step, per unit fiber mass
     mutable PointArrays m_slip_scratch; ///< J u at the points for slip() (sized on first use)
     double m_jeffery_lambda = 1.0;      ///< implicit: (r_e^2 - 1)/(r_e^2 + 1); 1 = material line
-    Spreader m_spreader;
+    Spreader m_spreader;                ///< with the stencils of X^n once a step has located them
+    bool m_located = false; ///< implicit: spread_prediction_force located X^n for correct()
     std::vector<double> m_weight;
     bool m_rotational = false;
     double m_relaxation = 0.0;    ///< beta: share of a segment's rotational slip removed per step

@@ -123,6 +123,10 @@ PredictionView NavierStokes::prediction() const {
     return view;
 }
 
+std::array<double*, 3> NavierStokes::prediction_storage() {
+    return {m_rhs[0].get(), m_rhs[1].get(), m_rhs[2].get()};
+}
+
 void NavierStokes::add_to_prediction(const VectorField& f, double scale) {
     ScopedTimer t(m_timers.convection);
     const int nx = m_grid.nx();

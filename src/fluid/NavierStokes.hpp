@@ -14,6 +14,7 @@
 
 #include <fftw3.h>
 
+#include <array>
 #include <vector>
 
 namespace fibershear {
@@ -50,6 +51,11 @@ class NavierStokes {
     /// A read-only view of the predicted velocity u* after predict(), indexable as the faces of
     /// a VectorField (x, z periodic through index wrapping; no ghosts are stored).
     PredictionView prediction() const;
+    /// The storage prediction() views, writable (u, v, w), for forces added straight into u*
+    /// between predict() and finish_step() (the implicit coupling spreads its increment there,
+    /// as add_to_prediction adds a whole field): only the faces off the walls may change (v's
+    /// spare plane after its last unknown stays zero).
+    std::array<double*, 3> prediction_storage();
     /// u* += scale f on every unknown face (f: a body force on the velocity faces, ghosts
     /// ignored), between predict() and finish_step(): a force applied after the viscous solve.
     void add_to_prediction(const VectorField& f, double scale);

@@ -10,15 +10,15 @@
 namespace fibershear {
 
 /// implicit: the forces F^(n-1), N^(n-1) at X^n into the predictor u*, the massless fiber solve
-/// against J u*, the increment spread at X^n and added to u* (`correction`: a scratch field of
-/// the grid), then the projection. explicit: the coupling force at u^n, then the whole fluid
-/// step with it.
-inline void coupled_step(NavierStokes& fluid, ImmersedFibers& fibers, VectorField& correction) {
+/// against J u*, the increment spread at X^n straight into u* (times dt), then the projection;
+/// one set of kernel stencils at X^n serves both spreads and the interpolation. explicit: the
+/// coupling force at u^n, then the whole fluid step with it.
+inline void coupled_step(NavierStokes& fluid, ImmersedFibers& fibers) {
     if (fibers.scheme() == CouplingScheme::implicit) {
         fibers.spread_prediction_force(fluid.body_force());
         fluid.predict();
-        fibers.correct(fluid.prediction(), correction);
-        fluid.add_to_prediction(correction, fluid.dt());
+        fibers.correct(PredictionTarget(fluid.prediction(), fluid.prediction_storage()),
+                       fluid.dt());
         fluid.finish_step();
     } else {
         fibers.advance(fluid.velocity(), fluid.body_force());

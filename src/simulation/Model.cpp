@@ -82,9 +82,6 @@ Model::Model(const Parameters& params)
             m_suspension.reset(); // a volume fraction that rounds to no fiber: flow only
         }
     }
-    if (m_suspension && params.coupling.scheme == CouplingScheme::implicit) {
-        m_correction = VectorField(m_grid);
-    }
 }
 
 void Model::step() {
@@ -94,7 +91,7 @@ void Model::step() {
         // 2-4. The implicit coupling (docs/fibers.md): the forces of the last step at X^n in
         //    the fluid's predictor u*; the fibers solved as massless elasticas against J u* and
         //    the local fluid mass; their force increment added to u*; the projection.
-        coupled_step(m_flow, m_suspension->immersed(), m_correction);
+        coupled_step(m_flow, m_suspension->immersed());
         return;
     }
     if (m_suspension) {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file Model.hpp
 /// The physical system of a run and its time step (DESIGN.md section 3): the flow between the
-/// sliding walls and, with issues 3 and 4, the fibers and their interactions. Model::step()
+/// sliding walls and, with a suspension, the fibers and their interactions. Model::step()
 /// reads top to bottom like the method section of the paper.
 
 #include "core/Parameters.hpp"
@@ -40,9 +40,6 @@ class Model {
     }
     /// The fibers and their interactions; nullptr for a flow-only run.
     const Suspension* suspension() const { return m_suspension.get(); }
-    /// The implicit coupling's force increment of the last step, spread at X^n (zero-sized for
-    /// the explicit scheme and flow-only runs): the fluid received dt (body_force() + this).
-    const VectorField& coupling_correction() const { return m_correction; }
     Suspension* suspension() { return m_suspension.get(); }
 
     /// The time-series quantities computable in this build at the current state; the strain
@@ -65,7 +62,6 @@ class Model {
     StaggeredGrid m_grid;
     NavierStokes m_flow;
     std::unique_ptr<Suspension> m_suspension;
-    VectorField m_correction; ///< implicit coupling: the force increment spread at X^n
 };
 
 } // namespace fibershear

@@ -1,6 +1,6 @@
 #pragma once
 /// \file ModelCheckpoint.hpp
-/// The whole state of a Model in a checkpoint (issue 6 items 1 and 2), so that a run resumed
+/// The whole state of a Model in a checkpoint, so that a run resumed
 /// from it continues bit-for-bit as if it had never stopped.
 ///
 /// Datasets (io/Checkpoint.hpp names; all 1-D):

@@ -28,7 +28,6 @@ inline double stress_amplitude(CouplingScheme scheme, double dt, double reynolds
               {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
     ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
-    VectorField correction(grid);
     StressScales scales;
     scales.reynolds = reynolds;
     scales.section = params.section();
@@ -39,7 +38,7 @@ inline double stress_amplitude(CouplingScheme scheme, double dt, double reynolds
     const long every = std::lround(0.05 / dt);
     double num = 0.0, den = 0.0;
     for (long s = 1; s <= steps; ++s) {
-        coupled_step(fluid, immersed, correction);
+        coupled_step(fluid, immersed);
         if (s % every == 0 && static_cast<double>(s) * dt > 0.2) {
             const Vec3 p = fibers.end_to_end(0);
             const double phi = std::atan2(p.x, p.y);

@@ -1,6 +1,8 @@
 // Interpolation and spreading on the staggered grid: adjointness with the staggered offsets
 // and the periodic wrap, exact transfer of force and first moment, exact interpolation of
-// linear fields, thread-count independence, and the wall guard.
+// linear fields, thread-count independence, and the wall guard; the transfers at located
+// points (Spreader::locate) against the free functions, and the spread added straight into a
+// prediction.
 #include "core/Error.hpp"
 #include "coupling/CouplingTestSupport.hpp"
 #include "coupling/DeltaKernel.hpp"
@@ -10,6 +12,7 @@
 #include <omp.h>
 
 #include <random>
+#include <stdexcept>
 
 using namespace fibershear;
 
@@ -149,7 +152,7 @@ TEST(ImmersedBoundary, InterpolatesLinearFieldsExactlyWithStaggeredOffsets) {
 }
 
 TEST(ImmersedBoundary, SpreadingIsIndependentOfTheThreadCount) {
-    const StaggeredGrid grid(24, 12, 8, 0.125);
+    const StaggeredGrid grid(8, 12, 24, 0.125); // 8 slabs of z-cells, 4 of each colour
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> r(-1.0, 1.0);
     const int n = 5000;
@@ -160,7 +163,7 @@ TEST(ImmersedBoundary, SpreadingIsIndependentOfTheThreadCount) {
         force.set(q, {r(rng), r(rng), r(rng)});
     const std::vector<double> weight(n, 1.0);
     Spreader spreader(grid);
-    EXPECT_GE(spreader.slab_count(), 2);
+    EXPECT_EQ(spreader.slab_count(), 8);
     const int saved = omp_get_max_threads();
     VectorField one(grid), many(grid);
     omp_set_num_threads(1);
@@ -196,12 +199,12 @@ TEST(ImmersedBoundary, WallGuardNamesTheFiberAndPoint) {
 }
 
 TEST(ImmersedBoundary, SpreadingOverwritesTheFieldAndLeavesGhostsZero) {
-    // spread() clears each slab's columns plane by plane just ahead of its scatter and routes
-    // the periodic wrap through the ghosts: on a field full of stale values (ghosts included)
-    // it must give, bit for bit, what it gives on a fresh zero field, with every ghost zero.
-    // Points across the seams in x and z; 12 cells in x make 4 slabs (both colours, and the
-    // last slab's wrap onto the first).
-    const StaggeredGrid grid(12, 10, 8, 0.2);
+    // spread() clears each slab's z-planes just ahead of its scatter and wraps the periodic
+    // indices: on a field full of stale values (ghosts included) it must give, bit for bit,
+    // what it gives on a fresh zero field, with every ghost zero. Points across the seams in x
+    // and z; 12 cells in z make 4 slabs (both colours, and the last slab's wrap onto the
+    // first).
+    const StaggeredGrid grid(8, 10, 12, 0.2);
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> r(-1.0, 1.0);
     const int n = 400;
@@ -376,7 +379,7 @@ TEST(ImmersedBoundary, RotletsCarryTheirTorqueAndNoForce) {
 }
 
 TEST(ImmersedBoundary, RotletSpreadingIsIndependentOfTheThreadCount) {
-    const StaggeredGrid grid(24, 12, 8, 0.125);
+    const StaggeredGrid grid(8, 12, 24, 0.125);
     std::mt19937 rng(8);
     std::uniform_real_distribution<double> r(-1.0, 1.0);
     const int n = 5000;
@@ -425,4 +428,173 @@ TEST(ImmersedBoundary, FusedInterpolationGivesTheSameVelocityAndRotation) {
         EXPECT_NEAR(w1.get(q).y, w2.get(q).y, 1e-13);
         EXPECT_NEAR(w1.get(q).z, w2.get(q).z, 1e-13);
     }
+}
+
+// The transfers through stored stencils (Spreader::locate, then interpolate and spread at the
+// located points) against the free functions, and the spread added into a prediction
+// (Spreader::add, the implicit coupling's increment) against spread-then-add.
+namespace {
+
+/// Random points as random_points, and two at exactly 1.5 h from a wall, where the kernel's
+/// weight on the wall's v faces is exactly zero.
+PointArrays points_with_wall_cases(const StaggeredGrid& g, int n, std::mt19937& rng) {
+    PointArrays x = random_points(g, n, rng);
+    x.set(0, {0.3 * g.lx(), 1.5 * g.dx(), 0.6 * g.lz()});
+    x.set(1, {0.7 * g.lx(), g.ly() - 1.5 * g.dx(), 0.2 * g.lz()});
+    return x;
+}
+
+/// Random forces in [-1, 1] and weights in [0, 1] for n points.
+struct RandomLoad {
+    PointArrays force;
+    std::vector<double> weight;
+};
+RandomLoad random_load(int n, std::mt19937& rng) {
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    RandomLoad load;
+    load.force.resize(static_cast<std::size_t>(n));
+    load.weight.resize(static_cast<std::size_t>(n));
+    for (std::size_t q = 0; q < static_cast<std::size_t>(n); ++q) {
+        load.force.set(q, {r(rng), r(rng), r(rng)});
+        load.weight[q] = 0.5 + 0.5 * r(rng);
+    }
+    return load;
+}
+
+template <Location Loc> bool bitwise_equal(const Field<Loc>& a, const Field<Loc>& b) {
+    for (std::size_t q = 0; q < a.size(); ++q)
+        if (a.data()[q] != b.data()[q])
+            return false;
+    return true;
+}
+
+} // namespace
+
+TEST(ImmersedBoundary, LocatedTransfersAreBitwiseTheFreeFunctions) {
+    const StaggeredGrid grid(10, 12, 9, 0.25);
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 300;
+    const PointArrays x = points_with_wall_cases(grid, n, rng);
+    VectorField u(grid);
+    test::fill_velocity(grid, u, [&](const Vec3&) { return Vec3{r(rng), r(rng), r(rng)}; });
+    const auto [force, weight] = random_load(n, rng);
+    const PointArrays torque = random_load(n, rng).force;
+    PointArrays v1, w1, v2, w2, v3;
+    interpolate_with_rotation(grid, u, x, v1, w1);
+    Spreader located(grid);
+    located.locate(x, true);
+    ASSERT_EQ(located.located(), static_cast<std::size_t>(n));
+    located.interpolate_with_rotation(PredictionView(u), v2, w2);
+    located.interpolate(PredictionView(u), v3);
+    for (std::size_t q = 0; q < static_cast<std::size_t>(n); ++q) {
+        ASSERT_EQ(v1.x[q], v2.x[q]);
+        ASSERT_EQ(v1.y[q], v2.y[q]);
+        ASSERT_EQ(v1.z[q], v2.z[q]);
+        ASSERT_EQ(w1.x[q], w2.x[q]);
+        ASSERT_EQ(w1.y[q], w2.y[q]);
+        ASSERT_EQ(w1.z[q], w2.z[q]);
+        ASSERT_EQ(v1.x[q], v3.x[q]);
+        ASSERT_EQ(v1.y[q], v3.y[q]);
+        ASSERT_EQ(v1.z[q], v3.z[q]);
+    }
+    // Spreading at the located points is the one-shot spread, forces and rotlets alike, and
+    // they can be spread any number of times.
+    VectorField once(grid), twice(grid), shot(grid);
+    Spreader other(grid);
+    other.spread(x, force, weight, shot, &torque);
+    located.spread(force, weight, once, &torque);
+    located.spread(force, weight, twice, &torque);
+    EXPECT_TRUE(bitwise_equal(once.x, shot.x) && bitwise_equal(once.y, shot.y) &&
+                bitwise_equal(once.z, shot.z));
+    EXPECT_TRUE(bitwise_equal(once.x, twice.x) && bitwise_equal(once.y, twice.y) &&
+                bitwise_equal(once.z, twice.z));
+    // Rotlets and the rotation need the derivatives.
+    Spreader plain(grid);
+    plain.locate(x);
+    EXPECT_FALSE(plain.has_derivatives());
+    EXPECT_THROW(plain.spread(force, weight, once, &torque), std::logic_error);
+    EXPECT_THROW(plain.interpolate_with_rotation(PredictionView(u), v2, w2), std::logic_error);
+    PointArrays fewer;
+    fewer.resize(n - 1);
+    EXPECT_THROW(plain.spread(fewer, weight, once), std::invalid_argument);
+}
+
+TEST(ImmersedBoundary, AddingIntoAPredictionIsTheScaledSpread) {
+    // add() into a target full of values (ghosts and v's wall faces included) adds scale times
+    // what spread() puts into a field on every face off the walls, to round-off (the same
+    // products, scaled before instead of after the sum), and leaves the ghosts and v's walls
+    // bit for bit as they were; points across the seams and at 1.5 h from each wall.
+    const StaggeredGrid grid(10, 12, 9, 0.25);
+    std::mt19937 rng(22);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 400;
+    const PointArrays x = points_with_wall_cases(grid, n, rng);
+    const auto [force, weight] = random_load(n, rng);
+    VectorField before(grid), spread(grid);
+    for (std::size_t q = 0; q < before.x.size(); ++q)
+        before.x.data()[q] = r(rng);
+    for (std::size_t q = 0; q < before.y.size(); ++q)
+        before.y.data()[q] = r(rng);
+    for (std::size_t q = 0; q < before.z.size(); ++q)
+        before.z.data()[q] = r(rng);
+    VectorField target = before;
+    const double scale = 0.3;
+    Spreader spreader(grid);
+    spreader.locate(x);
+    spreader.add(force, weight, scale, PredictionTarget(target));
+    spreader.spread(force, weight, spread);
+    auto check = [&](const auto& t, const auto& b, const auto& f, int a) {
+        const bool v = a == 1;
+        double largest = 0.0, worst = 0.0;
+        for (int k = -1; k <= t.nk(); ++k)
+            for (int j = -1; j <= t.nj(); ++j)
+                for (int i = -1; i <= t.ni(); ++i) {
+                    const bool ghost =
+                        i < 0 || j < 0 || k < 0 || i == t.ni() || j == t.nj() || k == t.nk();
+                    const bool wall = v && (j == 0 || j == t.nj() - 1);
+                    if (ghost || wall) {
+                        ASSERT_EQ(t(i, j, k), b(i, j, k)) << a << " " << i << " " << j << " " << k;
+                        continue;
+                    }
+                    largest = std::max(largest, std::abs(scale * f(i, j, k)));
+                    worst = std::max(worst, std::abs(t(i, j, k) - b(i, j, k) - scale * f(i, j, k)));
+                }
+        EXPECT_GT(largest, 1.0) << a;
+        EXPECT_LT(worst, 1e-12 * largest) << a;
+    };
+    check(target.x, before.x, spread.x, 0);
+    check(target.y, before.y, spread.y, 1);
+    check(target.z, before.z, spread.z, 2);
+}
+
+TEST(ImmersedBoundary, AddingIsIndependentOfTheThreadCount) {
+    const StaggeredGrid grid(8, 12, 24, 0.125);
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const int n = 5000;
+    const PointArrays x = random_points(grid, n, rng);
+    const auto [force, weight] = random_load(n, rng);
+    const int saved = omp_get_max_threads();
+    VectorField one(grid), many(grid);
+    one.fill(0.25);
+    many.fill(0.25);
+    Spreader spreader(grid);
+    omp_set_num_threads(1);
+    spreader.locate(x);
+    spreader.add(force, weight, 1e-3, PredictionTarget(one));
+    omp_set_num_threads(4);
+    spreader.locate(x);
+    spreader.add(force, weight, 1e-3, PredictionTarget(many));
+    omp_set_num_threads(saved);
+    EXPECT_TRUE(bitwise_equal(one.x, many.x) && bitwise_equal(one.y, many.y) &&
+                bitwise_equal(one.z, many.z));
+}
+
+TEST(ImmersedBoundary, PredictionTargetNeedsTheViewsStorage) {
+    const StaggeredGrid grid(8, 8, 8, 0.25);
+    VectorField a(grid), b(grid);
+    EXPECT_NO_THROW(PredictionTarget(PredictionView(a), {a.x.data(), a.y.data(), a.z.data()}));
+    EXPECT_THROW(PredictionTarget(PredictionView(a), {a.x.data(), b.y.data(), a.z.data()}),
+                 std::invalid_argument);
 }

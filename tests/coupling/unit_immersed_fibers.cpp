@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <stdexcept>
 
 using namespace fibershear;
 
@@ -193,5 +194,124 @@ TEST(ImmersedFibers, ResultsDoNotDependOnTheThreadCount) {
     for (std::size_t q = 0; q < force_one.x.size(); ++q) {
         ASSERT_EQ(force_one.x.data()[q], force_three.x.data()[q]);
         ASSERT_EQ(force_one.y.data()[q], force_three.y.data()[q]);
+    }
+}
+
+// The implicit scheme's second half spreads its force increment straight into the prediction
+// (correct(PredictionTarget, scale)); correct(PredictionView, correction) spreads it into a
+// field for the caller to add. Both from the stencils located by spread_prediction_force.
+namespace {
+
+/// Two bent fibers (their bending gives increments), one across the periodic seam in x, and
+/// a frozen shear as the "prediction".
+struct ImplicitCase {
+    FiberSet fibers{2, 17};
+    VectorField body_force{grid};
+    ImmersedFibers immersed;
+
+    explicit ImplicitCase(double beta)
+        : immersed(grid, fibers, params(beta), 0.1, 1e-4, CouplingScheme::implicit) {
+        const double c = std::sqrt(0.5);
+        test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {c, c, 0.0}, {-c, c, 0.0}, 1.5);
+        test::place_arc(fibers, 1, {0.1, 1.4, 0.3}, {0.8, 0.0, 0.6}, {0.0, 1.0, 0.0}, 2.0);
+        VectorField u(grid);
+        test::fill_velocity(grid, u, shear);
+        immersed.initialize(u);
+    }
+    static FiberParams params(double beta) {
+        FiberParams p = fiber_params(0.02);
+        p.rotational_coupling = beta;
+        return p;
+    }
+};
+
+} // namespace
+
+TEST(ImmersedFibers, ImplicitIncrementGoesStraightIntoThePrediction) {
+    // Step by step, the direct path adds dt S(dF) to the prediction (the field path's dt times
+    // correction, to round-off), with the same fiber motion bit for bit; the fluid receives
+    // dt sum w dF, and the v faces on the walls are left alone.
+    for (double beta : {0.5, 0.0}) {
+        ImplicitCase direct(beta), field(beta);
+        const double dt = 1e-4;
+        VectorField correction(grid);
+        for (int step = 0; step < 20; ++step) {
+            VectorField target(grid), reference(grid);
+            test::fill_velocity(grid, target, shear);
+            test::fill_velocity(grid, reference, shear);
+            const VectorField start = target;
+            const Vec3 before = direct.immersed.net_coupling_force();
+            direct.immersed.spread_prediction_force(direct.body_force);
+            direct.immersed.correct(PredictionTarget(target), dt);
+            field.immersed.spread_prediction_force(field.body_force);
+            field.immersed.correct(PredictionView(reference), correction);
+            for (std::size_t q = 0; q < direct.fibers.total_points(); ++q) {
+                ASSERT_EQ(direct.fibers.position.x[q], field.fibers.position.x[q]) << step;
+                ASSERT_EQ(direct.fibers.position.y[q], field.fibers.position.y[q]) << step;
+                ASSERT_EQ(direct.fibers.position.z[q], field.fibers.position.z[q]) << step;
+            }
+            const Vec3 increment = direct.immersed.net_coupling_force() - before;
+            const double h3 = std::pow(grid.dx(), 3);
+            double largest = 0.0, worst = 0.0;
+            Vec3 received;
+            auto compare = [&](const auto& t, const auto& s, const auto& c, int a) {
+                for (int k = 0; k < t.nk(); ++k)
+                    for (int j = 0; j < t.nj(); ++j)
+                        for (int i = 0; i < t.ni(); ++i) {
+                            const double added = t(i, j, k) - s(i, j, k);
+                            if (a == 1 && (j == 0 || j == t.nj() - 1)) {
+                                ASSERT_EQ(added, 0.0);
+                                continue;
+                            }
+                            received[a] += h3 * added / dt;
+                            largest = std::max(largest, std::abs(dt * c(i, j, k)));
+                            worst = std::max(worst, std::abs(added - dt * c(i, j, k)));
+                        }
+            };
+            compare(target.x, start.x, correction.x, 0);
+            compare(target.y, start.y, correction.y, 1);
+            compare(target.z, start.z, correction.z, 2);
+            ASSERT_GT(largest, 0.0) << step;
+            // The prediction's values (order one) round the added increments.
+            EXPECT_LT(worst, 1e-15 + 1e-12 * largest) << step;
+            EXPECT_NEAR(norm(received - increment), 0.0, 1e-9 * (1.0 + norm(increment))) << step;
+        }
+    }
+}
+
+TEST(ImmersedFibers, ImplicitStepNeedsItsFirstHalfFirst) {
+    ImplicitCase c(0.5);
+    VectorField target(grid);
+    EXPECT_THROW(c.immersed.correct(PredictionTarget(target), 1e-4), std::logic_error);
+    c.immersed.spread_prediction_force(c.body_force);
+    EXPECT_NO_THROW(c.immersed.correct(PredictionTarget(target), 1e-4));
+    EXPECT_THROW(c.immersed.correct(PredictionTarget(target), 1e-4), std::logic_error);
+}
+
+TEST(ImmersedFibers, ImplicitResultsDoNotDependOnTheThreadCount) {
+    auto run = [](int threads, ImplicitCase& c, VectorField& target) {
+        const int saved = omp_get_max_threads();
+        omp_set_num_threads(threads);
+        for (int step = 0; step < 20; ++step) {
+            test::fill_velocity(grid, target, shear);
+            c.immersed.spread_prediction_force(c.body_force);
+            c.immersed.correct(PredictionTarget(target), 1e-4);
+        }
+        omp_set_num_threads(saved);
+    };
+    ImplicitCase one(0.5), three(0.5);
+    VectorField target_one(grid), target_three(grid);
+    run(1, one, target_one);
+    run(3, three, target_three);
+    for (std::size_t q = 0; q < one.fibers.total_points(); ++q) {
+        ASSERT_EQ(one.fibers.position.x[q], three.fibers.position.x[q]);
+        ASSERT_EQ(one.fibers.position.y[q], three.fibers.position.y[q]);
+        ASSERT_EQ(one.fibers.position.z[q], three.fibers.position.z[q]);
+    }
+    for (std::size_t q = 0; q < target_one.x.size(); ++q) {
+        ASSERT_EQ(one.body_force.x.data()[q], three.body_force.x.data()[q]);
+        ASSERT_EQ(target_one.x.data()[q], target_three.x.data()[q]);
+        ASSERT_EQ(target_one.y.data()[q], target_three.y.data()[q]);
+        ASSERT_EQ(target_one.z.data()[q], target_three.z.data()[q]);
     }
 }

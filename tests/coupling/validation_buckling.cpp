@@ -52,11 +52,10 @@ BucklingRun run_buckling(double b_tilde, double t_end, double dt,
     test::place_arc(fibers, 0, {0.75, 0.75, 0.625}, {c, -c, 0.0}, {c, c, 0.0}, 0.5);
     ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
-    VectorField correction(grid);
     BucklingRun run{norm(fibers.end_to_end(0)), 1.0, 0.0, 0.0, 0.0, 0.0};
     const long steps = std::lround(t_end / dt);
     for (long step = 1; step <= steps; ++step) {
-        coupled_step(fluid, immersed, correction);
+        coupled_step(fluid, immersed);
         const double e = norm(fibers.end_to_end(0));
         run.min_end_to_end = std::min(run.min_end_to_end, e);
         run.max_end_to_end = std::max(run.max_end_to_end, e);

@@ -55,12 +55,11 @@ std::vector<Sample> run_orbit(int cells_per_length, double phi0, double t_end, d
                     {std::cos(phi0), -std::sin(phi0), 0.0}, 0.0);
     ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
     immersed.initialize(fluid.velocity());
-    VectorField correction(grid);
     std::vector<Sample> samples;
     const int steps = static_cast<int>(std::lround(t_end / dt));
     double previous = phi0;
     for (int step = 1; step <= steps; ++step) {
-        coupled_step(fluid, immersed, correction);
+        coupled_step(fluid, immersed);
         const Vec3 p = fibers.end_to_end(0);
         double phi = std::atan2(p.x, p.y);
         while (phi < previous - 0.5 * M_PI)

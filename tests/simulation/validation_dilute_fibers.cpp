@@ -9,7 +9,8 @@
 //    the bound the issue sets, far above that and far below the 0.1 the stability check uses.
 //  - Momentum: the coupling force is the only exchange between fibers and fluid, so every step
 //    (a) the force spread to the grid, summed over all faces times dx^3, equals the net force
-//    the fibers exert on the fluid, sum_p w_p F_p (ImmersedFibers::net_coupling_force), and
+//    the fibers exert on the fluid, sum_p w_p F_p (ImmersedFibers::net_coupling_force; the
+//    implicit scheme's body force carries the last step's, its increment goes into u*), and
 //    (b) that equals minus the net force on the fibers, sum_p w_p (-F_p), recomputed here from
 //    the per-point coupling forces and weights. The three-point kernel's weights sum to one in
 //    each direction (Roma, Peskin and Berger 1999) and no point is within 1.5 dx of a wall,
@@ -70,6 +71,7 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
     const FiberSet& fibers = suspension.fibers();
     const std::vector<double>& weight = suspension.immersed().point_weights();
 
+    Vec3 previous_net = suspension.immersed().net_coupling_force(); // F^0 = 0
     double worst_stretch = 0.0;
     double worst_momentum = 0.0; // largest residual relative to sum |w F|
     double largest_net = 0.0;
@@ -85,15 +87,13 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
 
         const Vec3 net = suspension.immersed().net_coupling_force();
         const VectorField& g = model.flow().body_force();
-        Vec3 on_grid{field_sum(g.x) * cell_volume, field_sum(g.y) * cell_volume,
-                     field_sum(g.z) * cell_volume};
-        if (implicit) {
-            // The implicit scheme gives the fluid F^(n-1) in the predictor and the increment
-            // after it: together sum_p w_p F^n.
-            const VectorField& c = model.coupling_correction();
-            on_grid += Vec3{field_sum(c.x) * cell_volume, field_sum(c.y) * cell_volume,
-                            field_sum(c.z) * cell_volume};
-        }
+        const Vec3 on_grid{field_sum(g.x) * cell_volume, field_sum(g.y) * cell_volume,
+                           field_sum(g.z) * cell_volume};
+        // The implicit scheme gives the fluid F^(n-1) (the last step's net force) in the
+        // predictor's body force and the increment straight into u* after it (its transfer:
+        // tests/coupling/unit_immersed_fibers.cpp); the explicit one F^n in the body force.
+        const Vec3 spread = implicit ? previous_net : net;
+        previous_net = net;
         Vec3 on_fibers{};
         double scale = 0.0;
         for (std::size_t q = 0; q < fibers.total_points(); ++q) {
@@ -121,7 +121,7 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
         // is exactly zero.
         forced_steps += scale > 0.0 ? 1 : 0;
         const double tol = 1e-11 * (scale + rotlet_scale);
-        const double r_grid = norm(on_grid - net);
+        const double r_grid = norm(on_grid - spread);
         const double r_fibers = norm(on_fibers + net);
         ASSERT_LE(r_grid, tol) << "step " << s << ": spread " << on_grid.x << ", " << on_grid.y
                                << ", " << on_grid.z << " vs net " << net.x << ", " << net.y << ", "
