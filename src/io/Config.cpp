@@ -36,6 +36,28 @@ const KeyInfo& key_info(std::string_view key) {
 
 /// The value of a node as the user would write it in TOML, for error messages.
 std::string show(const toml::node& node) {
+    // Arrays, tables and floats are written here, not by toml++'s formatter: its layout
+    // heuristic takes log10 of each float of an array, which is undefined behaviour for
+    // |x| < 0.1 (toml_formatter.inl, found by the config fuzz target on "[1e-4, ...]").
+    if (const auto* array = node.as_array()) {
+        std::string text = "[";
+        for (std::size_t i = 0; i < array->size(); ++i) {
+            text += (i ? ", " : "") + show(*array->get(i));
+        }
+        return text + "]";
+    }
+    if (const auto* table = node.as_table()) {
+        std::string text = "{";
+        bool first = true;
+        for (const auto& [key, value] : *table) {
+            text += (first ? "" : ", ") + std::string(key.str()) + " = " + show(value);
+            first = false;
+        }
+        return text + "}";
+    }
+    if (const auto* real = node.as_floating_point()) {
+        return format_real(real->get());
+    }
     std::ostringstream os;
     node.visit([&os](const auto& value) { os << value; });
     std::string text = os.str();
