@@ -376,9 +376,16 @@ class Report:
                              % (g(100 * (1 - low), 2), g(max(ys)), g(xs[ys.index(max(ys))]),
                                 "below" if max(ys) < k else "above", g(k)))
             if high > 1.1:
-                parts.append("at Gamma = 1000 it is %s %% above: its lowest eta_r, %s, is above "
-                             "the paper's %s" % (g(100 * (high - 1), 2), g(min(ys)),
-                                                 g(k * 1000.0 ** -m)))
+                floor = k * 1000.0 ** -m
+                if min(ys) > floor:
+                    parts.append("at Gamma = 1000 it is %s %% above: its lowest eta_r, %s, is "
+                                 "above the paper's %s" % (g(100 * (high - 1), 2), g(min(ys)),
+                                                          g(floor)))
+                else:
+                    parts.append("at Gamma = 1000 it is %s %% above: the curve reaches the "
+                                 "paper's %s (it falls to %s) but only further along, since "
+                                 "it thins more slowly than the paper's power law"
+                                 % (g(100 * (high - 1), 2), g(floor), g(min(ys))))
             if low > 1.1:
                 parts.append("at Gamma = 1 it is %s %% above the paper's" % g(100 * (low - 1), 2))
             if high < 0.9:
