@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -121,6 +122,33 @@ TEST(StudyFiles, ReducedStudiesFitTheirBudget) {
     RecordProperty("reduced_estimate_hours_on_2_cores", std::to_string(total / 7200.0));
 }
 
+TEST(StudyFiles, PredictionStudiesShareOneLoadScaleAndStartIsotropic) {
+    // The prediction studies are run with the one load scale that the calibration fitted and
+    // nothing else tuned (docs/reproduction.md): every point of every file (and the explicit
+    // coupling's points of the calibration) at the same c, from an isotropic start, at the
+    // reduced base's resolution and length.
+    std::vector<fs::path> files = sweep_files("prediction");
+    files.push_back(k_studies / "calibration" / "explicit.toml");
+    ASSERT_GE(files.size(), 7u);
+    std::set<double> load_scales;
+    for (const fs::path& file : files) {
+        for (const Parameters& p : points_of(file)) {
+            check_common(file, p);
+            EXPECT_DOUBLE_EQ(p.fibers.orientation_spread, std::numbers::pi / 2.0) << file;
+            EXPECT_EQ(p.fibers.placement, FiberPlacement::random) << file;
+            EXPECT_GE(p.time.strain, 30.0) << file;
+            EXPECT_GT(p.output.checkpoint_every, 0.0) << file; // resumable across sessions
+            if (file.filename() != "shear_rate_default.toml") {
+                load_scales.insert(p.contact.load_scale);
+            } else {
+                EXPECT_EQ(p.contact.load_scale, 1.0) << file;
+            }
+        }
+    }
+    EXPECT_EQ(load_scales.size(), 1u);
+    EXPECT_GT(*load_scales.begin(), 1.0);
+}
+
 TEST(StudyFiles, EverySweepFileUnderExamplesStudiesIsValid) {
     // The calibration, time-step and sensitivity sweeps too: every point parses and validates.
     std::size_t files = 0;
@@ -137,7 +165,7 @@ TEST(StudyFiles, EverySweepFileUnderExamplesStudiesIsValid) {
             EXPECT_LT(p.time.averaging_start(), p.time.strain);
         }
     }
-    EXPECT_GE(files, 14u);
+    EXPECT_GE(files, 21u);
 }
 
 } // namespace
