@@ -42,12 +42,14 @@ foreach(source IN LISTS test_sources)
 endforeach()
 
 # The report generator (tools/report.py, standard library only): its fits on synthetic
-# results, and a run over the committed results/ that must fill docs/reproduction.in.md.
+# results, and a run over the committed results/ that must fill docs/reproduction.in.md. The
+# studies' fits go through `fibershear fit`, so the test runs the executable just built.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME tools.report COMMAND ${Python3_EXECUTABLE}
                                      ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_test.py -v)
-  set_tests_properties(tools.report PROPERTIES LABELS unit)
+  set_tests_properties(tools.report PROPERTIES LABELS unit
+                       ENVIRONMENT "FIBERSHEAR=$<TARGET_FILE:fibershear>")
 else()
   message(WARNING "no Python 3 interpreter: the tools.report test is not registered")
 endif()

@@ -2,14 +2,17 @@
 """The reproduction report, generated from the committed study results.
 
     tools/report.py [--results results] [--template docs/reproduction.in.md]
-                    [--out docs/reproduction.md] [--figures docs/figures] [--check]
+                    [--out docs/reproduction.md] [--figures docs/figures]
+                    [--fibershear build/release/fibershear] [--check]
 
 Reads every study under RESULTS (one folder per sweep, as `fibershear sweep --results` writes:
 POINT/{case.toml,config.toml,log.txt,timeseries.csv,summary.json}), computes the calibration of
 the friction load scale and the studies' fits, and fills TEMPLATE: `{{name}}` is a number or a
 sentence computed here, `{{table:name}}` a Markdown table. Figures (gnuplot, PNG) go to FIGURES.
 No number in the output is typed by hand: they all come from the summaries and from the
-paper's reported fits in docs/reference/. A placeholder this script does not know is an error.
+paper's reported fits in docs/reference/. The studies' power-law and Maron-Pierce fits are
+`fibershear fit --json` on each group's points (the executable: --fibershear, $FIBERSHEAR,
+build/release/fibershear or PATH; needed only once a study has three points to fit). A placeholder this script does not know is an error.
 --check writes nothing but fails (exit 1) on an unknown placeholder, an unreadable result, or
 an OUT that differs from what the results give (a report not regenerated after new results).
 
@@ -32,6 +35,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 
 PAPER_GAMMAS = [1.0, 10.0, 100.0, 1000.0]
 
@@ -240,6 +244,73 @@ def calibrate(points, k, m, draws=400, seed=1):
 
 
 # ---------------------------------------------------------------------------------------------
+# The studies' fits, by `fibershear fit` (GSL's weighted nonlinear least squares)
+
+
+def find_fibershear(root):
+    """The fibershear executable for the fits: $FIBERSHEAR, else the release build, else PATH."""
+    candidates = [os.environ.get("FIBERSHEAR"),
+                  os.path.join(root, "build", "release", "fibershear"),
+                  shutil.which("fibershear")]
+    for c in candidates:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return c
+    return None
+
+
+def run_fit(fibershear, model, x_name, rows, beta=None):
+    """One fit of eta_r over rows [(x, (mean, stderr, drifting))] by `fibershear fit --json`:
+    {name: (value, stderr)} plus chi2, dof, or None with fewer than three rows. The weighted
+    errors are scaled by sqrt(chi2 / dof) where that exceeds 1 (the scatter about the law is
+    then larger than the error bars: the law does not describe the points exactly)."""
+    rows = [r for r in rows if r[1] is not None]
+    if len(rows) < 3:
+        return None
+    if fibershear is None:
+        raise SystemExit("report: a fit needs the fibershear executable: build it, or set "
+                         "FIBERSHEAR=/path/to/fibershear")
+    with tempfile.TemporaryDirectory() as tmp:
+        data = os.path.join(tmp, "fit.csv")
+        with open(data, "w") as f:
+            f.write("%s,eta_r,eta_r_stderr\n" % x_name)
+            for x, (mean, err, _) in rows:
+                f.write("%r,%r,%r\n" % (x, mean, max(err, 1e-3 * abs(mean))))
+        cmd = [fibershear, "fit", data, "--model", model, "--x", x_name, "--json"]
+        if beta is not None:
+            cmd += ["--beta", repr(beta)]
+        done = subprocess.run(cmd, text=True, capture_output=True)
+    if done.returncode != 0:
+        return {"error": done.stderr.strip().splitlines()[-1] if done.stderr.strip() else
+                "exit %d" % done.returncode}
+    fit = json.loads(done.stdout)
+    dof = fit["dof"]
+    scale = max(1.0, math.sqrt(fit["chi2"] / dof)) if dof > 0 else 1.0
+    out = {name: (p["value"], p["stderr"] * scale) for name, p in fit["parameters"].items()}
+    out["chi2_dof"] = fit["chi2"] / dof if dof > 0 else None
+    out["points"] = len(rows)
+    return out
+
+
+def trend(vals, sign):
+    """Whether y follows the sign (+1 rises, -1 falls) along vals [(x, (mean, stderr, _))],
+    sorted by x: no step goes against it by more than two standard errors, and the whole
+    change goes with it by more than two. None with fewer than two values."""
+    vals = [v for v in vals if v[1] is not None]
+    if len(vals) < 2:
+        return None
+    steps_ok = all(sign * (b[1][0] - a[1][0]) >= -2 * math.hypot(a[1][1], b[1][1])
+                   for a, b in zip(vals, vals[1:]))
+    first, last = vals[0][1], vals[-1][1]
+    overall = sign * (last[0] - first[0]) > 2 * math.hypot(first[1], last[1])
+    return steps_ok and overall
+
+
+def with_fit_error(fit, name, digits=3):
+    value, err = fit[name]
+    return "%s +- %s" % (g(value, digits), g(err, 2))
+
+
+# ---------------------------------------------------------------------------------------------
 # Formatting
 
 
@@ -263,7 +334,7 @@ def with_error(entry, digits=3):
 
 def markdown_table(head, rows):
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    out += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
     return "\n".join(out)
 
 
@@ -277,6 +348,14 @@ def wall_check(point):
     return "ok" if abs(diff) <= 2 * err + 1e-12 else "FAILS (%s +- %s)" % (g(diff), g(err))
 
 
+def contact_share(point):
+    """The contact part's share of the particle stress, eta_contact / (eta_r - 1)."""
+    eta, contact = average(point, "eta_r"), average(point, "eta_contact")
+    if not eta or not contact or eta[0] <= 1:
+        return "-"
+    return "%.0f %%" % (100 * contact[0] / (eta[0] - 1))
+
+
 def window(point):
     s = point["summary"]
     return "%s (%s-%s)" % (g(s.get("strain")), g(s.get("averaging", {}).get("from")),
@@ -288,14 +367,24 @@ def window(point):
 
 
 class Report:
-    def __init__(self, results, reference, figures):
+    def __init__(self, results, reference, figures, fibershear=None):
         self.results = results
         self.figures = figures
+        self.fibershear = fibershear
+        self.curve = None  # the calibration curve: (Gamma / c values, eta_r values)
+        self.fitted_c = None
+        self.found = {}  # finding number -> computed text
         self.values = {}
         self.tables = {}
         self.plots = []  # (name, gnuplot script)
         self.power_law = {round(float(r["phi"]), 4): (float(r["k"]), float(r["m"]))
                           for r in read_reference(os.path.join(reference, "seed_power_law.csv"))}
+        self.jamming_ar = {round(float(r["aspect_ratio"])): (float(r["alpha"]), float(r["phi_m"]))
+                           for r in read_reference(
+                               os.path.join(reference, "seed_jamming_aspect_ratio.csv"))}
+        self.jamming_roughness = {
+            round(float(r["roughness"]), 4): (float(r["alpha"]), float(r["phi_m"]))
+            for r in read_reference(os.path.join(reference, "seed_jamming_roughness.csv"))}
 
     def study(self, name):
         return read_points(os.path.join(self.results, name))
@@ -304,6 +393,8 @@ class Report:
         points = self.study("calibration/phi010")
         k, m = self.power_law[0.1]
         cal = calibrate(points, k, m)
+        if cal is not None:
+            self.curve = (cal["xs"], [r[2][0] for r in cal["rows"]])
         v = self.values
         v["calibration.points"] = str(len(points))
         v["calibration.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
@@ -341,6 +432,7 @@ class Report:
         c = cal["c"]
         xs = cal["xs"]
         ys = [r[2][0] for r in cal["rows"]]
+        self.fitted_c = c
         mus = [(average(r[1], "mu_avg") or (0.0, 0, False))[0] for r in cal["rows"]]
         contact = [(average(r[1], "eta_contact") or (0.0, 0, False))[0] for r in cal["rows"]]
         v["calibration.c"] = "%s (log10 c = %s +- %s)" % (g(c), g(math.log10(c)),
@@ -417,6 +509,429 @@ class Report:
                1.0 / c, 1000.0 / c, k, c, m, k, m))
         self.plots.append(("calibration_phi010.png", script))
 
+    # -----------------------------------------------------------------------------------------
+    # The studies
+
+    def curve_at(self, x):
+        """The calibration curve's eta_r at Gamma / c = x (PCHIP), or None outside it."""
+        if self.curve is None or len(self.curve[0]) < 2:
+            return None
+        return interpolate_loglog(self.curve[0], self.curve[1], x)
+
+    def fit(self, model, x_name, rows, beta=None):
+        return run_fit(self.fibershear, model, x_name, rows, beta)
+
+    def explicit(self):
+        """The seed paper's explicit coupling at the calibrated c, beside the implicit curve
+        read at the same Gamma / c and the paper's power law at phi 0.10."""
+        points = sorted(self.study("calibration/explicit"),
+                        key=lambda p: param(p, "contact.shear_rate"))
+        v = self.values
+        k, m = self.power_law[0.1]
+        v["explicit.points"] = str(len(points))
+        v["explicit.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        rows = []
+        by_gamma = {}
+        for p in points:
+            gamma = param(p, "contact.shear_rate")
+            c = param(p, "contact.load_scale")
+            e = average(p, "eta_r")
+            implicit = self.curve_at(gamma / c)
+            by_gamma[gamma] = (e[0] if e else None, implicit)
+            rows.append([g(gamma), g(c), with_error(e), g(implicit), g(k * gamma ** -m),
+                         g(e[0] / implicit) if e and implicit else "-",
+                         with_error(average(p, "mu_avg")), with_error(average(p, "eta_contact")),
+                         contact_share(p), wall_check(p), g(p["core_hours"], 2)])
+        self.tables["explicit"] = markdown_table(
+            ["Gamma", "c", "eta_r explicit", "eta_r implicit", "eta_r paper",
+             "explicit / implicit", "mu_avg", "eta_contact", "contact share", "wall check",
+             "core-h"], rows) if rows else "(no finished point yet)"
+        lo, hi = by_gamma.get(1.0), by_gamma.get(1000.0)
+        if lo and hi and lo[0] and hi[0]:
+            text = ("Between Gamma 1 and 1000 the explicit coupling's eta_r falls by a factor "
+                    "of %s, against %s with the implicit coupling and %s in the paper."
+                    % (g(lo[0] / hi[0]), g(lo[1] / hi[1]) if lo[1] and hi[1] else "-",
+                       g(1000.0 ** m)))
+            ratios = [e / i for e, i in by_gamma.values() if e and i]
+            if ratios:
+                text += (" Its eta_r is %s-%s times the implicit one's at the same Gamma / c."
+                         % (g(min(ratios)), g(max(ratios))))
+            v["explicit.verdict"] = text
+        else:
+            v["explicit.verdict"] = ("The comparison needs both ends of the window, Gamma 1 "
+                                     "and 1000 (%d finished points)." % len(points))
+
+    def shear_rate_groups(self):
+        """{(c, phi): [(Gamma, point, source)]}: the shear-rate study at each load scale, and at
+        phi 0.10 the calibration's points whose Gamma = c (Gamma / c) lies in the paper's
+        window."""
+        groups = {}
+        for study in ("prediction/shear_rate", "prediction/shear_rate_default"):
+            for p in self.study(study):
+                key = (param(p, "contact.load_scale"), round(param(p, "fibers.volume_fraction"), 4))
+                groups.setdefault(key, []).append((param(p, "contact.shear_rate"), p, study))
+        for c in sorted({key[0] for key in groups}):
+            for p in self.study("calibration/phi010"):
+                gamma = c * param(p, "contact.shear_rate") / param(p, "contact.load_scale")
+                if PAPER_GAMMAS[0] * (1 - 1e-9) <= gamma <= PAPER_GAMMAS[-1] * (1 + 1e-9):
+                    groups.setdefault((c, 0.1), []).append((gamma, p, "calibration/phi010"))
+        for rows in groups.values():
+            rows.sort(key=lambda r: r[0])
+        return groups
+
+    def shear_rate(self):
+        groups = self.shear_rate_groups()
+        v = self.values
+        own = [p for key, rows in groups.items() for _, p, src in rows if src != "calibration/phi010"]
+        v["shear_rate.points"] = str(len(own))
+        v["shear_rate.core_hours"] = g(sum(p["core_hours"] for p in own), 2)
+        rows, fit_rows = [], []
+        self.power_fits = {}
+        for (c, phi) in sorted(groups, key=lambda key: (-key[0], key[1])):
+            for gamma, p, src in groups[(c, phi)]:
+                rows.append([g(c), g(phi), g(gamma), with_error(average(p, "eta_r")),
+                             contact_share(p), with_error(average(p, "mu_avg")),
+                             with_error(average(p, "contacts_per_fiber")),
+                             with_error(average(p, "N1")), with_error(average(p, "N2")),
+                             with_error(average(p, "end_to_end"), 4), wall_check(p),
+                             src.split("/")[-1]])
+            fit = self.fit("power-law", "contact.shear_rate",
+                           [(gamma, average(p, "eta_r")) for gamma, p, _ in groups[(c, phi)]])
+            paper = self.power_law.get(phi, (None, None))
+            if fit is None:
+                fit_rows.append([g(c), g(phi), str(len(groups[(c, phi)])), "-", "-", "-",
+                                 g(paper[0]), g(paper[1])])
+            elif "error" in fit:
+                fit_rows.append([g(c), g(phi), str(len(groups[(c, phi)])),
+                                 "fit failed: " + fit["error"], "", "", g(paper[0]), g(paper[1])])
+            else:
+                self.power_fits[(c, phi)] = fit
+                fit_rows.append([g(c), g(phi), str(fit["points"]), with_fit_error(fit, "k"),
+                                 with_fit_error(fit, "m"), g(fit["chi2_dof"], 2), g(paper[0]),
+                                 g(paper[1])])
+        self.tables["shear_rate"] = markdown_table(
+            ["c", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber", "N1",
+             "N2", "end-to-end / L", "wall check", "from"], rows) if rows else \
+            "(no finished point yet)"
+        self.tables["shear_rate_fits"] = markdown_table(
+            ["c", "phi", "points", "k", "m", "chi2 / dof", "paper k", "paper m"], fit_rows) \
+            if fit_rows else "(no fit yet)"
+        v["shear_rate.figure"] = ""
+        if rows:
+            self.plot_shear_rate(groups)
+            v["shear_rate.figure"] = "![eta_r against Gamma](figures/shear_rate.png)"
+
+    def plot_shear_rate(self, groups):
+        blocks, plots = [], []
+        for i, (c, phi) in enumerate(sorted(groups, key=lambda key: (-key[0], key[1]))):
+            data = "\n".join("%r %r %r" % (gamma, average(p, "eta_r")[0], average(p, "eta_r")[1])
+                             for gamma, p, _ in groups[(c, phi)] if average(p, "eta_r"))
+            blocks.append("$d%d << EOD\n%s\nEOD\n" % (i, data))
+            plots.append("$d%d using 1:2:3 with yerrorlines lw 2 %s title 'phi %s, c = %s'"
+                         % (i, "dt 1" if c > 1 else "dt 3", g(phi), g(c)))
+        for phi, (k, m) in sorted(self.power_law.items()):
+            plots.append("(x >= 1 && x <= 1000) ? %r * x ** (-%r) : 1/0 lw 1 dt 2 lc 'gray' "
+                         "title 'paper phi %s: %s Gamma^{-%s}'" % (k, m, g(phi), g(k), g(m)))
+        script = ("set terminal pngcairo size 900,600\nset output 'shear_rate.png'\n"
+                  "set logscale xy\nset grid\nset key outside right\nset xrange [0.5:2000]\n"
+                  "set xlabel 'Gamma'\nset ylabel 'eta_r'\n"
+                  "set title 'Shear rate: this code at each load scale c, and the paper'\n"
+                  + "".join(blocks) + "plot " + ", ".join(plots) + "\n")
+        self.plots.append(("shear_rate.png", script))
+
+    def jamming_fits(self, groups, x_name):
+        """Maron-Pierce fits (beta = 1, and beta free where four or more points allow) of
+        {key: [(phi, point)]}: {key: (fit, free fit)}."""
+        fits = {}
+        for key, rows in groups.items():
+            data = [(phi, average(p, "eta_r")) for phi, p in rows]
+            fixed = self.fit("maron-pierce", x_name, data, beta=1.0)
+            free = self.fit("maron-pierce", x_name, data) if len(data) >= 4 else None
+            fits[key] = (fixed, free)
+        return fits
+
+    def jamming_row(self, key, rows, fits, paper):
+        fixed, free = fits[key]
+        if fixed is None or "error" in fixed:
+            cells = ["-" if fixed is None else "fit failed: " + fixed["error"], "-", "-"]
+        else:
+            cells = [with_fit_error(fixed, "alpha"), with_fit_error(fixed, "phi_m"),
+                     g(fixed["chi2_dof"], 2)]
+        if free is None or "error" in free:
+            cells.append("-")
+        else:
+            cells.append(with_fit_error(free, "beta"))
+        return [g(key), str(len(rows)), "%s-%s" % (g(rows[0][0]), g(rows[-1][0]))] + cells + \
+            [g(paper[0]) if paper else "-", g(paper[1]) if paper else "-"]
+
+    def volume_fraction(self):
+        points = self.study("prediction/volume_fraction")
+        v = self.values
+        v["volume_fraction.points"] = str(len(points))
+        v["volume_fraction.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        groups = {}
+        for p in points:
+            groups.setdefault(round(param(p, "fibers.aspect_ratio")), []).append(
+                (param(p, "fibers.volume_fraction"), p))
+        rows = []
+        for ar in sorted(groups):
+            groups[ar].sort(key=lambda r: r[0])
+            for phi, p in groups[ar]:
+                rows.append([g(ar), g(phi), with_error(average(p, "eta_r")), contact_share(p),
+                             with_error(average(p, "mu_avg")),
+                             with_error(average(p, "contacts_per_fiber")),
+                             with_error(average(p, "orbit_constant")),
+                             with_error(average(p, "N1")), with_error(average(p, "N2")),
+                             wall_check(p), g(p["core_hours"], 2)])
+        self.tables["volume_fraction"] = markdown_table(
+            ["AR", "phi", "eta_r", "contact share", "mu_avg", "contacts per fiber",
+             "orbit constant", "N1", "N2", "wall check", "core-h"], rows) if rows else \
+            "(no finished point yet)"
+        self.ar_groups = groups
+        self.ar_fits = self.jamming_fits(groups, "fibers.volume_fraction")
+        fit_rows = [self.jamming_row(ar, groups[ar], self.ar_fits, self.jamming_ar.get(ar))
+                    for ar in sorted(groups)]
+        self.tables["volume_fraction_fits"] = markdown_table(
+            ["AR", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
+             "beta (free)", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
+            "(no fit yet)"
+        v["volume_fraction.figure"] = ""
+        if rows:
+            self.plot_volume_fraction()
+            v["volume_fraction.figure"] = ("![eta_r against phi per aspect ratio]"
+                                           "(figures/volume_fraction.png)")
+
+    def plot_volume_fraction(self):
+        blocks, plots = [], []
+        for i, ar in enumerate(sorted(self.ar_groups)):
+            fixed = self.ar_fits[ar][0]
+            phi_m = fixed["phi_m"][0] if fixed and "error" not in fixed else None
+            data = "\n".join("%r %r %r %r" % (phi, phi / phi_m if phi_m else phi,
+                                               average(p, "eta_r")[0], average(p, "eta_r")[1])
+                             for phi, p in self.ar_groups[ar] if average(p, "eta_r"))
+            blocks.append("$d%d << EOD\n%s\nEOD\n" % (i, data))
+            plots.append("$d%d using 1:3:4 with yerrorlines lw 2 title 'AR %s'" % (i, ar))
+        script = ("set terminal pngcairo size 900,600\nset output 'volume_fraction.png'\n"
+                  "set logscale y\nset grid\nset key top left\n"
+                  "set xlabel 'phi'\nset ylabel 'eta_r'\n"
+                  "set title 'Volume fraction at Gamma 10: eta_r per aspect ratio'\n"
+                  + "".join(blocks) + "plot " + ", ".join(plots) + "\n")
+        self.plots.append(("volume_fraction.png", script))
+
+    def roughness(self):
+        points = self.study("prediction/roughness")
+        v = self.values
+        v["roughness.points"] = str(len(points))
+        v["roughness.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        rows = []
+        key = lambda p: (param(p, "contact.roughness"), param(p, "contact.shear_rate"),
+                         param(p, "fibers.volume_fraction"))
+        for p in sorted(points, key=key):
+            eps, gamma, phi = key(p)
+            rows.append([g(eps), g(phi), g(gamma), with_error(average(p, "eta_r")),
+                         contact_share(p), with_error(average(p, "mu_avg")),
+                         with_error(average(p, "contacts_per_fiber")),
+                         with_error(average(p, "N1")), with_error(average(p, "N2")),
+                         g(average(p, "max_overlap")[0] if average(p, "max_overlap") else None),
+                         wall_check(p), g(p["core_hours"], 2)])
+        self.tables["roughness"] = markdown_table(
+            ["eps_r", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber",
+             "N1", "N2", "max overlap / d", "wall check", "core-h"], rows) if rows else \
+            "(no finished point yet)"
+        groups = {}
+        for p in points:
+            if abs(param(p, "contact.shear_rate") - 10.0) < 1e-9:
+                groups.setdefault(round(param(p, "contact.roughness"), 4), []).append(
+                    (param(p, "fibers.volume_fraction"), p))
+        for rows_ in groups.values():
+            rows_.sort(key=lambda r: r[0])
+        self.roughness_points = points
+        self.roughness_fits = self.jamming_fits(groups, "fibers.volume_fraction")
+        fit_rows = [self.jamming_row(eps, groups[eps], self.roughness_fits,
+                                     self.jamming_roughness.get(eps)) for eps in sorted(groups)]
+        self.tables["roughness_fits"] = markdown_table(
+            ["eps_r", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
+             "beta (free)", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
+            "(no fit yet)"
+
+    def rigidity(self):
+        points = self.study("prediction/bending_rigidity")
+        v = self.values
+        v["rigidity.points"] = str(len(points))
+        v["rigidity.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        key = lambda p: (param(p, "contact.shear_rate"), param(p, "fibers.bending_rigidity"))
+        rows = []
+        for p in sorted(points, key=key):
+            gamma, b = key(p)
+            rows.append([g(gamma), g(b), with_error(average(p, "eta_r")), contact_share(p),
+                         with_error(average(p, "N1")), with_error(average(p, "N2")),
+                         with_error(average(p, "end_to_end"), 4),
+                         with_error(average(p, "orbit_constant")), wall_check(p),
+                         g(p["core_hours"], 2)])
+        self.tables["rigidity"] = markdown_table(
+            ["Gamma", "B~", "eta_r", "contact share", "N1", "N2", "end-to-end / L",
+             "orbit constant", "wall check", "core-h"], rows) if rows else \
+            "(no finished point yet)"
+        self.rigidity_points = points
+
+    def friction(self):
+        points = sorted(self.study("prediction/friction"),
+                        key=lambda p: param(p, "contact.shear_rate"))
+        v = self.values
+        v["friction.points"] = str(len(points))
+        rows = []
+        for p in points:
+            gamma = param(p, "contact.shear_rate")
+            c = param(p, "contact.load_scale")
+            rows.append([g(gamma), g(param(p, "contact.friction_coefficient")),
+                         with_error(average(p, "eta_r")), with_error(average(p, "eta_contact")),
+                         with_error(average(p, "mu_avg")), g(self.curve_at(gamma / c)),
+                         wall_check(p), g(p["core_hours"], 2)])
+        self.tables["friction"] = markdown_table(
+            ["Gamma", "mu", "eta_r", "eta_contact", "mu_avg", "eta_r load-dependent",
+             "wall check", "core-h"], rows) if rows else "(no finished point yet)"
+        self.friction_points = points
+
+    # -----------------------------------------------------------------------------------------
+    # The findings, computed
+
+    def prediction_c(self):
+        """The load scale of the committed prediction points (the calibrated one), or None."""
+        cs = sorted({key[0] for key in self.power_fits if key[0] != 1.0})
+        return cs[-1] if cs else None
+
+    def finding_shear_rate_fits(self):
+        c = self.prediction_c()
+        fits = sorted((phi, f) for (cc, phi), f in self.power_fits.items() if cc == c)
+        if len(fits) < 2:
+            return None
+        rises_k = trend([(phi, (f["k"][0], f["k"][1], False)) for phi, f in fits], +1)
+        rises_m = trend([(phi, (f["m"][0], f["m"][1], False)) for phi, f in fits], +1)
+        text = ", ".join("phi %s: k %s, m %s" % (g(phi), g(f["k"][0]), g(f["m"][0]))
+                         for phi, f in fits)
+        return "%s at c = %s (%s)" % (
+            "yes" if rises_k and rises_m else "k %s, m %s" % (
+                "rises" if rises_k else "does not rise", "rises" if rises_m else "does not rise"),
+            g(c), text)
+
+    def finding_contact_share(self):
+        points = [p for p in self.study("prediction/volume_fraction")
+                  if param(p, "fibers.volume_fraction") > 0.05 + 1e-9]
+        shares = []
+        for p in points:
+            eta, contact = average(p, "eta_r"), average(p, "eta_contact")
+            if eta and contact and eta[0] > 1:
+                shares.append(contact[0] / (eta[0] - 1))
+        if not shares:
+            return None
+        return "%s: the contact part is %.0f-%.0f %% of eta_r - 1 at phi > 0.05 (volume fraction)" \
+            % ("yes" if min(shares) > 0.5 else "no", 100 * min(shares), 100 * max(shares))
+
+    def finding_per_ar(self, name, what):
+        if not getattr(self, "ar_groups", None):
+            return None
+        verdicts = []
+        for ar, rows in sorted(self.ar_groups.items()):
+            t = trend([(phi, average(p, name)) for phi, p in rows], +1)
+            if t is not None:
+                verdicts.append((ar, t))
+        if not verdicts:
+            return None
+        yes = [ar for ar, t in verdicts if t]
+        return "%s: %s rises with phi at AR %s of %s" % (
+            "yes" if len(yes) == len(verdicts) else "partly" if yes else "no", what,
+            ", ".join(str(a) for a in yes) or "none", ", ".join(str(a) for a, _ in verdicts))
+
+    def finding_phi_m_ar(self):
+        fits = [(ar, f[0]) for ar, f in sorted(getattr(self, "ar_fits", {}).items())
+                if f[0] and "error" not in f[0]]
+        if len(fits) < 2:
+            return None
+        falls = trend([(ar, (f["phi_m"][0], f["phi_m"][1], False)) for ar, f in fits], -1)
+        return "%s: phi_m %s at AR %s" % (
+            "yes" if falls else "no", ", ".join(g(f["phi_m"][0]) for _, f in fits),
+            ", ".join(str(ar) for ar, _ in fits))
+
+    def finding_collapse(self):
+        devs = []
+        for ar, (fixed, _) in getattr(self, "ar_fits", {}).items():
+            if fixed and "error" not in fixed:
+                for phi, p in self.ar_groups[ar]:
+                    e = average(p, "eta_r")
+                    law = fixed["alpha"][0] / (1 - phi / fixed["phi_m"][0])
+                    devs.append(abs(e[0] / law - 1))
+        if len(self.ar_fits) < 2 or not devs:
+            return None
+        return ("eta_r / alpha against phi / phi_m, with each AR's own fit: within %.0f %% of "
+                "1 / (1 - phi / phi_m) at every point" % (100 * max(devs)))
+
+    def finding_roughness(self):
+        points = getattr(self, "roughness_points", [])
+        if not points:
+            return None, None
+        parts10, parts13 = [], []
+        by = {}
+        for p in points:
+            by.setdefault((param(p, "contact.shear_rate"), param(p, "fibers.volume_fraction")),
+                          []).append((param(p, "contact.roughness"), p))
+        for (gamma, phi), rows in sorted(by.items()):
+            rows.sort(key=lambda r: r[0])
+            if len(rows) < 2:
+                continue
+            t = trend([(e, average(p, "eta_r")) for e, p in rows], +1)
+            parts10.append("eta_r %s with eps_r at Gamma %s, phi %s" % (
+                "rises" if t else "does not rise", g(gamma), g(phi)))
+            if abs(gamma - 10.0) < 1e-9 and abs(phi - 0.15) < 1e-9:
+                n1 = trend([(e, average(p, "N1")) for e, p in rows], +1)
+                n2 = [average(p, "N2") for _, p in rows]
+                flat = n2[0] and n2[-1] and abs(n2[-1][0] - n2[0][0]) <= 2 * math.hypot(
+                    n2[0][1], n2[-1][1])
+                parts13.append("N1 %s, N2 %s (Gamma 10, phi 0.15)" % (
+                    "rises" if n1 else "does not rise", "flat" if flat else "not flat"))
+        fits = [(e, f[0]) for e, f in sorted(self.roughness_fits.items())
+                if f[0] and "error" not in f[0]]
+        if len(fits) >= 2:
+            falls = trend([(e, (f["phi_m"][0], f["phi_m"][1], False)) for e, f in fits], -1)
+            parts10.append("phi_m %s (%s)" % ("falls" if falls else "does not fall",
+                                              ", ".join(g(f["phi_m"][0]) for _, f in fits)))
+        return ("; ".join(parts10) or None), ("; ".join(parts13) or None)
+
+    def finding_rigidity(self):
+        points = getattr(self, "rigidity_points", [])
+        if not points:
+            return None, None
+        by = {}
+        for p in points:
+            by.setdefault(param(p, "contact.shear_rate"), []).append(
+                (param(p, "fibers.bending_rigidity"), p))
+        parts11, parts12 = [], []
+        signs = all(average(p, "N1") and average(p, "N2") and average(p, "N1")[0] > 0 >
+                    average(p, "N2")[0] and abs(average(p, "N2")[0]) < average(p, "N1")[0]
+                    for p in points)
+        parts12.append("N1 > 0 > N2 with |N2| < |N1| at %s point" % (
+            "every" if signs else "not every"))
+        for gamma, rows in sorted(by.items()):
+            rows.sort(key=lambda r: r[0])
+            if len(rows) < 2:
+                continue
+            t = trend([(b, average(p, "eta_r")) for b, p in rows], +1)
+            parts11.append("eta_r %s with B~ at Gamma %s" % ("rises" if t else "does not rise",
+                                                             g(gamma)))
+            n1 = trend([(b, average(p, "N1")) for b, p in rows], -1)
+            parts12.append("N1 %s with B~ at Gamma %s" % ("falls" if n1 else "does not fall",
+                                                         g(gamma)))
+        return ("; ".join(parts11) or None), ("; ".join(parts12) or None)
+
+    def finding_constant_friction(self):
+        points = getattr(self, "friction_points", [])
+        values = [average(p, "eta_r") for p in points if average(p, "eta_r")]
+        if len(values) < 2:
+            return None
+        spread = max(v[0] for v in values) / min(v[0] for v in values) - 1
+        return "%s: eta_r %s at Gamma %s (relative spread %s)" % (
+            "yes" if spread < 1e-9 else "no", ", ".join(g(v[0], 6) for v in values),
+            ", ".join(g(param(p, "contact.shear_rate")) for p in points), g(spread, 2))
+
     def findings(self):
         """The paper's findings against the results so far: each computed where the data
         exist, else 'not yet run'."""
@@ -424,41 +939,48 @@ class Report:
         cal_rows = sorted(((param(p, "contact.shear_rate"), p) for p in points),
                           key=lambda r: r[0])
 
-        def trend(name):
+        def along_gamma(name, sign, digits=3):
+            """Finding on the calibration curve: name against Gamma / c."""
             vals = [(x, average(p, name)) for x, p in cal_rows if average(p, name)]
             if len(vals) < 3:
                 return None
-            falls = all(b[1][0] <= a[1][0] + 2 * math.hypot(a[1][1], b[1][1])
-                        for a, b in zip(vals, vals[1:]))
-            return falls, vals[0][1][0], vals[-1][1][0], vals[0][0], vals[-1][0]
+            if trend(vals, sign):
+                verdict = "yes"
+            elif trend(vals, -sign):
+                verdict = "no: the opposite"
+            else:
+                verdict = "no: no significant trend"
+            return "%s at phi 0.10 (calibration): %s %s at Gamma / c = %s to %s at %s" % (
+                verdict, name, g(vals[0][1][0], digits), g(vals[0][0]), g(vals[-1][1][0], digits),
+                g(vals[-1][0]))
 
-        rows = []
-        t = trend("eta_r")
-        rows.append(["1", "eta_r falls with Gamma and plateaus",
-                     "-" if t is None else ("yes" if t[0] else "no") +
-                     " at phi 0.10 (calibration): eta_r %s at Gamma / c = %s to %s at %s"
-                     % (g(t[1]), g(t[3]), g(t[2]), g(t[4]))])
-        t = trend("mu_avg")
-        rows.append(["3", "mu_avg falls with Gamma",
-                     "-" if t is None else ("yes" if t[0] else "no") +
-                     ": mu_avg %s at Gamma / c = %s to %s at %s" % (g(t[1]), g(t[3]), g(t[2]),
-                                                                      g(t[4]))])
-        t = trend("end_to_end")
-        rows.append(["7", "end-to-end distance rises with Gamma",
-                     "-" if t is None else ("no: it does not rise" if t[0] and t[2] < t[1] else
-                                            "yes or flat") +
-                     " (%s at Gamma / c = %s, %s at %s)" % (g(t[1], 4), g(t[3]), g(t[2], 4),
-                                                            g(t[4]))])
-        others = {"2": "k and m rise with phi", "4": "constant mu: eta_r independent of Gamma",
-                  "5": "contact stress dominates for phi > 5 %", "6": "contacts grow with phi",
-                  "8": "orbit constant grows with phi", "9": "phi_m falls with AR, beta = 1",
-                  "10": "phi_m falls with roughness", "11": "eta_r rises with B",
-                  "12": "N1 > 0 > N2, |N2| < |N1|, both fall with B",
-                  "13": "N1 rises with roughness, N2 flat",
-                  "14": "phi / phi_m collapses eta_r"}
-        for number, text in others.items():
-            rows.append([number, text, "not yet run (its study has no committed point)"])
+        rows = [["1", "eta_r falls with Gamma and plateaus", along_gamma("eta_r", -1)],
+                ["3", "mu_avg falls with Gamma", along_gamma("mu_avg", -1)],
+                ["7", "end-to-end distance rises with Gamma", along_gamma("end_to_end", +1, 4)]]
+        rows = [[n, t, f or "not yet run (its study has too few committed points)"]
+                for n, t, f in rows]
+        f10, f13 = self.finding_roughness()
+        f11, f12 = self.finding_rigidity()
+        computed = [
+            ("2", "k and m rise with phi", self.finding_shear_rate_fits()),
+            ("4", "constant mu: eta_r independent of Gamma", self.finding_constant_friction()),
+            ("5", "contact stress dominates for phi > 5 %", self.finding_contact_share()),
+            ("6", "contacts grow with phi",
+             self.finding_per_ar("contacts_per_fiber", "contacts per fiber")),
+            ("8", "orbit constant grows with phi",
+             self.finding_per_ar("orbit_constant", "the orbit constant")),
+            ("9", "phi_m falls with AR, beta = 1", self.finding_phi_m_ar()),
+            ("10", "phi_m falls and eta_r rises with roughness", f10),
+            ("11", "eta_r rises with B", f11),
+            ("12", "N1 > 0 > N2, |N2| < |N1|, both fall with B", f12),
+            ("13", "N1 rises with roughness, N2 flat", f13),
+            ("14", "phi / phi_m collapses eta_r", self.finding_collapse())]
+        for number, text, found in computed:
+            rows.append([number, text,
+                         found if found else "not yet run (its study has too few committed "
+                         "points)"])
         rows.sort(key=lambda r: int(r[0]))
+        self.found = {r[0]: r[2] for r in rows}
         self.tables["findings"] = markdown_table(["#", "paper", "here"], rows)
 
     def studies_status(self):
@@ -474,8 +996,18 @@ class Report:
 
     def build(self):
         self.calibration()
+        self.explicit()
+        self.shear_rate()
+        self.volume_fraction()
+        self.roughness()
+        self.rigidity()
+        self.friction()
         self.findings()
         self.studies_status()
+
+    def found_text(self, number):
+        """The computed text of finding `number` (after build)."""
+        return self.found[number]
 
     def fill(self, template):
         unknown = []
@@ -518,9 +1050,13 @@ def main(argv):
     ap.add_argument("--out", default=os.path.join(root, "docs", "reproduction.md"))
     ap.add_argument("--figures", default=os.path.join(root, "docs", "figures"))
     ap.add_argument("--reference", default=os.path.join(root, "docs", "reference"))
+    ap.add_argument("--fibershear", default=None,
+                    help="the executable whose `fit` command fits the studies (default: "
+                         "$FIBERSHEAR, build/release/fibershear, then PATH)")
     ap.add_argument("--check", action="store_true", help="write nothing; fail on an error")
     args = ap.parse_args(argv)
-    report = Report(args.results, args.reference, args.figures)
+    report = Report(args.results, args.reference, args.figures,
+                    args.fibershear or find_fibershear(root))
     report.build()
     with open(args.template) as f:
         text, unknown = report.fill(f.read())
@@ -531,7 +1067,10 @@ def main(argv):
     text = ("<!-- Generated by tools/report.py from results/ and %s: edit the template, "
             "then run tools/report.py. -->\n" % os.path.relpath(args.template, root)) + text
     if args.check:
-        current = open(args.out).read() if os.path.isfile(args.out) else None
+        current = None
+        if os.path.isfile(args.out):
+            with open(args.out) as f:
+                current = f.read()
         if current != text:
             print("report: %s is not what the results give: run tools/report.py" % args.out,
                   file=sys.stderr)

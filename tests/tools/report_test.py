@@ -16,17 +16,25 @@ K, M = 7.58, 0.232  # the paper's power law at phi 0.10
 GAMMAS = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0, 1000.0]
 
 
-def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0):
+def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0, fibers=None, contact=None,
+                values=None):
     path = os.path.join(study, "point_%03d_contact.shear_rate=%g" % (index, gamma))
     os.makedirs(path)
+    quantities = {"eta_r": eta, "eta_contact": eta - 1.5, "mu_avg": 0.27 + 1.0 / (1 + gamma),
+                  "contacts_per_fiber": 2.0, "N1": 1.0, "N2": -0.2, "max_overlap": 0.01,
+                  "end_to_end": 0.99, "orbit_constant": 0.5}
+    quantities.update(values or {})
     averages = {name: {"mean": value, "stderr": err, "drifting": False}
-                for name, value in [("eta_r", eta), ("eta_contact", eta - 1.5),
-                                    ("mu_avg", 0.27 + 1.0 / (1 + gamma)),
-                                    ("contacts_per_fiber", 2.0), ("N1", 1.0), ("N2", -0.2),
-                                    ("max_overlap", 0.01), ("end_to_end", 0.99)]}
+                for name, value in quantities.items()}
+    parameters = {"contact": {"shear_rate": gamma, "load_scale": load_scale, "roughness": 0.05,
+                              "friction_coefficient": 0.5},
+                  "fibers": {"volume_fraction": 0.1, "aspect_ratio": 16.0,
+                             "bending_rigidity": 0.07}}
+    parameters["contact"].update(contact or {})
+    parameters["fibers"].update(fibers or {})
     summary = {"status": "done", "strain": 30.0, "averaging": {"from": 15.0},
                "wall_seconds": 1800.0,
-               "parameters": {"contact": {"shear_rate": gamma, "load_scale": load_scale}},
+               "parameters": parameters,
                "averages": averages,
                "wall_stress_check": {"eta_r": {"mean": eta, "stderr": err},
                                      "wall_minus_reynolds": {"mean": eta, "stderr": err}}}
@@ -69,6 +77,127 @@ class Fit(unittest.TestCase):
             self.assertIn("at Gamma = 1000", verdict)
             # Cost over both attempts: 1900 s.
             self.assertEqual(r.values["calibration.core_hours"], report.g(8 * 1900 / 3600.0, 2))
+
+
+def new_report(tmp):
+    return report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs", "reference"),
+                         os.path.join(tmp, "figures"), os.environ.get("FIBERSHEAR"))
+
+
+def needs_fibershear(test):
+    return unittest.skipUnless(os.environ.get("FIBERSHEAR"),
+                               "FIBERSHEAR (the fibershear executable) not set")(test)
+
+
+class Trend(unittest.TestCase):
+    def test_rises_falls_and_flat(self):
+        rising = [(1, (1.0, 0.01, False)), (2, (1.5, 0.01, False)), (3, (1.49, 0.01, False))]
+        self.assertTrue(report.trend(rising, +1))  # the last step is back by one error only
+        self.assertFalse(report.trend(rising, -1))
+        flat = [(1, (1.0, 0.1, False)), (2, (1.1, 0.1, False))]
+        self.assertFalse(report.trend(flat, +1))
+        self.assertFalse(report.trend(flat, -1))
+        against = [(1, (1.0, 0.01, False)), (2, (2.0, 0.01, False)), (3, (1.5, 0.01, False))]
+        self.assertFalse(report.trend(against, +1))
+        self.assertIsNone(report.trend(rising[:1], +1))
+
+
+class Studies(unittest.TestCase):
+    @needs_fibershear
+    def test_shear_rate_fits_recover_exact_power_laws(self):
+        # Exact power laws at phi 0.05 and 0.15 with the paper's k and m; the phi 0.10 group
+        # comes from the calibration curve read at Gamma = c (Gamma / c).
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "shear_rate")
+            i = 0
+            for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
+                for gamma in (1.0, 10.0, 100.0, 1000.0):
+                    write_point(study, i, gamma, k * gamma ** -m, err=1e-4, load_scale=100.0,
+                                fibers={"volume_fraction": phi})
+                    i += 1
+            cal = os.path.join(tmp, "results", "calibration", "phi010")
+            for j, x in enumerate(GAMMAS):
+                write_point(cal, j, x, K * (100.0 * x) ** -M, err=1e-4)
+            r = new_report(tmp)
+            r.build()
+            for phi, k, m in ((0.05, 2.86, 0.156), (0.10, K, M), (0.15, 26.47, 0.381)):
+                fit = r.power_fits[(100.0, phi)]
+                self.assertAlmostEqual(fit["k"][0] / k, 1.0, places=5)
+                self.assertAlmostEqual(fit["m"][0], m, places=6)
+            # phi 0.10 at c = 100: Gamma/c 0.01, 0.1, 1, 10 fall in the window.
+            self.assertEqual(r.power_fits[(100.0, 0.1)]["points"], 4)
+            self.assertTrue(r.found_text("2").startswith("yes at c = 100"))
+            self.assertIn("shear_rate.png", [name for name, _ in r.plots])
+
+    @needs_fibershear
+    def test_volume_fraction_fits_and_their_findings(self):
+        # Exact Maron-Pierce laws (beta = 1) with the paper's alpha and phi_m at AR 10 and 16.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "volume_fraction")
+            i = 0
+            for ar, alpha, phi_m, phis in ((10, 1.54, 0.47, (0.1, 0.2, 0.3)),
+                                           (16, 4.42, 0.22, (0.05, 0.1, 0.15, 0.2))):
+                for phi in phis:
+                    eta = alpha / (1 - phi / phi_m)
+                    write_point(study, i, 10.0, eta, err=1e-4,
+                                fibers={"aspect_ratio": float(ar), "volume_fraction": phi},
+                                values={"eta_contact": 0.6 * (eta - 1),
+                                        "contacts_per_fiber": 10 * phi})
+                    i += 1
+            r = new_report(tmp)
+            r.build()
+            self.assertAlmostEqual(r.ar_fits[10][0]["phi_m"][0], 0.47, places=5)
+            self.assertAlmostEqual(r.ar_fits[16][0]["alpha"][0], 4.42, places=4)
+            self.assertAlmostEqual(r.ar_fits[16][1]["beta"][0], 1.0, places=4)  # beta free
+            self.assertIsNone(r.ar_fits[10][1])  # three points: beta not free
+            self.assertTrue(r.found_text("9").startswith("yes: phi_m 0.47, 0.22"))
+            self.assertTrue(r.found_text("6").startswith("yes"))
+            self.assertTrue(r.found_text("5").startswith("yes: the contact part is 60-60 %"))
+            self.assertIn("within 0 %", r.found_text("14"))
+
+    def test_constant_friction_is_one_run(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "friction")
+            write_point(study, 0, 1.0, 3.2, contact={"friction": "constant"})
+            write_point(study, 1, 1000.0, 3.2, contact={"friction": "constant"})
+            r = new_report(tmp)
+            r.build()
+            self.assertTrue(r.found_text("4").startswith("yes: eta_r 3.2, 3.2"))
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "friction")
+            write_point(study, 0, 1.0, 3.2)
+            write_point(study, 1, 1000.0, 3.1)
+            r = new_report(tmp)
+            r.build()
+            self.assertTrue(r.found_text("4").startswith("no"))
+
+    def test_explicit_coupling_beside_the_implicit_curve(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            cal = os.path.join(tmp, "results", "calibration", "phi010")
+            for j, x in enumerate(GAMMAS):
+                write_point(cal, j, x, K * (100.0 * x) ** -M)
+            study = os.path.join(tmp, "results", "calibration", "explicit")
+            # Twice the implicit eta_r at Gamma 1, the same at 1000.
+            write_point(study, 0, 1.0, 2 * K * 1.0 ** -M, load_scale=100.0)
+            write_point(study, 1, 1000.0, K * 1000.0 ** -M, load_scale=100.0)
+            r = new_report(tmp)
+            r.build()
+            verdict = r.values["explicit.verdict"]
+            self.assertIn("falls by a factor of %s, against %s" % (
+                report.g(2 * 1000.0 ** M), report.g(1000.0 ** M)), verdict)
+            self.assertIn("1-2 times the implicit", verdict)
+
+    def test_a_fit_without_the_executable_is_a_clear_error(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "shear_rate")
+            for i, gamma in enumerate((1.0, 10.0, 100.0)):
+                write_point(study, i, gamma, 3.0 * gamma ** -0.2, load_scale=100.0)
+            r = report.Report(os.path.join(tmp, "results"),
+                              os.path.join(ROOT, "docs", "reference"),
+                              os.path.join(tmp, "figures"), None)
+            with self.assertRaises(SystemExit) as raised:
+                r.build()
+            self.assertIn("FIBERSHEAR", str(raised.exception))
 
 
 class Template(unittest.TestCase):
