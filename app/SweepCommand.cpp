@@ -46,11 +46,9 @@ std::string last_line(const fs::path& path) {
     return last;
 }
 
+/// The file's text, or "" when it cannot be read.
 std::string read_text(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    return read_whole_file(path).value_or(std::string());
 }
 
 /// The resolved case of each point (config.toml form), after validate_sweep_points.

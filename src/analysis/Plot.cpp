@@ -2,6 +2,7 @@
 
 #include "core/Error.hpp"
 #include "io/CsvTable.hpp"
+#include "io/Output.hpp"
 
 #include <unistd.h>
 
@@ -85,11 +86,9 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
     }
 }
 
+/// The file's text, or "" when it cannot be read.
 std::string read_text(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    return read_whole_file(path).value_or(std::string());
 }
 
 bool has_png_signature(const fs::path& path) {

@@ -170,13 +170,11 @@ toml::table parse_toml(std::string_view text, const std::string& source) {
 }
 
 std::string read_file(const fs::path& path, const std::string& what) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    std::optional<std::string> text = read_whole_file(path);
+    if (!text) {
         throw InputError("sweep: cannot read " + what + " " + path.string());
     }
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    return std::move(*text);
 }
 
 std::string padded(std::size_t index, std::size_t width) {
@@ -428,15 +426,12 @@ void store_point(const fs::path& point_dir, const fs::path& store_point_dir) {
         throw IoError("cannot create " + store_point_dir.string() + ": " + ec.message());
     }
     for (const std::string_view name : stored_point_files) {
-        const fs::path from = point_dir / name;
-        std::ifstream in(from, std::ios::binary);
-        if (!in) {
+        const std::optional<std::string> text = read_whole_file(point_dir / name);
+        if (!text) {
             throw IoError("cannot store " + point_dir.string() + ": " + std::string(name) +
                           " is missing");
         }
-        std::ostringstream text;
-        text << in.rdbuf();
-        write_file_atomic(store_point_dir / name, text.str());
+        write_file_atomic(store_point_dir / name, *text);
     }
 }
 
@@ -455,10 +450,8 @@ StoredPoint stored_point(const fs::path& store_point_dir, const std::string& cas
     if (!point_finished(store_point_dir)) {
         return StoredPoint::absent;
     }
-    std::ifstream in(store_point_dir / "case.toml", std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return in && same_case(text.str(), case_text) ? StoredPoint::same : StoredPoint::different;
+    const std::optional<std::string> text = read_whole_file(store_point_dir / "case.toml");
+    return text && same_case(*text, case_text) ? StoredPoint::same : StoredPoint::different;
 }
 
 std::string describe_point(const SweepPoint& point) {

@@ -2,6 +2,7 @@
 
 #include "core/Error.hpp"
 #include "fluid/FluidKernels.hpp"
+#include "io/Output.hpp"
 
 #include <toml++/toml.h>
 
@@ -964,13 +965,11 @@ Parameters load_config(const std::optional<std::filesystem::path>& file,
     if (!file) {
         return parse_config(default_case_toml(), overrides, "built-in default case");
     }
-    std::ifstream in(*file, std::ios::binary);
-    if (!in) {
+    const std::optional<std::string> text = read_whole_file(*file);
+    if (!text) {
         throw InputError("cannot read the case file '" + file->string() + "'");
     }
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse_config(text.str(), overrides, file->string());
+    return parse_config(*text, overrides, file->string());
 }
 
 double stable_dt_limit(const DomainParams& domain, double cfl_limit) {

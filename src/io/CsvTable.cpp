@@ -1,6 +1,7 @@
 #include "io/CsvTable.hpp"
 
 #include "core/Error.hpp"
+#include "io/Output.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -118,16 +119,11 @@ CsvTable CsvTable::parse(std::string_view text, const std::string& source) {
 }
 
 CsvTable CsvTable::read(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    const std::optional<std::string> text = read_whole_file(path);
+    if (!text) {
         throw IoError("cannot read " + path.string());
     }
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.bad()) {
-        throw IoError("error while reading " + path.string());
-    }
-    return parse(buffer.str(), path.string());
+    return parse(*text, path.string());
 }
 
 bool CsvTable::has_column(std::string_view name) const {

@@ -21,6 +21,19 @@ std::string errno_text() {
 
 } // namespace
 
+std::optional<std::string> read_whole_file(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        return std::nullopt;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) {
+        throw IoError("error while reading " + path.string());
+    }
+    return text.str();
+}
+
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
     // The temporary file lives in the target's directory so that rename() is atomic.
     std::filesystem::path tmp = path;

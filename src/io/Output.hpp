@@ -16,6 +16,10 @@
 
 namespace fibershear {
 
+/// The whole content of `path` (bytes as they are), or nullopt when it cannot be opened.
+/// Throws IoError when it opens but a read fails.
+std::optional<std::string> read_whole_file(const std::filesystem::path& path);
+
 /// Writes `content` to `path` atomically: readers see the old file or the whole new one.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
