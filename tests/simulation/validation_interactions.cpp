@@ -1,4 +1,4 @@
-// Fiber-fiber interactions in real flow (issue 4, "What it must show"): two fibers crossing at
+// Fiber-fiber interactions in real flow: two fibers crossing at
 // right angles that the shear drives together do not pass through each other at K = 100 (one
 // pair record for their one contact) and do with the paper's literal stiffness; a dense
 // phi = 0.15 run with contacts stays stable, off the walls and with small overlaps at K = 100,
