@@ -69,6 +69,16 @@ struct FlowParams {
     bool operator==(const FlowParams&) const = default;
 };
 
+/// [start]
+struct StartParams {
+    /// A warm start: the fluid, fibers and friction springs of another run's checkpoint (a run
+    /// directory, its checkpoint directory, or one checkpoint file), instead of flow.initial
+    /// and the fiber placement; "" (the default) starts from those.
+    std::string from;
+
+    bool operator==(const StartParams&) const = default;
+};
+
 /// [domain]
 struct DomainParams {
     std::array<double, 3> size{2.0, 2.0, 2.0}; ///< Lx, Ly, Lz in L
@@ -212,6 +222,7 @@ struct Parameters {
     WallParams walls;
     OutputParams output;
     LimitParams limits;
+    StartParams start;
 
     bool operator==(const Parameters&) const = default;
 };

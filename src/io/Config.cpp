@@ -22,9 +22,9 @@ namespace fibershear {
 
 namespace {
 
-constexpr std::array<std::string_view, 10> k_sections{
-    "flow",        "domain",   "time",  "fibers", "contact",
-    "lubrication", "coupling", "walls", "output", "limits"};
+constexpr std::array<std::string_view, 11> k_sections{
+    "flow",     "domain", "time",   "fibers", "contact", "lubrication",
+    "coupling", "walls",  "output", "limits", "start"};
 
 const KeyInfo& key_info(std::string_view key) {
     for (const KeyInfo& info : config_keys()) {
@@ -380,6 +380,8 @@ template <auto section, auto member> KeySpec choice_key(std::string name, std::s
     return k;
 }
 
+std::string escape_string(const std::string& s);
+
 std::vector<KeySpec> make_key_specs() {
     constexpr auto flow = &Parameters::flow;
     constexpr auto time = &Parameters::time;
@@ -602,6 +604,18 @@ std::vector<KeySpec> make_key_specs() {
     keys.push_back(real_key<limits, &LimitParams::max_slip, positive>(
         "limits.max_slip", "gamma_dot L", "> 0",
         "largest root-mean-square no-slip residual of the coupling at an output"));
+
+    KeySpec start_from{
+        "start.from", "-", "a path, or \"\" (none)",
+        "warm start: the fluid, fibers and friction springs of another run's checkpoint "
+        "(its run directory, checkpoint directory or file; relative to the working "
+        "directory) instead of flow.initial and the placement; same box, grid, fiber "
+        "count and points; the clock starts at 0"};
+    start_from.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.string(leaf, p.start.from);
+    };
+    start_from.write = [](const Parameters& p) { return escape_string(p.start.from); };
+    keys.push_back(start_from);
 
     const Parameters defaults;
     for (KeySpec& k : keys) {

@@ -3,6 +3,7 @@
 #include "core/Error.hpp"
 #include "io/Config.hpp"
 
+#include <array>
 #include <cstddef>
 #include <span>
 #include <sstream>
@@ -80,6 +81,62 @@ Parameters case_defining(const Parameters& params) {
     p.time.strain = TimeParams{}.strain;
     p.time.average_from.reset();
     return p;
+}
+
+/// "[a, b, c]".
+template <typename T> std::string triple(const std::array<T, 3>& v) {
+    std::ostringstream os;
+    os << "[" << v[0] << ", " << v[1] << ", " << v[2] << "]";
+    return os.str();
+}
+
+/// The fluid (velocity, pressure, convection history), the fibers and the friction springs
+/// of `in`, into `model` (whose sizes the arrays must have); the clocks are left to the caller.
+void read_state(Model& model, const CheckpointReader& in) {
+    NavierStokes& flow = model.flow();
+    in.read("fluid/u", storage(flow.velocity().x));
+    in.read("fluid/v", storage(flow.velocity().y));
+    in.read("fluid/w", storage(flow.velocity().z));
+    in.read("fluid/p", storage(flow.pressure()));
+    const char* history[3] = {"fluid/convection_u", "fluid/convection_v", "fluid/convection_w"};
+    for (int c = 0; c < 3; ++c) {
+        in.read(history[c], std::span<double>(flow.convection_history(c)));
+    }
+    if (Suspension* s = model.suspension()) {
+        FiberSet& fibers = s->fibers();
+        for (const auto& [name, member] : fiber_arrays()) {
+            PointArrays& a = fibers.*member;
+            const std::string base = std::string("fibers/") + name;
+            in.read(base + "/x", std::span<double>(a.x));
+            in.read(base + "/y", std::span<double>(a.y));
+            in.read(base + "/z", std::span<double>(a.z));
+        }
+        in.read("fibers/tension", std::span<double>(fibers.tension));
+
+        const std::vector<std::int64_t> pair_ids = in.get_int64s("contacts/fibers");
+        const std::vector<double> values = in.get_doubles("contacts/values");
+        const std::size_t n = pair_ids.size() / 2;
+        if (pair_ids.size() != 2 * n || values.size() != 5 * n) {
+            throw InputError("checkpoint " + in.path().string() +
+                             ": contacts/fibers and contacts/values do not match in size");
+        }
+        std::vector<ContactRecord> springs(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::int64_t a = pair_ids[2 * k];
+            const std::int64_t b = pair_ids[2 * k + 1];
+            if (a < 0 || b < a || b >= s->count()) {
+                throw InputError("checkpoint " + in.path().string() +
+                                 ": a friction spring names a fiber that does not exist");
+            }
+            ContactRecord& r = springs[k];
+            r.fiber_a = static_cast<int>(a);
+            r.fiber_b = static_cast<int>(b);
+            r.location_a = values[5 * k];
+            r.location_b = values[5 * k + 1];
+            r.spring = Vec3{values[5 * k + 2], values[5 * k + 3], values[5 * k + 4]};
+        }
+        s->interactions().set_contact_history(std::move(springs));
+    }
 }
 
 } // namespace
@@ -199,55 +256,50 @@ void load_model(Model& model, Clock& clock, const CheckpointReader& in) {
         throw InputError(os.str());
     }
 
-    NavierStokes& flow = model.flow();
-    in.read("fluid/u", storage(flow.velocity().x));
-    in.read("fluid/v", storage(flow.velocity().y));
-    in.read("fluid/w", storage(flow.velocity().z));
-    in.read("fluid/p", storage(flow.pressure()));
-    const char* history[3] = {"fluid/convection_u", "fluid/convection_v", "fluid/convection_w"};
-    for (int c = 0; c < 3; ++c) {
-        in.read(history[c], std::span<double>(flow.convection_history(c)));
-    }
-    flow.restore_clock(in.get_double("fluid/time"), static_cast<long>(in.get_int64("fluid/steps")),
-                       in.get_int64("fluid/has_history") != 0);
-
-    if (Suspension* s = model.suspension()) {
-        FiberSet& fibers = s->fibers();
-        for (const auto& [name, member] : fiber_arrays()) {
-            PointArrays& a = fibers.*member;
-            const std::string base = std::string("fibers/") + name;
-            in.read(base + "/x", std::span<double>(a.x));
-            in.read(base + "/y", std::span<double>(a.y));
-            in.read(base + "/z", std::span<double>(a.z));
-        }
-        in.read("fibers/tension", std::span<double>(fibers.tension));
-
-        const std::vector<std::int64_t> pair_ids = in.get_int64s("contacts/fibers");
-        const std::vector<double> values = in.get_doubles("contacts/values");
-        const std::size_t n = pair_ids.size() / 2;
-        if (pair_ids.size() != 2 * n || values.size() != 5 * n) {
-            throw InputError("checkpoint " + in.path().string() +
-                             ": contacts/fibers and contacts/values do not match in size");
-        }
-        std::vector<ContactRecord> springs(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            const std::int64_t a = pair_ids[2 * k];
-            const std::int64_t b = pair_ids[2 * k + 1];
-            if (a < 0 || b < a || b >= s->count()) {
-                throw InputError("checkpoint " + in.path().string() +
-                                 ": a friction spring names a fiber that does not exist");
-            }
-            ContactRecord& r = springs[k];
-            r.fiber_a = static_cast<int>(a);
-            r.fiber_b = static_cast<int>(b);
-            r.location_a = values[5 * k];
-            r.location_b = values[5 * k + 1];
-            r.spring = Vec3{values[5 * k + 2], values[5 * k + 3], values[5 * k + 4]};
-        }
-        s->interactions().set_contact_history(std::move(springs));
-    }
+    read_state(model, in);
+    model.flow().restore_clock(in.get_double("fluid/time"),
+                               static_cast<long>(in.get_int64("fluid/steps")),
+                               in.get_int64("fluid/has_history") != 0);
     clock.step = static_cast<long>(in.get_int64("clock/step"));
     clock.dt = dt;
+}
+
+void load_initial_state(Model& model, const CheckpointReader& in) {
+    const Parameters& params = model.parameters();
+    Parameters stored;
+    try {
+        stored = parse_config(in.get_string("case/config"));
+    } catch (const InputError& e) {
+        throw InputError("start.from: the case of " + in.path().string() +
+                         " does not read with this build: " + e.what());
+    }
+    const auto refuse = [&](const std::string& key, const std::string& here,
+                            const std::string& there) {
+        throw InputError("start.from: " + in.path().string() + " cannot start this case: " + key +
+                         " is " + here + " here and " + there +
+                         " in the checkpoint (a warm start "
+                         "needs the same box, grid, fiber count and points per fiber)");
+    };
+    if (stored.domain.size != params.domain.size) {
+        refuse("domain.size", triple(params.domain.size), triple(stored.domain.size));
+    }
+    if (stored.domain.cells != params.domain.cells) {
+        refuse("domain.cells", triple(params.domain.cells), triple(stored.domain.cells));
+    }
+    const Suspension* suspension = model.suspension();
+    const std::int64_t count = suspension ? suspension->count() : 0;
+    if (in.get_int64("fibers/count") != count) {
+        refuse("the fiber count", std::to_string(count),
+               std::to_string(in.get_int64("fibers/count")));
+    }
+    if (count > 0 && in.get_int64("fibers/points") != params.fibers.points) {
+        refuse("fibers.points", std::to_string(params.fibers.points),
+               std::to_string(in.get_int64("fibers/points")));
+    }
+    read_state(model, in);
+    // A new clock, and no convection history: the first step is a cold start's, so that a
+    // change of dt does not extrapolate the history of another step.
+    model.flow().restore_clock(0.0, 0, false);
 }
 
 } // namespace fibershear

@@ -58,4 +58,10 @@ void save_model(const Model& model, const Clock& clock, CheckpointWriter& out);
 /// fiber count or points per fiber, or a size differs. Sets clock.step and clock.dt.
 void load_model(Model& model, Clock& clock, const CheckpointReader& in);
 
+/// A warm start (start.from): the fluid, the fibers and their friction springs of `in`, a
+/// checkpoint of any case with this case's box, grid, fiber count and points per fiber
+/// (InputError naming the first that differs, before anything is read). The flow's clock
+/// starts at zero without convection history, as at a cold start, so dt may differ.
+void load_initial_state(Model& model, const CheckpointReader& in);
+
 } // namespace fibershear

@@ -277,6 +277,39 @@ ResumeState open_run_directory(const Parameters& params, const RunOptions& optio
     return state;
 }
 
+/// Where a warm start (start.from) took its state.
+struct WarmStart {
+    std::string checkpoint; ///< the file
+    long step = 0;          ///< its step and strain in the run that wrote it
+    double strain = 0.0;
+};
+
+/// start.from: a run directory (its newest checkpoint), a checkpoint directory or a checkpoint
+/// file, loaded into `model` (InputError when there is none or it cannot start this case).
+WarmStart warm_start(Model& model, const std::string& from) {
+    namespace fs = std::filesystem;
+    const fs::path path(from);
+    std::error_code ec;
+    const auto reader = [&]() {
+        if (fs::is_directory(path / "checkpoint", ec)) {
+            return CheckpointReader(path / "checkpoint");
+        }
+        if (fs::is_directory(path, ec)) {
+            return CheckpointReader(path);
+        }
+        if (fs::is_regular_file(path, ec)) {
+            return CheckpointReader::open_file(path);
+        }
+        throw InputError("start.from: no run directory, checkpoint directory or checkpoint file "
+                         "at '" +
+                         from + "'");
+    };
+    const CheckpointReader in = reader();
+    load_initial_state(model, in);
+    Clock clock{static_cast<long>(in.get_int64("clock/step")), in.get_double("clock/dt")};
+    return {in.path().string(), clock.step, output_strain(clock)};
+}
+
 /// The head of log.txt: version, command, threads, derived quantities, resolved parameters.
 void log_header(LogFile& log, const Parameters& params, const Model& model,
                 const RunOptions& options) {
@@ -503,11 +536,19 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         check_run_directory(dir, options.force);
     }
     Model model(params);
+    std::optional<WarmStart> warm;
+    if (!options.resume && !params.start.from.empty()) {
+        warm = warm_start(model, params.start.from);
+    }
     const ResumeState resumed = open_run_directory(params, options, model);
 
     write_file_atomic(dir / "config.toml", to_toml(params));
     LogFile log(dir / "log.txt", options.resume);
     log_header(log, params, model, options);
+    if (warm) {
+        log.line("warm start from " + warm->checkpoint + " (step " + std::to_string(warm->step) +
+                 ", strain " + format_number(warm->strain) + " of its run); strain counts from 0");
+    }
     std::vector<Observables> rows = keep_rows_until_checkpoint(params, options, resumed, log);
 
     const long steps = Simulation::steps_for(params.time.strain, params.time.dt);
