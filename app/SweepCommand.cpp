@@ -392,6 +392,11 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         case ExitStatus::bad_input:
             throw InputError(why);
         case ExitStatus::instability:
+            // A point that goes unstable is a result too (which step, which quantity): its
+            // files are stored beside the finished ones, and a later sweep runs it again.
+            if (!store.empty()) {
+                store_point(point_dir, store / point.directory);
+            }
             throw InstabilityError(why);
         case ExitStatus::io_failure:
             throw IoError(why);

@@ -333,7 +333,8 @@ def with_error(entry, digits=3):
 
 
 def markdown_table(head, rows):
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out = ["| " + " | ".join(h.replace("|", "\\|") for h in head) + " |",
+           "|" + "---|" * len(head)]
     out += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
     return "\n".join(out)
 
@@ -346,6 +347,21 @@ def wall_check(point):
     except (KeyError, TypeError):
         return "-"
     return "ok" if abs(diff) <= 2 * err + 1e-12 else "FAILS (%s +- %s)" % (g(diff), g(err))
+
+
+def no_slip_residual(point):
+    """The mean over the averaging window of the rms no-slip residual that log.txt reports at
+    every output ('strain S: ... no-slip residual rms R ...'), or None."""
+    log = os.path.join(point["path"], "log.txt")
+    start = point["summary"].get("averaging", {}).get("from", 0.0)
+    values = []
+    if os.path.isfile(log):
+        with open(log) as f:
+            for line in f:
+                m = re.search(r"strain ([0-9.eE+-]+): .*no-slip residual rms ([0-9.eE+-]+)", line)
+                if m and float(m.group(1)) >= start:
+                    values.append(float(m.group(2)))
+    return sum(values) / len(values) if values else None
 
 
 def contact_share(point):
@@ -560,6 +576,69 @@ class Report:
         else:
             v["explicit.verdict"] = ("The comparison needs both ends of the window, Gamma 1 "
                                      "and 1000 (%d finished points)." % len(points))
+
+    def time_step(self):
+        """The dt study from a steady state (timestep/dt_warm): every quantity at each dt beside
+        the next smaller dt's, and the largest dt that agrees with dt / 2 within two combined
+        standard errors on all of them."""
+        points = sorted(self.study("timestep/dt_warm"), key=lambda p: param(p, "time.dt"))
+        v = self.values
+        v["time_step.points"] = str(len(points))
+        v["time_step.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        names = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg",
+                 "max_overlap"]
+        rows, agree = [], {}
+        for i, p in enumerate(points):
+            dt = param(p, "time.dt")
+            slip = no_slip_residual(p)
+            worst = None
+            if i > 0 and abs(param(points[i - 1], "time.dt") - dt / 2) < 1e-12 * dt:
+                ratios = []
+                for n in names:
+                    a, b = average(p, n), average(points[i - 1], n)
+                    if a and b:
+                        err = math.hypot(a[1], b[1])
+                        ratios.append((abs(a[0] - b[0]) / err if err > 0 else math.inf, n))
+                worst = max(ratios) if ratios else None
+                agree[dt] = worst is not None and worst[0] <= 2.0
+            rows.append([g(dt)] + [with_error(average(p, n)) for n in names] +
+                        [g(slip), "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
+                         g(p["core_hours"], 2)])
+        failed = [d for d in self.failed_points("timestep/dt_warm")]
+        for dt in failed:
+            rows.append([g(dt)] + ["stopped"] * len(names) + ["-", "-", "-"])
+        self.tables["time_step"] = markdown_table(
+            ["dt", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber", "mu_avg",
+             "max overlap / d", "no-slip residual rms", "largest |difference| from dt/2 in "
+             "standard errors", "core-h"], rows) if rows else "(no finished point yet)"
+        passing = [dt for dt, ok in sorted(agree.items()) if ok]
+        if not agree:
+            v["time_step.verdict"] = "Not yet determined (%d finished points)." % len(points)
+        elif passing and all(agree[d] for d in sorted(agree) if d <= passing[-1]):
+            v["time_step.verdict"] = (
+                "The largest dt whose every quantity agrees with dt / 2 within two standard "
+                "errors is %s." % g(passing[-1]))
+        else:
+            first_bad = min(d for d, ok in agree.items() if not ok)
+            v["time_step.verdict"] = (
+                "dt = %s already differs from dt / 2 by more than two standard errors; "
+                "the smallest dt here (%s) is the only one validated." % (
+                    g(first_bad), g(points[0]["summary"]["parameters"]["time"]["dt"])))
+
+    def failed_points(self, name):
+        """The dt of each point of a stored sweep that stopped (status other than done)."""
+        out = []
+        study_dir = os.path.join(self.results, name)
+        if not os.path.isdir(study_dir):
+            return out
+        for entry in sorted(os.listdir(study_dir)):
+            path = os.path.join(study_dir, entry, "summary.json")
+            if entry.startswith("point_") and os.path.isfile(path):
+                with open(path) as f:
+                    summary = json.load(f)
+                if summary.get("status") != "done":
+                    out.append(summary["parameters"]["time"]["dt"])
+        return out
 
     def shear_rate_groups(self):
         """{(c, phi): [(Gamma, point, source)]}: the shear-rate study at each load scale, and at
@@ -997,6 +1076,7 @@ class Report:
     def build(self):
         self.calibration()
         self.explicit()
+        self.time_step()
         self.shear_rate()
         self.volume_fraction()
         self.roughness()

@@ -175,6 +175,38 @@ TEST_F(SweepCommand, ChangedCaseIsRefusedUnlessForced) {
     EXPECT_NEAR(summary["strain"].get<double>(), 0.4, 1e-12);
 }
 
+TEST_F(SweepCommand, AnUnstablePointIsStoredWithItsDiagnosis) {
+    // Point 1 is Command.InstabilityExitsThreeWithTheDiagnosisInTheLog's case: Crank-Nicolson
+    // from rest at dt / (Re dx^2) = 2e4 overshoots and crosses the CFL limit after one step.
+    // Point 2, at Re = 100 (dt / (Re dx^2) = 0.02), decays as it should. Both are stored;
+    // the sweep exits 3.
+    write_text(dir() / "unstable.toml", R"([domain]
+size = [2.0, 2.0, 2.0]
+cells = [8, 8, 8]
+[flow]
+initial = "rest"
+[time]
+dt = 0.125
+strain = 2.0
+[output]
+every = 0.125
+[fibers]
+volume_fraction = 0.0
+[sweep.values]
+"flow.reynolds" = [1e-4, 100.0]
+)");
+    const CommandResult r = run("sweep unstable.toml --out run --results store --jobs 1");
+    EXPECT_EQ(r.status, 3) << r.err;
+    const fs::path unstable = dir() / "store" / "point_000_flow.reynolds=1e-04";
+    ASSERT_TRUE(fs::exists(unstable / "summary.json")) << r.err;
+    EXPECT_NE(read_text(unstable / "summary.json").find("\"instability\""), std::string::npos);
+    EXPECT_NE(read_text(unstable / "log.txt").find("stopped by an instability: step 1"),
+              std::string::npos);
+    EXPECT_NE(read_text(dir() / "store" / "point_001_flow.reynolds=100" / "summary.json")
+                  .find("\"done\""),
+              std::string::npos);
+}
+
 TEST_F(SweepCommand, ResultsStoreKeepsFinishedPointsAndANewRunDirectorySkipsThem) {
     write_text(dir() / "re.toml", k_sweep);
     const CommandResult first = run("sweep re.toml --out run1 --results store");

@@ -17,7 +17,7 @@ GAMMAS = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0, 1000.0]
 
 
 def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0, fibers=None, contact=None,
-                values=None):
+                values=None, dt=1e-4, status="done"):
     path = os.path.join(study, "point_%03d_contact.shear_rate=%g" % (index, gamma))
     os.makedirs(path)
     quantities = {"eta_r": eta, "eta_contact": eta - 1.5, "mu_avg": 0.27 + 1.0 / (1 + gamma),
@@ -29,10 +29,11 @@ def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0, fibers=None,
     parameters = {"contact": {"shear_rate": gamma, "load_scale": load_scale, "roughness": 0.05,
                               "friction_coefficient": 0.5},
                   "fibers": {"volume_fraction": 0.1, "aspect_ratio": 16.0,
-                             "bending_rigidity": 0.07}}
+                             "bending_rigidity": 0.07},
+                  "time": {"dt": dt}}
     parameters["contact"].update(contact or {})
     parameters["fibers"].update(fibers or {})
-    summary = {"status": "done", "strain": 30.0, "averaging": {"from": 15.0},
+    summary = {"status": status, "strain": 30.0, "averaging": {"from": 15.0},
                "wall_seconds": 1800.0,
                "parameters": parameters,
                "averages": averages,
@@ -186,6 +187,23 @@ class Studies(unittest.TestCase):
             self.assertIn("falls by a factor of %s, against %s" % (
                 report.g(2 * 1000.0 ** M), report.g(1000.0 ** M)), verdict)
             self.assertIn("1-2 times the implicit", verdict)
+
+    def test_time_step_verdict_and_a_stopped_point(self):
+        # dt 5e-5 and 1e-4 agree; 2e-4 moves mu_avg by 5 standard errors; 4e-4 went unstable.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "timestep", "dt_warm")
+            for i, (dt, mu) in enumerate(((5e-5, 4.0), (1e-4, 4.01), (2e-4, 4.08))):
+                write_point(study, i, 0.01, 3.5, dt=dt, values={"mu_avg": mu})
+            write_point(study, 3, 0.01, 3.5, dt=4e-4, status="instability")
+            r = new_report(tmp)
+            r.build()
+            self.assertEqual(r.values["time_step.verdict"],
+                             "The largest dt whose every quantity agrees with dt / 2 within two "
+                             "standard errors is 0.0001.")
+            table = r.tables["time_step"]
+            self.assertIn("| 0.0002 |", table)
+            self.assertIn("4.9 (mu_avg)", table)
+            self.assertIn("| 0.0004 | stopped |", table)
 
     def test_a_fit_without_the_executable_is_a_clear_error(self):
         with tempfile.TemporaryDirectory() as tmp:
