@@ -13,6 +13,7 @@ find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 
 add_executable(fuzz_config ${FIBERSHEAR_SOURCE_DIR}/fuzz/fuzz_config.cpp
                ${FIBERSHEAR_SOURCE_DIR}/src/io/Config.cpp
+               ${FIBERSHEAR_SOURCE_DIR}/src/io/Output.cpp
                ${FIBERSHEAR_SOURCE_DIR}/src/simulation/DerivedQuantities.cpp
                ${FIBERSHEAR_SOURCE_DIR}/src/simulation/CostModel.cpp)
 target_include_directories(fuzz_config PRIVATE ${FIBERSHEAR_SOURCE_DIR}/src ${TOMLPP_INCLUDE_DIR})

@@ -155,6 +155,26 @@ struct FrictionLaw {
         }
         return 0.0;
     }
+
+    struct Coulomb {
+        double mu = 0.0;    ///< mu(normal_force)
+        double limit = 0.0; ///< traction_limit(normal_force)
+    };
+    /// mu and mu |F_n| of one contact, bit for bit those of mu() and traction_limit(), with
+    /// Brizmer's power x^0.35 and its tanh computed once for both.
+    Coulomb coulomb(double normal_force) const {
+        if (kind != Kind::load_dependent) {
+            return {mu(normal_force), traction_limit(normal_force)};
+        }
+        const double x = normal_force / load_scale;
+        const double y = 0.27 * std::pow(x, 0.35);
+        const double tanh_y = std::tanh(y);
+        if (normal_force <= 0.0) {
+            return {0.27 / tanh_y, 0.0};
+        }
+        const double y_coth = y < 1e-3 ? y_coth_y(y) : y / tanh_y;
+        return {0.27 / tanh_y, load_scale * std::pow(x, 0.65) * y_coth};
+    }
 };
 
 /// Cundall-Strack tangential spring with a Coulomb cap (the "linear history" tangential model

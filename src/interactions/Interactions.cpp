@@ -1,6 +1,7 @@
 #include "interactions/Interactions.hpp"
 
 #include "fibers/SegmentGeometry.hpp"
+#include "interactions/PairDistance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +27,19 @@ int same_fiber_separation(const FiberParams& fibers) {
 /// the mass per unit length is 1 in the fiber unit.
 double length_share(int p, int np, double ds) {
     return (p == 0 || p == np - 1) ? 0.5 * ds : ds;
+}
+
+/// std::round(x), halves away from zero, without the libm call that the generic x86-64 build
+/// (no rounding instruction) makes for it: the minimum image of each pair's branch vector.
+double round_half_away(double x) {
+    if (!(std::abs(x) < 0x1p52)) {
+        return x; // an integer already, or not finite
+    }
+    const double toward_zero = static_cast<double>(static_cast<long long>(x));
+    const double rest = x - toward_zero; // exact
+    const double rounded =
+        rest >= 0.5 ? toward_zero + 1.0 : (rest <= -0.5 ? toward_zero - 1.0 : toward_zero);
+    return std::copysign(rounded, x);
 }
 
 /// A unit vector normal to u (for coincident axes, where the separation has no direction).
@@ -192,12 +206,75 @@ void Interactions::NeighbourList::append(const NeighbourList& other) {
     return true;
 }
 
+namespace {
+
+/// The branch-free squared distances of `size` segment pairs (first points pa, pb; shifts sx,
+/// sz added to b in x and z) into distance2, and the far-node flags of block_distances_squared
+/// into far_nodes (pair_block values each).
+void block_distances(const PointArrays& X, const int* pa, const int* pb, const double* sx,
+                     const double* sz, int size, PairBlockEnds& e, double* distance2,
+                     double* far_nodes) {
+    const double* xs = X.x.data();
+    const double* ys = X.y.data();
+    const double* zs = X.z.data();
+    for (int j = 0; j < size; ++j) {
+        const int a = pa[j];
+        const int b = pb[j];
+        e.a0x[j] = xs[a];
+        e.a0y[j] = ys[a];
+        e.a0z[j] = zs[a];
+        e.a1x[j] = xs[a + 1];
+        e.a1y[j] = ys[a + 1];
+        e.a1z[j] = zs[a + 1];
+        e.b0x[j] = xs[b] + sx[j];
+        e.b0y[j] = ys[b];
+        e.b0z[j] = zs[b] + sz[j];
+        e.b1x[j] = xs[b + 1] + sx[j];
+        e.b1y[j] = ys[b + 1];
+        e.b1z[j] = zs[b + 1] + sz[j];
+    }
+    e.pad(size);
+    block_distances_squared(e, size, distance2, far_nodes);
+}
+
+/// The positions j in [0, size) with distance2[j] below `below2` (or NaN), in order, into
+/// `index`; returns their number. Branch free: most pairs of a block are beyond the range,
+/// in no predictable pattern.
+int select_below(const double* distance2, int size, double below2, int* index) {
+    int count = 0;
+    for (int j = 0; j < size; ++j) {
+        index[count] = j;
+        count += !(distance2[j] >= below2) ? 1 : 0;
+    }
+    return count;
+}
+
+/// As select_below, without the pairs that the exact kernel would reject because their closest
+/// point is the far node of a segment that is not its fiber's last (that node belongs to the
+/// next segment): far_nodes from block_distances_squared, inner[p] = 1 if point p starts a
+/// segment with a successor on its fiber.
+int select_for_exact(const double* distance2, const double* far_nodes, const int* pa, const int* pb,
+                     const unsigned char* inner, int size, double below2, int* index) {
+    int count = 0;
+    for (int j = 0; j < size; ++j) {
+        const int flags = static_cast<int>(far_nodes[j]);
+        const int far_inner = ((flags & 1) & inner[pa[j]]) | ((flags >> 1) & inner[pb[j]]);
+        index[count] = j;
+        count += (!(distance2[j] >= below2) ? 1 : 0) & (far_inner ^ 1);
+    }
+    return count;
+}
+
+} // namespace
+
 void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     const bool from_cells = rebuilt || !m_verlet_active;
     const bool build_list = rebuilt && m_verlet_active;
-    // Early rejection by the branch-free distance (segment_distance_squared, vectorised over a
-    // block of pairs); the exact kernel decides the pairs below its threshold. Its margin (far
-    // above the round-off of the two kernels) keeps the exact result unchanged.
+    // Early rejection by the branch-free distance (block_distances_squared, PairDistance.hpp,
+    // vectorised over a block of pairs); the exact kernel decides the pairs below its
+    // threshold, except those whose closest point it would put on a far node that belongs to
+    // the next segment. Its margin (far above the round-off of the two kernels) keeps the
+    // exact result unchanged.
     const double margin = 1e-3 * m_diameter;
     const double exact_below2 = (m_range + margin) * (m_range + margin);
     const double list_range = m_range + m_skin + margin;
@@ -207,9 +284,6 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     const auto& cell_pairs = m_cells.pairs();
     const int count = static_cast<int>(from_cells ? cell_pairs.size() : m_verlet.size());
     const auto& X = fibers.position;
-    const double* xs = X.x.data();
-    const double* ys = X.y.data();
-    const double* zs = X.z.data();
     const int nthreads = omp_get_max_threads();
     if (static_cast<int>(m_thread_candidates.size()) < nthreads) {
         m_thread_candidates.resize(nthreads);
@@ -219,21 +293,32 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         m_thread_candidates[t].clear();
         m_thread_verlet[t].clear();
     }
-    constexpr int block = 256;
-    const int blocks = (count + block - 1) / block;
+    const int blocks = (count + pair_block - 1) / pair_block;
+    if (m_inner_segment.size() != fibers.total_points() || m_inner_points_per_fiber != np) {
+        m_inner_points_per_fiber = np;
+        m_inner_segment.assign(fibers.total_points(), 0);
+        for (std::size_t p = 0; p < m_inner_segment.size(); ++p) {
+            m_inner_segment[p] = static_cast<int>(p % static_cast<std::size_t>(np)) < np - 2;
+        }
+    }
+    const unsigned char* inner = m_inner_segment.data();
 #pragma omp parallel
     {
         auto& kept = m_thread_candidates[omp_get_thread_num()];
         auto& near = m_thread_verlet[omp_get_thread_num()];
-        alignas(64) int block_a[block];
-        alignas(64) int block_b[block];
-        alignas(64) double block_sx[block];
-        alignas(64) double block_sz[block];
-        alignas(64) double distance2[block];
+        PairBlockEnds ends;
+        alignas(64) int block_a[pair_block];
+        alignas(64) int block_b[pair_block];
+        alignas(64) double block_sx[pair_block];
+        alignas(64) double block_sz[pair_block];
+        alignas(64) double distance2[pair_block];
+        alignas(64) double far_nodes[pair_block];
+        alignas(64) int listed[pair_block];
+        alignas(64) int close[pair_block];
 #pragma omp for schedule(static)
         for (int q = 0; q < blocks; ++q) {
-            const int begin = q * block;
-            const int size = std::min(block, count - begin);
+            const int begin = q * pair_block;
+            const int size = std::min(pair_block, count - begin);
             const int* pa = block_a;
             const int* pb = block_b;
             const double* sx = block_sx;
@@ -260,65 +345,82 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                     block_sz[j] = shift.z;
                 }
             }
-#pragma omp simd
-            for (int j = 0; j < size; ++j) {
-                const int a = pa[j];
-                const int b = pb[j];
-                distance2[j] = segment_distance_squared(
-                    xs[a], ys[a], zs[a], xs[a + 1], ys[a + 1], zs[a + 1], xs[b] + sx[j], ys[b],
-                    zs[b] + sz[j], xs[b + 1] + sx[j], ys[b + 1], zs[b + 1] + sz[j]);
-            }
-            for (int j = 0; j < size; ++j) {
-                // Written so that a NaN distance goes to the exact kernel.
-                if (build_list && !(distance2[j] >= list_below2)) {
+            block_distances(X, pa, pb, sx, sz, size, ends, distance2, far_nodes);
+            if (build_list) {
+                const int n_listed = select_below(distance2, size, list_below2, listed);
+                for (int k = 0; k < n_listed; ++k) {
+                    const int j = listed[k];
                     near.push(pa[j], pb[j], sx[j], sz[j]);
                 }
-                if (!(distance2[j] >= exact_below2)) {
-                    Candidate c;
-                    if (evaluate_pair(fibers, pa[j], pb[j], Vec3{sx[j], 0.0, sz[j]}, c)) {
-                        kept.push_back(c);
-                    }
+            }
+            const int n_close =
+                select_for_exact(distance2, far_nodes, pa, pb, inner, size, exact_below2, close);
+            for (int k = 0; k < n_close; ++k) {
+                const int j = close[k];
+                Candidate c;
+                if (evaluate_pair(fibers, pa[j], pb[j], Vec3{sx[j], 0.0, sz[j]}, c)) {
+                    kept.push_back(c);
                 }
             }
         }
     }
-    // Static schedule: the thread buffers in thread order give the serial order. (The kept
-    // candidates are sorted by their unique key in select_contacts() anyway.)
+    // Static schedule: the thread buffers in thread order give the order of the pairs, which
+    // between rebuilds is the Verlet list's, sorted by the key of select_contacts(); after a
+    // rebuild it is the cell list's, and select_contacts() sorts.
     m_candidates.clear();
     for (int t = 0; t < nthreads; ++t) {
         m_candidates.insert(m_candidates.end(), m_thread_candidates[t].begin(),
                             m_thread_candidates[t].end());
     }
     if (build_list) {
-        // In the order of segment a (a stable counting sort by fiber a): the steps between
-        // rebuilds then read the positions of a in sequence and those of b from a few nearby
-        // fibers.
-        const int nfib = fibers.count();
-        m_fiber_offset.assign(static_cast<std::size_t>(nfib) + 1, 0);
-        for (int t = 0; t < nthreads; ++t) {
-            for (const int a : m_thread_verlet[t].point_a) {
-                ++m_fiber_offset[static_cast<std::size_t>(a / np) + 1];
-            }
+        sort_verlet_list(fibers);
+    }
+}
+
+void Interactions::sort_verlet_list(const FiberSet& fibers) {
+    // In the key order of the contacts, (fiber a, fiber b, segment a, segment b): the steps
+    // between rebuilds then read the positions of a fiber by fiber and those of b from a few
+    // nearby fibers, and their candidates come out already sorted. A counting sort by fiber a,
+    // then a sort of each fiber's few pairs.
+    const int np = fibers.points_per_fiber();
+    const int nfib = fibers.count();
+    const int nthreads = static_cast<int>(m_thread_verlet.size());
+    m_fiber_offset.assign(static_cast<std::size_t>(nfib) + 1, 0);
+    for (int t = 0; t < nthreads; ++t) {
+        for (const int a : m_thread_verlet[t].point_a) {
+            ++m_fiber_offset[static_cast<std::size_t>(a / np) + 1];
         }
-        for (int f = 0; f < nfib; ++f) {
-            m_fiber_offset[f + 1] += m_fiber_offset[f];
+    }
+    for (int f = 0; f < nfib; ++f) {
+        m_fiber_offset[f + 1] += m_fiber_offset[f];
+    }
+    const std::size_t total = m_fiber_offset[static_cast<std::size_t>(nfib)];
+    m_list_entries.resize(total);
+    for (int t = 0; t < nthreads; ++t) {
+        const NeighbourList& part = m_thread_verlet[t];
+        for (std::size_t k = 0; k < part.size(); ++k) {
+            const std::size_t e = m_fiber_offset[static_cast<std::size_t>(part.point_a[k] / np)]++;
+            m_list_entries[e] = {part.point_b[k] / np, part.point_a[k], part.point_b[k],
+                                 part.shift_x[k], part.shift_z[k]};
         }
-        const std::size_t total = m_fiber_offset[static_cast<std::size_t>(nfib)];
-        m_verlet.point_a.resize(total);
-        m_verlet.point_b.resize(total);
-        m_verlet.shift_x.resize(total);
-        m_verlet.shift_z.resize(total);
-        for (int t = 0; t < nthreads; ++t) {
-            const NeighbourList& part = m_thread_verlet[t];
-            for (std::size_t k = 0; k < part.size(); ++k) {
-                const std::size_t e =
-                    m_fiber_offset[static_cast<std::size_t>(part.point_a[k] / np)]++;
-                m_verlet.point_a[e] = part.point_a[k];
-                m_verlet.point_b[e] = part.point_b[k];
-                m_verlet.shift_x[e] = part.shift_x[k];
-                m_verlet.shift_z[e] = part.shift_z[k];
-            }
-        }
+    }
+    // m_fiber_offset[f] is now the end of fiber f's pairs, the start of fiber f + 1's.
+    std::size_t begin = 0;
+    for (int f = 0; f < nfib; ++f) {
+        const std::size_t end = m_fiber_offset[static_cast<std::size_t>(f)];
+        std::sort(m_list_entries.begin() + static_cast<std::ptrdiff_t>(begin),
+                  m_list_entries.begin() + static_cast<std::ptrdiff_t>(end),
+                  [](const ListEntry& p, const ListEntry& q) {
+                      if (p.fiber_b != q.fiber_b) {
+                          return p.fiber_b < q.fiber_b;
+                      }
+                      return p.point_a != q.point_a ? p.point_a < q.point_a : p.point_b < q.point_b;
+                  });
+        begin = end;
+    }
+    m_verlet.clear();
+    for (const ListEntry& entry : m_list_entries) {
+        m_verlet.push(entry.point_a, entry.point_b, entry.shift_x, entry.shift_z);
     }
 }
 
@@ -328,7 +430,8 @@ void Interactions::select_contacts() {
         m_selected[k] = static_cast<int>(k);
     }
     // Group by fiber pair; the key is unique, so the order does not depend on the threads.
-    std::sort(m_selected.begin(), m_selected.end(), [this](int p, int q) {
+    // Between rebuilds the candidates come in this order already (the Verlet list's).
+    const auto before = [this](int p, int q) {
         const Candidate& a = m_candidates[p];
         const Candidate& b = m_candidates[q];
         if (a.fiber_a != b.fiber_a) {
@@ -341,7 +444,10 @@ void Interactions::select_contacts() {
             return a.segment_a < b.segment_a;
         }
         return a.segment_b < b.segment_b;
-    });
+    };
+    if (!std::is_sorted(m_selected.begin(), m_selected.end(), before)) {
+        std::sort(m_selected.begin(), m_selected.end(), before);
+    }
     // Merge minima that are one contact: a minimum at a node seen from both of its segments,
     // and the two minima a slight kink at a node splits one contact into (a point off a kinked
     // node has a minimum on each segment, about half the kink angle in segments from the node;
@@ -379,29 +485,33 @@ void Interactions::match_history(double ds) {
     // A contact keeps its spring while it lasts, also when its closest point moves to a
     // neighbouring segment pair: match it to the nearest record of the same fiber pair
     // within one segment on both fibers (a contact moves far less than ds per step).
+    // The contacts and the records are both sorted by fiber pair: one cursor walks the records.
     m_matched.assign(m_selected.size(), -1);
     m_history_used.assign(m_history.size(), 0);
+    const auto pair_before = [](const ContactRecord& r, const Candidate& key) {
+        return r.fiber_a != key.fiber_a ? r.fiber_a < key.fiber_a : r.fiber_b < key.fiber_b;
+    };
+    std::size_t lower = 0;
     for (std::size_t k = 0; k < m_selected.size(); ++k) {
         const Candidate& c = m_candidates[m_selected[k]];
         const double delta = c.distance - m_diameter - m_roughness;
         if (delta >= 0.0) {
             continue;
         }
+        while (lower < m_history.size() && pair_before(m_history[lower], c)) {
+            ++lower;
+        }
         const double la = (c.segment_a + c.s) * ds;
         const double lb = (c.segment_b + c.t) * ds;
-        const auto lower = std::lower_bound(m_history.begin(), m_history.end(), c,
-                                            [](const ContactRecord& r, const Candidate& key) {
-                                                return r.fiber_a != key.fiber_a
-                                                           ? r.fiber_a < key.fiber_a
-                                                           : r.fiber_b < key.fiber_b;
-                                            });
         double best = std::numeric_limits<double>::infinity();
         int best_index = -1;
-        for (auto it = lower;
-             it != m_history.end() && it->fiber_a == c.fiber_a && it->fiber_b == c.fiber_b; ++it) {
-            const auto index = static_cast<std::size_t>(it - m_history.begin());
-            const double da = std::abs(it->location_a - la);
-            const double db = std::abs(it->location_b - lb);
+        for (std::size_t index = lower;
+             index < m_history.size() && m_history[index].fiber_a == c.fiber_a &&
+             m_history[index].fiber_b == c.fiber_b;
+             ++index) {
+            const ContactRecord& record = m_history[index];
+            const double da = std::abs(record.location_a - la);
+            const double db = std::abs(record.location_b - lb);
             if (!m_history_used[index] && da <= ds && db <= ds && da + db < best) {
                 best = da + db;
                 best_index = static_cast<int>(index);
@@ -517,11 +627,11 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
                                          : nullptr;
             const Vec3 va = (1.0 - s) * V.get(split.a0) + s * V.get(split.a1);
             const Vec3 vb = (1.0 - t) * V.get(split.b0) + t * V.get(split.b1);
-            const auto [tangential, spring] =
-                m_tangential.evaluate(old_spring, normal, va - vb, dt, m_normal.stiffness(delta),
-                                      m_friction.traction_limit(fn));
+            const FrictionLaw::Coulomb coulomb = m_friction.coulomb(fn);
+            const auto [tangential, spring] = m_tangential.evaluate(
+                old_spring, normal, va - vb, dt, m_normal.stiffness(delta), coulomb.limit);
             ft = norm(tangential);
-            mu = m_friction.kind == FrictionLaw::Kind::none ? 0.0 : m_friction.mu(fn);
+            mu = m_friction.kind == FrictionLaw::Kind::none ? 0.0 : coulomb.mu;
             contact = fn * normal + tangential;
             m_new_records[k] = {c.fiber_a, c.fiber_b, (c.segment_a + s) * ds,
                                 (c.segment_b + t) * ds, spring};
@@ -530,8 +640,8 @@ void Interactions::evaluate_contacts(const FiberSet& fibers, const PointArrays& 
         split.force = contact + lubrication;
 
         Vec3 branch = m_centers[c.fiber_a] - m_centers[c.fiber_b];
-        branch.x -= m_box[0] * std::round(branch.x / m_box[0]);
-        branch.z -= m_box[2] * std::round(branch.z / m_box[2]);
+        branch.x -= m_box[0] * round_half_away(branch.x / m_box[0]);
+        branch.z -= m_box[2] * round_half_away(branch.z / m_box[2]);
         m_pairs[k] = PairForce{c.fiber_a,   c.fiber_b, contact,
                                lubrication, branch,    fn,
                                ft,          mu,        in_contact ? -delta / m_diameter : 0.0,

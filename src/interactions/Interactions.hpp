@@ -122,7 +122,15 @@ class Interactions {
         void append(const NeighbourList& other);
     };
 
+    /// One pair of the Verlet list while it is sorted at a rebuild.
+    struct ListEntry {
+        int fiber_b = 0;
+        int point_a = 0, point_b = 0;
+        double shift_x = 0.0, shift_z = 0.0;
+    };
+
     bool update_neighbours(const FiberSet& fibers);
+    void sort_verlet_list(const FiberSet& fibers);
     void evaluate_candidates(const FiberSet& fibers, bool rebuilt);
     bool evaluate_pair(const FiberSet& fibers, int point_a, int point_b, const Vec3& shift,
                        Candidate& out) const;
@@ -152,6 +160,11 @@ class Interactions {
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
     std::vector<NeighbourList> m_thread_verlet;
     std::vector<std::size_t> m_fiber_offset; ///< counting sort of the list by fiber a
+    std::vector<ListEntry> m_list_entries;   ///< the list while it is sorted
+    /// Per point: 1 if it starts a segment that is not its fiber's last (whose far node is
+    /// the next segment's start).
+    std::vector<unsigned char> m_inner_segment;
+    int m_inner_points_per_fiber = 0;
     std::vector<std::vector<Candidate>> m_thread_candidates;
 
     std::vector<Candidate> m_candidates; ///< the segment pairs at a local minimum within range
