@@ -80,6 +80,9 @@ int command_check(const std::string& case_file, const std::vector<std::string>& 
     const Parameters params = load_config(file, sets);
     std::cout << (case_file.empty() ? std::string("the built-in default case") : case_file)
               << ": valid\n";
+    for (const std::string& warning : case_warnings(params)) {
+        std::cerr << "warning: " << warning << "\n";
+    }
     std::size_t width = 0;
     for (const DerivedQuantity& q : derived_quantities(params)) {
         width = std::max(width, q.name.size());

@@ -32,6 +32,26 @@ double contact_dt_estimate(const ContactParams& contact) {
     return 1.5e-3 / std::sqrt(contact.stiffness) * std::sqrt(contact.roughness / 0.05);
 }
 
+double validated_contact_dt(const ContactParams& contact) {
+    return 1e-4 * std::sqrt(100.0 / contact.stiffness) * std::sqrt(contact.roughness / 0.05);
+}
+
+std::vector<std::string> case_warnings(const Parameters& p) {
+    std::vector<std::string> out;
+    if (requested_fiber_count(p) > 0 &&
+        p.contact.stiffness_law == ContactStiffness::rate_independent &&
+        p.time.dt > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
+        out.push_back("time.dt = " + format_real(p.time.dt) +
+                      " is above the largest step validated for contact.stiffness = " +
+                      format_real(p.contact.stiffness) +
+                      " and contact.roughness = " + format_real(p.contact.roughness) + ", " +
+                      format_real(validated_contact_dt(p.contact)) +
+                      " (1e-4 sqrt(100 / K) sqrt(eps_r / 0.05)): the contact part of eta_r and "
+                      "mu_avg may depend on dt there (docs/performance.md, \"Time step\")");
+    }
+    return out;
+}
+
 std::vector<DerivedQuantity> derived_quantities(const Parameters& p) {
     std::vector<DerivedQuantity> out;
     const DomainParams& d = p.domain;

@@ -31,4 +31,15 @@ std::vector<DerivedQuantity> derived_quantities(const Parameters& params);
 /// Only for contact.stiffness = K (not "paper").
 double contact_dt_estimate(const ContactParams& contact);
 
+/// The largest time step validated for the Hertz contact (docs/performance.md, "Time step"):
+/// 1e-4 at K = 100 and eps_r = 0.05, where the contact part of eta_r and mu_avg agree with
+/// dt / 2 within their error bars and 2e-4 moves them, scaled to other K and eps_r as
+/// contact_dt_estimate. Only for contact.stiffness = K.
+double validated_contact_dt(const ContactParams& contact);
+
+/// Warnings about a valid case that may not give what its user wants: a time step above the
+/// validated contact step, for a case with fibers and the rate-independent Hertz stiffness.
+/// `fibershear check` prints them and every run logs them.
+std::vector<std::string> case_warnings(const Parameters& params);
+
 } // namespace fibershear

@@ -331,6 +331,9 @@ void log_header(LogFile& log, const Parameters& params, const Model& model,
     if (params.output.every < params.time.dt) {
         log.warning("output.every is below time.dt: one time-series row per step");
     }
+    for (const std::string& warning : case_warnings(params)) {
+        log.warning(warning);
+    }
     log.line("fibers: " + std::to_string(model.fiber_count()) + " placed, volume fraction " +
              format_real(model.fiber_volume_fraction()));
 }

@@ -138,6 +138,7 @@ TEST(StudyFiles, PredictionStudiesShareOneLoadScaleAndStartIsotropic) {
             EXPECT_EQ(p.fibers.placement, FiberPlacement::random) << file;
             EXPECT_GE(p.time.strain, 30.0) << file;
             EXPECT_GT(p.output.checkpoint_every, 0.0) << file; // resumable across sessions
+            EXPECT_TRUE(case_warnings(p).empty()) << file;     // within the validated dt
             if (file.filename() != "shear_rate_default.toml") {
                 load_scales.insert(p.contact.load_scale);
             } else {

@@ -44,5 +44,30 @@ TEST(DerivedQuantities, ContactStepEstimate) {
     EXPECT_NEAR(contact_dt_estimate(c), 0.75e-4, 1e-18);
 }
 
+TEST(DerivedQuantities, WarnsAboveTheValidatedContactStep) {
+    // The validated step is 1e-4 at K = 100, eps_r = 0.05, scaled as sqrt(eps_r / K).
+    const auto case_at = [](const std::string& dt, const std::string& contact) {
+        return parse_config("[time]\ndt = " + dt +
+                            "\n[fibers]\nvolume_fraction = 0.05\n[contact]\n" + contact);
+    };
+    const auto warnings = [&](const std::string& dt, const std::string& contact) {
+        return case_warnings(case_at(dt, contact));
+    };
+    EXPECT_DOUBLE_EQ(validated_contact_dt(case_at("1e-4", "stiffness = 100\n").contact), 1e-4);
+    EXPECT_TRUE(warnings("1e-4", "stiffness = 100\n").empty());
+    const std::vector<std::string> above = warnings("2e-4", "stiffness = 100\n");
+    ASSERT_EQ(above.size(), 1u);
+    EXPECT_NE(above[0].find("time.dt = 2e-04 is above"), std::string::npos) << above[0];
+    EXPECT_NE(above[0].find(", 1e-04 ("), std::string::npos) << above[0];
+    // Stiffer contacts, and smoother fibers, need a smaller step.
+    EXPECT_EQ(warnings("6e-5", "stiffness = 400\n").size(), 1u);
+    EXPECT_TRUE(warnings("5e-5", "stiffness = 400\n").empty());
+    EXPECT_EQ(warnings("5e-5", "roughness = 0.01\n").size(), 1u);
+    EXPECT_TRUE(warnings("4e-5", "roughness = 0.01\n").empty());
+    // No fibers, or the paper's rate-dependent law: no such limit.
+    EXPECT_TRUE(case_warnings(parse_config("[time]\ndt = 2e-4\n")).empty());
+    EXPECT_TRUE(warnings("2e-4", "stiffness = \"paper\"\n").empty());
+}
+
 } // namespace
 } // namespace fibershear
