@@ -63,6 +63,10 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
     // default case;
     EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 63.6, 1.0, 0.30);
     EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 44.4, 1.0, 0.30);
+    // the reduced base at phi 0.10 from a sheared steady state with high friction (3.6
+    // contacts per fiber, mu_avg 4; the dt study's warm start at dt = 1e-4, strain 0-10,
+    // 433 s, beside another study run), with this build's transfers and interactions;
+    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 43.3, 1.0, 0.30);
     // the built-in default case over strain 0-1 beside the reduced base;
     EXPECT_NEAR(estimate_cost(parse_config(default_case_toml())).seconds_per_strain / 35.8, 1.0,
                 0.30);
