@@ -558,6 +558,13 @@ class Report:
                          g(e[0] / implicit) if e and implicit else "-",
                          with_error(average(p, "mu_avg")), with_error(average(p, "eta_contact")),
                          contact_share(p), wall_check(p), g(p["core_hours"], 2)])
+        stopped = self.stopped_points("calibration/explicit")
+        for p, strain, diagnosis in stopped:
+            gamma = param(p, "contact.shear_rate")
+            by_gamma[gamma] = (None, self.curve_at(gamma / param(p, "contact.load_scale")))
+            rows.append([g(gamma), g(param(p, "contact.load_scale")),
+                         "stopped at strain %s: %s" % (g(strain), diagnosis)] + [""] * 8)
+        rows.sort(key=lambda r: float(r[0]))
         self.tables["explicit"] = markdown_table(
             ["Gamma", "c", "eta_r explicit", "eta_r implicit", "eta_r paper",
              "explicit / implicit", "mu_avg", "eta_contact", "contact share", "wall check",
@@ -576,68 +583,110 @@ class Report:
         else:
             v["explicit.verdict"] = ("The comparison needs both ends of the window, Gamma 1 "
                                      "and 1000 (%d finished points)." % len(points))
+        if stopped:
+            v["explicit.verdict"] += " " + " ".join(
+                "At Gamma %s the explicit coupling stopped on an instability at strain %s." % (
+                    g(param(p, "contact.shear_rate")), g(strain)) for p, strain, _ in stopped)
+            v["explicit.verdict"] += (" The implicit coupling ran every point of the "
+                                      "calibration curve, on both sides of these Gamma / c, to "
+                                      "the end.")
 
     def time_step(self):
         """The dt study from a steady state (timestep/dt_warm): every quantity at each dt beside
-        the next smaller dt's, and the largest dt that agrees with dt / 2 within two combined
-        standard errors on all of them."""
+        the next smaller dt's, and the largest dt whose rheology and microstructure (eta_r, its
+        contact part, N1, N2, contacts per fiber, mu_avg) agree with dt / 2 within two combined
+        standard errors. The largest overlap and the no-slip residual are shown beside them:
+        a maximum and a per-step error, they change with dt by construction, and the verdict
+        gives by how much."""
         points = sorted(self.study("timestep/dt_warm"), key=lambda p: param(p, "time.dt"))
         v = self.values
         v["time_step.points"] = str(len(points))
         v["time_step.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
-        names = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg",
-                 "max_overlap"]
-        rows, agree = [], {}
+        compared = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg"]
+        rows, agree, change = [], {}, {}
         for i, p in enumerate(points):
             dt = param(p, "time.dt")
             slip = no_slip_residual(p)
             worst = None
             if i > 0 and abs(param(points[i - 1], "time.dt") - dt / 2) < 1e-12 * dt:
+                half = points[i - 1]
                 ratios = []
-                for n in names:
-                    a, b = average(p, n), average(points[i - 1], n)
+                for n in compared:
+                    a, b = average(p, n), average(half, n)
                     if a and b:
                         err = math.hypot(a[1], b[1])
                         ratios.append((abs(a[0] - b[0]) / err if err > 0 else math.inf, n))
                 worst = max(ratios) if ratios else None
                 agree[dt] = worst is not None and worst[0] <= 2.0
-            rows.append([g(dt)] + [with_error(average(p, n)) for n in names] +
-                        [g(slip), "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
+                overlap, overlap_half = average(p, "max_overlap"), average(half, "max_overlap")
+                change[dt] = (overlap[0] / overlap_half[0] - 1 if overlap and overlap_half
+                              else None, slip / no_slip_residual(half)
+                              if slip and no_slip_residual(half) else None)
+            rows.append([g(dt)] + [with_error(average(p, n)) for n in compared] +
+                        [with_error(average(p, "max_overlap")), g(slip),
+                         "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
                          g(p["core_hours"], 2)])
-        failed = [d for d in self.failed_points("timestep/dt_warm")]
-        for dt in failed:
-            rows.append([g(dt)] + ["stopped"] * len(names) + ["-", "-", "-"])
+        self.time_step_stopped = self.stopped_points("timestep/dt_warm")
+        for p, strain, diagnosis in self.time_step_stopped:
+            rows.append([g(param(p, "time.dt")), "stopped at strain %s: %s" % (g(strain),
+                                                                              diagnosis)] +
+                        [""] * (len(compared) + 4))
         self.tables["time_step"] = markdown_table(
             ["dt", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber", "mu_avg",
              "max overlap / d", "no-slip residual rms", "largest |difference| from dt/2 in "
              "standard errors", "core-h"], rows) if rows else "(no finished point yet)"
-        passing = [dt for dt, ok in sorted(agree.items()) if ok]
         if not agree:
             v["time_step.verdict"] = "Not yet determined (%d finished points)." % len(points)
-        elif passing and all(agree[d] for d in sorted(agree) if d <= passing[-1]):
-            v["time_step.verdict"] = (
-                "The largest dt whose every quantity agrees with dt / 2 within two standard "
-                "errors is %s." % g(passing[-1]))
+            return
+        passing = [dt for dt in sorted(agree) if all(agree[d] for d in sorted(agree) if d <= dt)]
+        if passing:
+            dt = passing[-1]
+            overlap, slip = change[dt]
+            text = ("The largest dt whose eta_r, contact part, N1, N2, contacts and mu_avg all "
+                    "agree with dt / 2 within two standard errors is %s." % g(dt))
+            if overlap is not None and slip is not None:
+                text += (" There the largest overlap is %s %% %s than at dt / 2 and the rms "
+                         "no-slip residual %s times as large." % (
+                             g(abs(100 * overlap), 2), "larger" if overlap > 0 else "smaller",
+                             g(slip, 2)))
+            stopped = sorted(g(param(p, "time.dt")) for p, _, _ in self.time_step_stopped)
+            if stopped:
+                text += " dt = %s stopped on an instability (the table gives where)." % (
+                    ", ".join(stopped))
+            v["time_step.verdict"] = text
         else:
             first_bad = min(d for d, ok in agree.items() if not ok)
             v["time_step.verdict"] = (
                 "dt = %s already differs from dt / 2 by more than two standard errors; "
                 "the smallest dt here (%s) is the only one validated." % (
-                    g(first_bad), g(points[0]["summary"]["parameters"]["time"]["dt"])))
+                    g(first_bad), g(param(points[0], "time.dt"))))
 
-    def failed_points(self, name):
-        """The dt of each point of a stored sweep that stopped (status other than done)."""
+    def stopped_points(self, name):
+        """The points of a stored sweep that stopped on an instability: [(point, strain,
+        diagnosis)], the diagnosis being log.txt's 'stopped by an instability: ...' line."""
         out = []
         study_dir = os.path.join(self.results, name)
         if not os.path.isdir(study_dir):
             return out
         for entry in sorted(os.listdir(study_dir)):
-            path = os.path.join(study_dir, entry, "summary.json")
-            if entry.startswith("point_") and os.path.isfile(path):
-                with open(path) as f:
-                    summary = json.load(f)
-                if summary.get("status") != "done":
-                    out.append(summary["parameters"]["time"]["dt"])
+            path = os.path.join(study_dir, entry)
+            if not entry.startswith("point_") or not os.path.isfile(
+                    os.path.join(path, "summary.json")):
+                continue
+            with open(os.path.join(path, "summary.json")) as f:
+                summary = json.load(f)
+            if summary.get("status") != "instability":
+                continue
+            diagnosis = "-"
+            log = os.path.join(path, "log.txt")
+            if os.path.isfile(log):
+                with open(log) as f:
+                    for line in f:
+                        m = re.search(r"stopped by an instability: (.*)$", line.rstrip())
+                        if m:
+                            diagnosis = m.group(1)
+            out.append(({"dir": entry, "path": path, "summary": summary},
+                        summary.get("strain"), diagnosis))
         return out
 
     def shear_rate_groups(self):

@@ -197,13 +197,14 @@ class Studies(unittest.TestCase):
             write_point(study, 3, 0.01, 3.5, dt=4e-4, status="instability")
             r = new_report(tmp)
             r.build()
-            self.assertEqual(r.values["time_step.verdict"],
-                             "The largest dt whose every quantity agrees with dt / 2 within two "
-                             "standard errors is 0.0001.")
+            self.assertTrue(r.values["time_step.verdict"].startswith(
+                "The largest dt whose eta_r, contact part, N1, N2, contacts and mu_avg all agree "
+                "with dt / 2 within two standard errors is 0.0001."))
             table = r.tables["time_step"]
             self.assertIn("| 0.0002 |", table)
             self.assertIn("4.9 (mu_avg)", table)
-            self.assertIn("| 0.0004 | stopped |", table)
+            self.assertIn("| 0.0004 | stopped at strain 30: - |", table)
+            self.assertIn("dt = 0.0004 stopped on an instability", r.values["time_step.verdict"])
 
     def test_a_fit_without_the_executable_is_a_clear_error(self):
         with tempfile.TemporaryDirectory() as tmp:
