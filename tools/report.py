@@ -364,6 +364,12 @@ def no_slip_residual(point):
     return sum(values) / len(values) if values else None
 
 
+def gnuplot_figure(name, settings, blocks, plots):
+    """(name, gnuplot script) of a PNG figure: the settings, the data blocks, one plot line."""
+    return (name, "set terminal pngcairo size 900,600\nset output '%s'\nset grid\n%s%splot %s\n"
+            % (name, settings, "".join(blocks), ", ".join(plots)))
+
+
 def contact_share(point):
     """The contact part's share of the particle stress, eta_contact / (eta_r - 1)."""
     eta, contact = average(point, "eta_r"), average(point, "eta_contact")
@@ -760,12 +766,11 @@ class Report:
         for phi, (k, m) in sorted(self.power_law.items()):
             plots.append("(x >= 1 && x <= 1000) ? %r * x ** (-%r) : 1/0 lw 1 dt 2 lc 'gray' "
                          "title 'paper phi %s: %s Gamma^{-%s}'" % (k, m, g(phi), g(k), g(m)))
-        script = ("set terminal pngcairo size 900,600\nset output 'shear_rate.png'\n"
-                  "set logscale xy\nset grid\nset key outside right\nset xrange [0.5:2000]\n"
-                  "set xlabel 'Gamma'\nset ylabel 'eta_r'\n"
-                  "set title 'Shear rate: this code at each load scale c, and the paper'\n"
-                  + "".join(blocks) + "plot " + ", ".join(plots) + "\n")
-        self.plots.append(("shear_rate.png", script))
+        self.plots.append(gnuplot_figure(
+            "shear_rate.png", "set logscale xy\nset key outside right\nset xrange [0.5:2000]\n"
+            "set xlabel 'Gamma'\nset ylabel 'eta_r'\n"
+            "set title 'Shear rate: this code at each load scale c, and the paper'\n",
+            blocks, plots))
 
     def jamming_fits(self, groups, x_name):
         """Maron-Pierce fits (beta = 1, and beta free where four or more points allow) of
@@ -839,12 +844,10 @@ class Report:
                              for phi, p in self.ar_groups[ar] if average(p, "eta_r"))
             blocks.append("$d%d << EOD\n%s\nEOD\n" % (i, data))
             plots.append("$d%d using 1:3:4 with yerrorlines lw 2 title 'AR %s'" % (i, ar))
-        script = ("set terminal pngcairo size 900,600\nset output 'volume_fraction.png'\n"
-                  "set logscale y\nset grid\nset key top left\n"
-                  "set xlabel 'phi'\nset ylabel 'eta_r'\n"
-                  "set title 'Volume fraction at Gamma 10: eta_r per aspect ratio'\n"
-                  + "".join(blocks) + "plot " + ", ".join(plots) + "\n")
-        self.plots.append(("volume_fraction.png", script))
+        self.plots.append(gnuplot_figure(
+            "volume_fraction.png", "set logscale y\nset key top left\n"
+            "set xlabel 'phi'\nset ylabel 'eta_r'\n"
+            "set title 'Volume fraction at Gamma 10: eta_r per aspect ratio'\n", blocks, plots))
 
     def roughness(self):
         points = self.study("prediction/roughness")
