@@ -6,7 +6,8 @@
 //  - Inextensibility: the largest relative segment-length error stays below 1e-3 at every
 //    step. The tension equation's penalty term (Huang, Shin and Sung 2007) keeps the error at
 //    the level of the per-step drift, of order (dt |grad U| )^2 ~ 1e-8 in a unit shear; 1e-3 is
-//    the bound asked of the coupling, far above that and far below the 0.1 the stability check uses.
+//    the bound asked of the coupling, far above that and far below the 0.1 the stability check
+//    uses.
 //  - Momentum: the coupling force is the only exchange between fibers and fluid, so every step
 //    (a) the force spread to the grid, summed over all faces times dx^3, equals the net force
 //    the fibers exert on the fluid, sum_p w_p F_p (ImmersedFibers::net_coupling_force; the
