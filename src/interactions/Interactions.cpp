@@ -306,7 +306,7 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     {
         auto& kept = m_thread_candidates[omp_get_thread_num()];
         auto& near = m_thread_verlet[omp_get_thread_num()];
-        PairBlockEnds ends;
+        PairBlockEnds ends{}; // value-initialised: every lane defined before a partial block
         alignas(64) int block_a[pair_block];
         alignas(64) int block_b[pair_block];
         alignas(64) double block_sx[pair_block];
