@@ -586,6 +586,10 @@ class Report:
                 text += (" Its eta_r is %s-%s times the implicit one's at the same Gamma / c."
                          % (g(min(ratios)), g(max(ratios))))
             v["explicit.verdict"] = text
+        elif stopped:
+            v["explicit.verdict"] = ("The explicit coupling's thinning over the window cannot "
+                                     "be measured: it does not reach a steady state at both "
+                                     "ends.")
         else:
             v["explicit.verdict"] = ("The comparison needs both ends of the window, Gamma 1 "
                                      "and 1000 (%d finished points)." % len(points))
