@@ -950,17 +950,25 @@ class Report:
             g(c), text)
 
     def finding_contact_share(self):
-        points = [p for p in self.study("prediction/volume_fraction")
-                  if param(p, "fibers.volume_fraction") > 0.05 + 1e-9]
+        """Finding 5 over every committed point above phi 0.05 at the calibrated c: the
+        volume-fraction study, the shear-rate study and the calibration curve in the window."""
+        c = self.prediction_c()
+        points = [p for p in self.study("prediction/volume_fraction")]
+        for (cc, phi), rows in self.shear_rate_groups().items():
+            if cc == c:
+                points += [p for _, p, _ in rows]
         shares = []
         for p in points:
+            if param(p, "fibers.volume_fraction") <= 0.05 + 1e-9:
+                continue
             eta, contact = average(p, "eta_r"), average(p, "eta_contact")
             if eta and contact and eta[0] > 1:
                 shares.append(contact[0] / (eta[0] - 1))
         if not shares:
             return None
-        return "%s: the contact part is %.0f-%.0f %% of eta_r - 1 at phi > 0.05 (volume fraction)" \
-            % ("yes" if min(shares) > 0.5 else "no", 100 * min(shares), 100 * max(shares))
+        return ("%s: the contact part is %.0f-%.0f %% of eta_r - 1 at phi > 0.05 (%d points at "
+                "c = %s)" % ("yes" if min(shares) > 0.5 else "not everywhere", 100 * min(shares),
+                             100 * max(shares), len(shares), g(c)))
 
     def finding_per_ar(self, name, what):
         if not getattr(self, "ar_groups", None):
