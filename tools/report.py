@@ -699,6 +699,40 @@ class Report:
                         summary.get("strain"), diagnosis))
         return out
 
+    def seeds(self):
+        """Each point of a second-seed sweep (calibration/seed2, prediction/seeds) beside the
+        committed point of the same case with another seed: eta_r and mu_avg of both, and
+        their difference in combined standard errors."""
+        def case_key(point):
+            params = json.loads(json.dumps(point["summary"]["parameters"]))
+            params.get("fibers", {}).pop("seed", None)
+            for section in ("output", "limits", "start"):
+                params.pop(section, None)
+            return json.dumps(params, sort_keys=True)
+
+        others = {}
+        for root, _, files in sorted(os.walk(self.results)):
+            if "sweep.toml" in files and not root.endswith(("seed2", "seeds")):
+                for p in read_points(root):
+                    others.setdefault(case_key(p), []).append(p)
+        rows = []
+        for name in ("calibration/seed2", "prediction/seeds"):
+            for p in self.study(name):
+                for q in others.get(case_key(p), []):
+                    if param(q, "fibers.seed") == param(p, "fibers.seed"):
+                        continue
+                    a, b = average(q, "eta_r"), average(p, "eta_r")
+                    err = math.hypot(a[1], b[1]) if a and b else 0
+                    rows.append([name + "/" + p["dir"], str(param(q, "fibers.seed")),
+                                 str(param(p, "fibers.seed")), with_error(a), with_error(b),
+                                 g(abs(a[0] - b[0]) / err, 2) if a and b and err > 0 else "-",
+                                 with_error(average(q, "mu_avg")),
+                                 with_error(average(p, "mu_avg"))])
+        self.tables["seeds"] = markdown_table(
+            ["point", "seed", "other seed", "eta_r", "eta_r, other seed",
+             "|difference| in standard errors", "mu_avg", "mu_avg, other seed"], rows) \
+            if rows else "(no second-seed point yet)"
+
     def shear_rate_groups(self):
         """{(c, phi): [(Gamma, point, source)]}: the shear-rate study at each load scale, and at
         phi 0.10 the calibration's points whose Gamma = c (Gamma / c) lies in the paper's
@@ -1146,6 +1180,7 @@ class Report:
         self.roughness()
         self.rigidity()
         self.friction()
+        self.seeds()
         self.findings()
         self.studies_status()
 

@@ -206,6 +206,22 @@ class Studies(unittest.TestCase):
             self.assertIn("| 0.0004 | stopped at strain 30: - |", table)
             self.assertIn("dt = 0.0004 stopped on an instability", r.values["time_step.verdict"])
 
+    def test_a_second_seed_is_set_beside_the_first(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            first = os.path.join(tmp, "results", "calibration", "phi010")
+            write_point(first, 0, 10.0, 1.50, err=0.02, fibers={"seed": 1})
+            write_point(first, 1, 100.0, 1.42, err=0.02, fibers={"seed": 1})
+            with open(os.path.join(first, "sweep.toml"), "w") as f:
+                f.write("# stored sweep\n")
+            second = os.path.join(tmp, "results", "calibration", "seed2")
+            write_point(second, 0, 10.0, 1.56, err=0.02, fibers={"seed": 2})
+            r = new_report(tmp)
+            r.build()
+            table = r.tables["seeds"]
+            # Only the case that matches (Gamma 10), 0.06 / (0.02 sqrt 2) = 2.1 errors apart.
+            self.assertEqual(table.count("\n"), 2)
+            self.assertIn("| 1 | 2 | 1.5 +- 0.02 | 1.56 +- 0.02 | 2.1 |", table)
+
     def test_a_fit_without_the_executable_is_a_clear_error(self):
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "prediction", "shear_rate")
