@@ -1,7 +1,7 @@
 #pragma once
 /// \file DeltaKernel.hpp
 /// The three-point regularised delta function of Roma, Peskin and Berger (1999,
-/// J. Comput. Phys. 153, eq. (22)), DESIGN.md section 3:
+/// J. Comput. Phys. 153, eq. (22)), docs/design.md section 3:
 ///   phi(r) = (1 + sqrt(1 - 3 r^2)) / 3                     for |r| <= 1/2,
 ///            (5 - 3 |r| - sqrt(1 - 3 (1 - |r|)^2)) / 6     for 1/2 <= |r| <= 3/2,
 ///            0                                             beyond,

@@ -1,12 +1,12 @@
 #pragma once
 /// \file ImmersedFibers.hpp
-/// The coupled fiber sub-step of one time step (DESIGN.md section 3, "Immersed boundary" and
+/// The coupled fiber sub-step of one time step (docs/design.md section 3, "Immersed boundary" and
 /// "Fiber"): the only place that sees both the fluid's fields and the fibers.
 ///
 /// Per step n, with the fluid velocity u^n and fibers at X^n, U^n = (X^n - X^(n-1))/dt:
 ///  1. check that no point is within 1.5 dx of a wall (InstabilityError otherwise);
 ///  2. U_ib^n = J u^n at X^n (previous_fluid_velocity keeps U_ib^(n-1));
-///  3. F = (U^n - U_ib^n) / dt, the force of the fiber on the fluid (DESIGN.md section 4.2);
+///  3. F = (U^n - U_ib^n) / dt, the force of the fiber on the fluid (docs/design.md section 4.2);
 ///  4. with fibers.rotational_coupling = beta > 0: Omega = (1/2) curl u at X^n; per segment the
 ///     slip of its rotation against Omega, the torque N = beta I slip / dt it gives the fluid
 ///     (half at each point, FiberSet::coupling_torque) and the couple -N it feels

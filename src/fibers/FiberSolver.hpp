@@ -1,6 +1,6 @@
 #pragma once
 /// \file FiberSolver.hpp
-/// One time step of every fiber's equation of motion (DESIGN.md section 3, "Fiber"; seed paper
+/// One time step of every fiber's equation of motion (docs/design.md section 3, "Fiber"; seed paper
 /// eqs. (pinal), (Poission), (BC); Huang, Shin and Sung 2007), neutrally buoyant form:
 ///
 ///   X_tt = F^a + (T X_s)_s - B X_ssss - F + F^f,

@@ -1,6 +1,6 @@
 #pragma once
 /// \file NavierStokes.hpp
-/// The incompressible flow between the sliding walls (DESIGN.md section 3, "Fluid"; the
+/// The incompressible flow between the sliding walls (docs/design.md section 3, "Fluid"; the
 /// paper's eq. NS in code units: du/dt + div(u u) = -grad p + Lap u / Re + f, div u = 0).
 /// Staggered MAC grid; convection in divergence form, second order, Adams-Bashforth 2 (Euler
 /// on the first step); Crank-Nicolson diffusion (one Helmholtz solve per component);
@@ -41,7 +41,7 @@ class NavierStokes {
     /// Restarts the clock and the AB2 history (the next step is an Euler step) after the
     /// velocity was set by hand; refills the ghosts.
     void reset_history();
-    /// One fractional step (DESIGN.md section 3), with body_force() in the momentum equation:
+    /// One fractional step (docs/design.md section 3), with body_force() in the momentum equation:
     /// predict() then finish_step().
     void step();
     /// The first half of a step: the explicit right-hand sides (with body_force()) and the

@@ -109,7 +109,7 @@ void Model::step() {
 
 Observables Model::observe() const {
     Observables o;
-    // DESIGN.md section 4 point 4: the Reynolds stress column is -Re <u'v'>, so that on
+    // docs/design.md section 4 point 4: the Reynolds stress column is -Re <u'v'>, so that on
     // average wall_shear_stress = eta_r + reynolds_stress (0.0 - x: no "-0" in the CSV).
     o.set(Column::reynolds_stress, 0.0 - m_flow.reynolds_stress());
     o.set(Column::wall_shear_stress, m_flow.wall_shear_stress());

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Model.hpp
-/// The physical system of a run and its time step (DESIGN.md section 3): the flow between the
+/// The physical system of a run and its time step (docs/design.md section 3): the flow between the
 /// sliding walls and, with a suspension, the fibers and their interactions. Model::step()
 /// reads top to bottom like the method section of the paper.
 
@@ -25,7 +25,7 @@ class Model {
     /// cannot be placed) and starts them at the local fluid velocity.
     explicit Model(const Parameters& params);
 
-    /// One time step of DESIGN.md section 3.
+    /// One time step of docs/design.md section 3.
     void step();
 
     const Parameters& parameters() const { return m_params; }

@@ -34,10 +34,10 @@ class Suspension {
     Suspension(const Suspension&) = delete;
     Suspension& operator=(const Suspension&) = delete;
 
-    /// Starts every fiber at the local fluid velocity u (DESIGN.md section 3).
+    /// Starts every fiber at the local fluid velocity u (docs/design.md section 3).
     void initialize(const VectorField& u);
 
-    /// Steps 1 and 2 of the time step (DESIGN.md section 3): the interaction forces at X^n,
+    /// Steps 1 and 2 of the time step (docs/design.md section 3): the interaction forces at X^n,
     /// then the coupled fiber sub-step, which overwrites `body_force` with the fibers' force
     /// density for the fluid step that follows.
     void step(const VectorField& u, VectorField& body_force);

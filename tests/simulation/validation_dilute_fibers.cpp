@@ -108,7 +108,7 @@ TEST_P(DiluteFibers, ShortRunIsStableInextensibleAndConservesMomentum) {
                     weight[q] * (fibers.interaction_force.get(q) + fibers.rotation_force.get(q));
                 scale += norm(weight[q] * fibers.interaction_force.get(q));
             } else {
-                on_fibers = on_fibers - wf; // the fiber feels -F (DESIGN.md section 4 point 2)
+                on_fibers = on_fibers - wf; // the fiber feels -F (docs/design.md section 4 point 2)
             }
         }
         // The rotlets of the rotational coupling carry no net force, but their round-off

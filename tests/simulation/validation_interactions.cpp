@@ -88,7 +88,7 @@ TEST(Interactions, CrossedFibersDrivenTogetherDoNotPassThrough) {
 }
 
 TEST(Interactions, CrossedFibersPassThroughWithThePapersLiteralStiffness) {
-    // The evidence for the default contact.stiffness (DESIGN.md 4.5): the same collision with
+    // The evidence for the default contact.stiffness (docs/design.md 4.5): the same collision with
     // the literal Hertz law F_n = F0 (|delta|/L)^1.5, F0 = 24/(Gamma Re) = 24 fiber force units
     // at Gamma = 10. K = 100 needs |delta| = 9e-4 d for the ~57 units the collision brings;
     // the literal law needs |delta| of order L: nothing stops the fibers.

@@ -1,4 +1,4 @@
-// Stress identity of DESIGN.md section 4 point 3: the bulk fiber stress (stresslet + pair
+// Stress identity of docs/design.md section 4 point 3: the bulk fiber stress (stresslet + pair
 // virial) gives eta_r = 1 + Sigma^f_xy equal to the wall shear stress minus the Reynolds
 // stress column, in a dilute and a dense (phi = 0.15) suspension of fibers along y that the
 // shear turns over (their stress rises from 0 as they rotate).
