@@ -44,8 +44,9 @@ PAPER_GAMMAS = [1.0, 10.0, 100.0, 1000.0]
 # Reading results
 
 
-def read_points(study_dir):
-    """The finished points of one stored sweep, sorted by directory name."""
+def read_points(study_dir, status="done"):
+    """The points of one stored sweep whose summary.json has this status ("done": finished;
+    "instability": stopped on one), sorted by directory name."""
     points = []
     if not os.path.isdir(study_dir):
         return points
@@ -56,7 +57,7 @@ def read_points(study_dir):
             continue
         with open(summary_path) as f:
             summary = json.load(f)
-        if summary.get("status") != "done":
+        if summary.get("status") != status:
             continue
         points.append({"dir": name, "path": path, "summary": summary,
                        "core_hours": core_hours(path, summary)})
@@ -675,28 +676,16 @@ class Report:
         """The points of a stored sweep that stopped on an instability: [(point, strain,
         diagnosis)], the diagnosis being log.txt's 'stopped by an instability: ...' line."""
         out = []
-        study_dir = os.path.join(self.results, name)
-        if not os.path.isdir(study_dir):
-            return out
-        for entry in sorted(os.listdir(study_dir)):
-            path = os.path.join(study_dir, entry)
-            if not entry.startswith("point_") or not os.path.isfile(
-                    os.path.join(path, "summary.json")):
-                continue
-            with open(os.path.join(path, "summary.json")) as f:
-                summary = json.load(f)
-            if summary.get("status") != "instability":
-                continue
+        for point in read_points(os.path.join(self.results, name), status="instability"):
             diagnosis = "-"
-            log = os.path.join(path, "log.txt")
+            log = os.path.join(point["path"], "log.txt")
             if os.path.isfile(log):
                 with open(log) as f:
                     for line in f:
                         m = re.search(r"stopped by an instability: (.*)$", line.rstrip())
                         if m:
                             diagnosis = m.group(1)
-            out.append(({"dir": entry, "path": path, "summary": summary},
-                        summary.get("strain"), diagnosis))
+            out.append((point, point["summary"].get("strain"), diagnosis))
         return out
 
     def seeds(self):
