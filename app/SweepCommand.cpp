@@ -283,6 +283,11 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                                           cases[point.index]) == StoredPoint::same)
                         ? ", finished"
                         : "")
+                << (!command.results.empty() &&
+                            stored_point(fs::path(command.results) / point.directory,
+                                         cases[point.index]) == StoredPoint::unstable
+                        ? ", stopped on an instability (stored; --force runs it again)"
+                        : "")
                 << "\n";
         }
         char total[96];
@@ -349,6 +354,21 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
     std::map<std::size_t, int> statuses; // exit status of each point that failed
     const RunPointFn run = [&](const SweepPoint& point, const toml::table&,
                                const fs::path& point_dir, PointState state) {
+        if (!store.empty() && !command.force &&
+            stored_point(store / point.directory, cases[point.index]) == StoredPoint::unstable) {
+            // The same case stops at the same step again (the runs are deterministic, across
+            // resumes too): its stored diagnosis stands.
+            const fs::path log = store / point.directory / "log.txt";
+            const std::string why = last_line(log);
+            {
+                std::lock_guard<std::mutex> lock(mutex);
+                statuses[point.index] = static_cast<int>(ExitStatus::instability);
+            }
+            throw InstabilityError("stopped on an instability in an earlier sweep, not run "
+                                   "again (--force runs it): " +
+                                   (why.empty() ? std::string("see ") : why + " (") + log.string() +
+                                   (why.empty() ? "" : ")"));
+        }
         const fs::path stdout_file = point_dir / "run.stdout";
         const fs::path stderr_file = point_dir / "run.stderr";
         std::vector<std::string> argv;

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <thread>
@@ -401,22 +402,29 @@ void validate_sweep_points(const SweepSpec& spec) {
     }
 }
 
-bool point_finished(const fs::path& point_dir) {
+std::optional<std::string> point_status(const fs::path& point_dir) {
     const fs::path path = point_dir / "summary.json";
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) {
-        return false;
+        return std::nullopt;
     }
     std::ifstream in(path);
     if (!in) {
-        return false;
+        return std::nullopt;
     }
     const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
     if (summary.is_discarded() || !summary.is_object()) {
-        return false; // a summary cut short by the interruption
+        return std::nullopt; // a summary cut short by the interruption
     }
     const auto it = summary.find("status");
-    return it != summary.end() && it->is_string() && it->get<std::string>() == "done";
+    if (it == summary.end() || !it->is_string()) {
+        return std::nullopt;
+    }
+    return it->get<std::string>();
+}
+
+bool point_finished(const fs::path& point_dir) {
+    return point_status(point_dir) == "done";
 }
 
 void store_point(const fs::path& point_dir, const fs::path& store_point_dir) {
@@ -447,11 +455,16 @@ bool same_case(const std::string& a, const std::string& b) {
 }
 
 StoredPoint stored_point(const fs::path& store_point_dir, const std::string& case_text) {
-    if (!point_finished(store_point_dir)) {
+    const std::optional<std::string> status = point_status(store_point_dir);
+    if (status != "done" && status != "instability") {
         return StoredPoint::absent;
     }
     const std::optional<std::string> text = read_whole_file(store_point_dir / "case.toml");
-    return text && same_case(*text, case_text) ? StoredPoint::same : StoredPoint::different;
+    const bool same = text && same_case(*text, case_text);
+    if (status == "instability") {
+        return same ? StoredPoint::unstable : StoredPoint::absent;
+    }
+    return same ? StoredPoint::same : StoredPoint::different;
 }
 
 std::string describe_point(const SweepPoint& point) {

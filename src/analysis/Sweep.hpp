@@ -30,6 +30,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -86,6 +87,9 @@ void validate_sweep_points(const SweepSpec& spec);
 /// "done", which `fibershear run` writes (its other statuses are "instability" and
 /// "interrupted").
 bool point_finished(const std::filesystem::path& point_dir);
+/// The "status" of `point_dir`/summary.json ("done", "instability", "interrupted"); none when
+/// the file is missing, does not parse or has no status.
+std::optional<std::string> point_status(const std::filesystem::path& point_dir);
 
 /// The files of a finished point that a results store keeps (docs/studies.md, "Results that
 /// outlast a session"): what a report needs (log.txt for the part timings and the cost of
@@ -107,13 +111,17 @@ bool same_case(const std::string& a, const std::string& b);
 
 /// What a results store holds for one point.
 enum class StoredPoint {
-    absent,   ///< no finished entry
-    same,     ///< a finished entry whose case.toml is `case_text`
-    different ///< a finished entry of another case
+    absent,    ///< no finished entry
+    same,      ///< a finished entry whose case.toml is `case_text`
+    different, ///< a finished entry of another case
+    unstable   ///< an entry of `case_text` that stopped on an instability (summary.json
+               ///< "status": "instability"): rerunning it stops the same way (the runs are
+               ///< deterministic), so a sweep skips it unless --force
 };
 
-/// Looks up a point's entry in a results store: finished (point_finished) and of which case
-/// (same_case).
+/// Looks up a point's entry in a results store: finished (point_finished) or stopped on an
+/// instability, and of which case (same_case). An unstable entry of another case is absent (a
+/// sweep reruns and replaces it).
 StoredPoint stored_point(const std::filesystem::path& store_point_dir,
                          const std::string& case_text);
 

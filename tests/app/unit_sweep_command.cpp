@@ -205,6 +205,28 @@ volume_fraction = 0.0
     EXPECT_NE(read_text(dir() / "store" / "point_001_flow.reynolds=100" / "summary.json")
                   .find("\"done\""),
               std::string::npos);
+
+    // The next session: the same case would stop at the same step again, so the stored
+    // diagnosis stands and nothing runs; the finished point is taken from the store.
+    const std::string stored_log = read_text(unstable / "log.txt");
+    const CommandResult listed = run("sweep unstable.toml --out run2 --results store --dry-run");
+    EXPECT_NE(listed.out.find("stopped on an instability (stored"), std::string::npos)
+        << listed.out;
+    const CommandResult again = run("sweep unstable.toml --out run2 --results store --jobs 1");
+    EXPECT_EQ(again.status, 3) << again.err;
+    EXPECT_NE(again.err.find("not run again (--force runs it): "
+                             "2"), // the stored log's last line, with its time stamp
+              std::string::npos)
+        << again.err;
+    EXPECT_NE(again.err.find("stopped by an instability: step 1"), std::string::npos) << again.err;
+    EXPECT_FALSE(fs::exists(dir() / "run2" / "point_000_flow.reynolds=1e-04" / "log.txt"));
+    EXPECT_EQ(read_text(unstable / "log.txt"), stored_log);
+    EXPECT_NE(again.err.find("taken from there"), std::string::npos) << again.err;
+    // --force runs it again (and it stops again).
+    const CommandResult forced =
+        run("sweep unstable.toml --out run3 --results store --jobs 1 --force");
+    EXPECT_EQ(forced.status, 3) << forced.err;
+    EXPECT_TRUE(fs::exists(dir() / "run3" / "point_000_flow.reynolds=1e-04" / "log.txt"));
 }
 
 TEST_F(SweepCommand, ResultsStoreKeepsFinishedPointsAndANewRunDirectorySkipsThem) {
