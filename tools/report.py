@@ -672,6 +672,62 @@ class Report:
                 "the smallest dt here (%s) is the only one validated." % (
                     g(first_bad), g(param(points[0], "time.dt"))))
 
+    def stiffness(self):
+        """The softer contact (timestep/stiffness_warm): each (K, dt) beside the validated
+        K = 100, dt = 1e-4 point of timestep/dt_warm, from the same warm start; the largest
+        distance over the quantities the dt study compares, in combined standard errors, and
+        the overlap against the roughness height."""
+        v = self.values
+        points = sorted(self.study("timestep/stiffness_warm"),
+                        key=lambda p: (param(p, "contact.stiffness"), param(p, "time.dt")))
+        reference = [p for p in self.study("timestep/dt_warm")
+                     if abs(param(p, "time.dt") - 1e-4) < 1e-12]
+        v["stiffness.points"] = str(len(points))
+        v["stiffness.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        compared = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg"]
+        rows, verdicts = [], []
+        ref = reference[0] if reference else None
+        for p in ([ref] if ref else []) + points:
+            worst = None
+            if p is not ref and ref is not None:
+                ratios = []
+                for n in compared:
+                    a, b = average(p, n), average(ref, n)
+                    if a and b:
+                        err = math.hypot(a[1], b[1])
+                        ratios.append((abs(a[0] - b[0]) / err if err > 0 else math.inf, n))
+                worst = max(ratios) if ratios else None
+            overlap = average(p, "max_overlap")
+            rows.append([g(param(p, "contact.stiffness")), g(param(p, "time.dt"))] +
+                        [with_error(average(p, n)) for n in compared] +
+                        [with_error(overlap),
+                         g(overlap[0] / param(p, "contact.roughness"), 2) if overlap else "-",
+                         g(no_slip_residual(p)),
+                         "reference" if p is ref else
+                         "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
+                         g(p["core_hours"], 2)])
+            if worst is not None:
+                e, e_ref = average(p, "eta_r"), average(ref, "eta_r")
+                c, c_ref = average(p, "eta_contact"), average(ref, "eta_contact")
+                verdicts.append(
+                    "K = %s at dt = %s %s K = 100 at dt = 1e-4 (largest distance %s "
+                    "standard errors, in %s; eta_r %s %%, contact part %s %%), with a "
+                    "largest overlap %s times the roughness height." % (
+                        g(param(p, "contact.stiffness")), g(param(p, "time.dt")),
+                        "agrees within two standard errors with" if worst[0] <= 2.0
+                        else "differs by more than two standard errors from",
+                        g(worst[0], 2), worst[1],
+                        "%+.1f" % (100 * (e[0] / e_ref[0] - 1)) if e and e_ref else "-",
+                        "%+.1f" % (100 * (c[0] / c_ref[0] - 1)) if c and c_ref else "-",
+                        g(overlap[0] / param(p, "contact.roughness"), 2) if overlap else "-"))
+        self.tables["stiffness"] = markdown_table(
+            ["K", "dt", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber", "mu_avg",
+             "max overlap / d", "/ eps_r", "no-slip residual rms",
+             "largest |difference| from K 100, dt 1e-4 in standard errors", "core-h"],
+            rows) if points else "(no finished point yet)"
+        v["stiffness.verdict"] = " ".join(verdicts) if verdicts else (
+            "Not yet determined (%d finished points)." % len(points))
+
     def stopped_points(self, name):
         """The points of a stored sweep that stopped on an instability: [(point, strain,
         diagnosis)], the diagnosis being log.txt's 'stopped by an instability: ...' line."""
@@ -1164,6 +1220,7 @@ class Report:
         self.calibration()
         self.explicit()
         self.time_step()
+        self.stiffness()
         self.shear_rate()
         self.volume_fraction()
         self.roughness()
