@@ -686,7 +686,7 @@ class Report:
         v["stiffness.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
         compared = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg"]
         rows, verdicts = [], []
-        ref = reference[0] if reference else None
+        ref = reference[0] if reference and points else None
         for p in ([ref] if ref else []) + points:
             worst = None
             if p is not ref and ref is not None:
