@@ -125,41 +125,119 @@ inline void solve_pentadiagonal(int n, const double* D, const double* l1, const 
     }
 }
 
-/// In-place Cholesky factorisation of a dense symmetric positive definite n x n matrix a
-/// (row-major; the lower triangle is read and overwritten by L, a = L L^T).
-inline void cholesky_factor(int n, double* a) {
-    for (int j = 0; j < n; ++j) {
-        double diag = a[j * n + j];
-        for (int k = 0; k < j; ++k) {
-            diag -= a[j * n + k] * a[j * n + k];
+/// solve_pentadiagonal for three right-hand sides at once (the x, y and z components of a
+/// fiber): the same operations on each in the same order, so bitwise the three single
+/// solves, but three independent recurrences in flight instead of one (each step of a
+/// recurrence waits for the last: the single solve runs at the latency of a multiply-subtract
+/// per entry).
+inline void solve_pentadiagonal3(int n, const double* D, const double* l1, const double* l2,
+                                 double* x, double* y, double* z) {
+    for (int i = 1; i < n; ++i) {
+        x[i] -= l1[i - 1] * x[i - 1];
+        y[i] -= l1[i - 1] * y[i - 1];
+        z[i] -= l1[i - 1] * z[i - 1];
+        if (i >= 2) {
+            x[i] -= l2[i - 2] * x[i - 2];
+            y[i] -= l2[i - 2] * y[i - 2];
+            z[i] -= l2[i - 2] * z[i - 2];
         }
-        diag = std::sqrt(diag);
-        a[j * n + j] = diag;
-        for (int i = j + 1; i < n; ++i) {
-            double v = a[i * n + j];
-            for (int k = 0; k < j; ++k) {
-                v -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = v / diag;
+    }
+    for (int i = 0; i < n; ++i) {
+        x[i] /= D[i];
+        y[i] /= D[i];
+        z[i] /= D[i];
+    }
+    for (int i = n - 2; i >= 0; --i) {
+        x[i] -= l1[i] * x[i + 1];
+        y[i] -= l1[i] * y[i + 1];
+        z[i] -= l1[i] * z[i + 1];
+        if (i + 2 < n) {
+            x[i] -= l2[i] * x[i + 2];
+            y[i] -= l2[i] * y[i + 2];
+            z[i] -= l2[i] * z[i + 2];
         }
     }
 }
 
-/// Solves L L^T x = b in place (x[n] holds b), L from cholesky_factor.
-inline void cholesky_solve(int n, const double* l, double* x) {
-    for (int i = 0; i < n; ++i) {
-        double v = x[i];
-        for (int k = 0; k < i; ++k) {
-            v -= l[i * n + k] * x[k];
+/// In-place Cholesky factorisation of a dense symmetric positive definite n x n matrix a
+/// (row-major; the lower triangle is read and overwritten by L, a = L L^T). Each entry's sum
+/// runs over k in increasing order as in the textbook loop (so the factor is bitwise that
+/// loop's), four rows of a column at a time: four independent sums in flight.
+/// `inverse_diagonal` (n values, optional) receives 1 / L_jj for cholesky_solve.
+inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr) {
+    for (int j = 0; j < n; ++j) {
+        const double* row_j = a + j * n;
+        double diag = row_j[j];
+        for (int k = 0; k < j; ++k) {
+            diag -= row_j[k] * row_j[k];
         }
-        x[i] = v / l[i * n + i];
+        diag = std::sqrt(diag);
+        a[j * n + j] = diag;
+        if (inverse_diagonal != nullptr) {
+            inverse_diagonal[j] = 1.0 / diag;
+        }
+        int i = j + 1;
+        for (; i + 3 < n; i += 4) {
+            double* r0 = a + i * n;
+            double* r1 = r0 + n;
+            double* r2 = r1 + n;
+            double* r3 = r2 + n;
+            double v0 = r0[j], v1 = r1[j], v2 = r2[j], v3 = r3[j];
+            for (int k = 0; k < j; ++k) {
+                const double ajk = row_j[k];
+                v0 -= r0[k] * ajk;
+                v1 -= r1[k] * ajk;
+                v2 -= r2[k] * ajk;
+                v3 -= r3[k] * ajk;
+            }
+            r0[j] = v0 / diag;
+            r1[j] = v1 / diag;
+            r2[j] = v2 / diag;
+            r3[j] = v3 / diag;
+        }
+        for (; i < n; ++i) {
+            double* r = a + i * n;
+            double v = r[j];
+            for (int k = 0; k < j; ++k) {
+                v -= r[k] * row_j[k];
+            }
+            r[j] = v / diag;
+        }
     }
-    for (int i = n - 1; i >= 0; --i) {
-        double v = x[i];
-        for (int k = i + 1; k < n; ++k) {
-            v -= l[k * n + i] * x[k];
+}
+
+/// Solves L L^T x = b in place (x[n] holds b), L from cholesky_factor. The forward sweep
+/// by columns: once x[k] is known it is taken from every later row's sum, which runs over k
+/// in increasing order as the row-by-row sweep's does (bitwise its result), with no
+/// recurrence between rows.
+/// With `inverse_diagonal` (from cholesky_factor) the divisions by L_kk, whose latency the
+/// sweeps wait for at every k, become multiplications (a round-off difference).
+inline void cholesky_solve(int n, const double* l, double* x,
+                           const double* inverse_diagonal = nullptr) {
+    const auto divide = [&](int k) {
+        if (inverse_diagonal != nullptr) {
+            x[k] *= inverse_diagonal[k];
+        } else {
+            x[k] /= l[k * n + k];
         }
-        x[i] = v / l[i * n + i];
+    };
+    for (int k = 0; k < n; ++k) {
+        divide(k);
+        const double xk = x[k];
+        for (int i = k + 1; i < n; ++i) {
+            x[i] -= l[i * n + k] * xk;
+        }
+    }
+    // The backward sweep by columns as well (row k of L is column k of L^T, contiguous):
+    // each row's sum then runs over k in decreasing order, which moves the result by
+    // round-off only, and the rows' updates are independent.
+    for (int k = n - 1; k >= 0; --k) {
+        divide(k);
+        const double xk = x[k];
+        const double* row = l + k * n;
+        for (int i = 0; i < k; ++i) {
+            x[i] -= row[i] * xk;
+        }
     }
 }
 

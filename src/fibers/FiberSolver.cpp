@@ -16,7 +16,8 @@ FiberSolver::Scratch::Scratch(int n)
       seg(3 * static_cast<std::size_t>(n - 1)),
       schur(static_cast<std::size_t>(n - 1) * static_cast<std::size_t>(n - 1)),
       tension(static_cast<std::size_t>(n - 1)), correction(static_cast<std::size_t>(n - 1)),
-      residual(static_cast<std::size_t>(n - 1)) {}
+      residual(static_cast<std::size_t>(n - 1)), inverse_diagonal(static_cast<std::size_t>(n - 1)) {
+}
 
 namespace {
 
@@ -179,8 +180,9 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         for (int i = 0; i < n; ++i) {
             pred[i] = point_weight(i, n) * g[i] - pred[i];
         }
-        solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), pred);
     }
+    solve_pentadiagonal3(n, m_pivots.data(), m_l1.data(), m_l2.data(), s.pred.data(),
+                         s.pred.data() + un, s.pred.data() + 2 * un);
 
     // 3. Tension: P T = D*_k . (pred_{k+1} - pred_k) - ds (1 - |D*_k|^2) / 2.
     for (int c = 0; c < 3; ++c) {
@@ -208,8 +210,8 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         }
         s.tension[static_cast<std::size_t>(k)] = rhs;
     }
-    cholesky_factor(m, s.schur.data());
-    cholesky_solve(m, s.schur.data(), s.tension.data());
+    cholesky_factor(m, s.schur.data(), s.inverse_diagonal.data());
+    cholesky_solve(m, s.schur.data(), s.tension.data(), s.inverse_diagonal.data());
 
     // 4. X^(n+1) - X* = pred + M0^-1 t(T), then Newton corrections of the dropped quadratic
     // term |D^(n+1) - D*|^2 (of order (motion per step / ds)^2: 2e-3 for a strongly bent
@@ -222,7 +224,7 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
             s.correction[static_cast<std::size_t>(k)] =
                 -0.5 * ds * s.residual[static_cast<std::size_t>(k)];
         }
-        cholesky_solve(m, s.schur.data(), s.correction.data());
+        cholesky_solve(m, s.schur.data(), s.correction.data(), s.inverse_diagonal.data());
         for (int k = 0; k < m; ++k) {
             s.tension[static_cast<std::size_t>(k)] += s.correction[static_cast<std::size_t>(k)];
         }
@@ -276,7 +278,11 @@ void FiberSolver::add_tension_increment(Scratch& s, const double* tension) const
             const double left = i > 0 ? tension[i - 1] * seg[i - 1] : 0.0;
             t[i] = (right - left) / m_ds;
         }
-        solve_pentadiagonal(n, m_pivots.data(), m_l1.data(), m_l2.data(), t);
+    }
+    solve_pentadiagonal3(n, m_pivots.data(), m_l1.data(), m_l2.data(), s.t.data(), s.t.data() + un,
+                         s.t.data() + 2 * un);
+    for (int c = 0; c < 3; ++c) {
+        const double* t = s.t.data() + c * un;
         double* pred = s.pred.data() + c * un;
         for (int i = 0; i < n; ++i) {
             pred[i] += t[i];

@@ -77,6 +77,7 @@ class FiberSolver {
         std::vector<double> seg;              ///< [3 x (N-1)] D* on the half-points
         std::vector<double> schur;            ///< [(N-1) x (N-1)] P, then its Cholesky factor
         std::vector<double> tension, correction, residual; ///< [N-1]
+        std::vector<double> inverse_diagonal;              ///< [N-1] 1 / diag of P's factor
         explicit Scratch(int n);
     };
     void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment);
