@@ -20,6 +20,7 @@
 #include "core/Error.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <string>
 
@@ -166,7 +167,7 @@ inline void solve_pentadiagonal3(int n, const double* D, const double* l1, const
 /// `inverse_diagonal` (n values, optional) receives 1 / L_jj for cholesky_solve.
 inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr) {
     for (int j = 0; j < n; ++j) {
-        const double* row_j = a + j * n;
+        const double* row_j = a + static_cast<std::ptrdiff_t>(j) * n;
         double diag = row_j[j];
         for (int k = 0; k < j; ++k) {
             diag -= row_j[k] * row_j[k];
@@ -178,7 +179,7 @@ inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr
         }
         int i = j + 1;
         for (; i + 3 < n; i += 4) {
-            double* r0 = a + i * n;
+            double* r0 = a + static_cast<std::ptrdiff_t>(i) * n;
             double* r1 = r0 + n;
             double* r2 = r1 + n;
             double* r3 = r2 + n;
@@ -196,7 +197,7 @@ inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr
             r3[j] = v3 / diag;
         }
         for (; i < n; ++i) {
-            double* r = a + i * n;
+            double* r = a + static_cast<std::ptrdiff_t>(i) * n;
             double v = r[j];
             for (int k = 0; k < j; ++k) {
                 v -= r[k] * row_j[k];
@@ -234,7 +235,7 @@ inline void cholesky_solve(int n, const double* l, double* x,
     for (int k = n - 1; k >= 0; --k) {
         divide(k);
         const double xk = x[k];
-        const double* row = l + k * n;
+        const double* row = l + static_cast<std::ptrdiff_t>(k) * n;
         for (int i = 0; i < k; ++i) {
             x[i] -= row[i] * xk;
         }
