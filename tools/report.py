@@ -105,6 +105,25 @@ def average(point, name):
     return entry["mean"], entry.get("stderr") or 0.0, bool(entry.get("drifting"))
 
 
+def series_mean(point, name, start, end, batches=5):
+    """(mean, stderr, False) of a timeseries.csv column over start <= strain <= end, the error
+    from the means of `batches` consecutive batches (each longer than the correlation time
+    when the window is long); None without rows."""
+    path = os.path.join(point["path"], "timeseries.csv")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f) if r.get(name) not in (None, "")]
+    values = [float(r[name]) for r in rows if start <= float(r["strain"]) <= end]
+    if len(values) < batches:
+        return None
+    size = len(values) // batches
+    means = [sum(values[i * size:(i + 1) * size]) / size for i in range(batches)]
+    mean = sum(values) / len(values)
+    spread = math.sqrt(sum((x - sum(means) / batches) ** 2 for x in means) / (batches - 1))
+    return mean, spread / math.sqrt(batches), False
+
+
 def read_reference(path):
     with open(path) as f:
         rows = [line for line in f if not line.startswith("#")]
@@ -1006,6 +1025,44 @@ class Report:
              "wall check", "core-h"], rows) if rows else "(no finished point yet)"
         self.friction_points = points
 
+    def box_size(self):
+        """The paper's box (full_size/phi010) beside the reduced box's point of the same case
+        (prediction/volume_fraction, AR 16, phi 0.10, Gamma 10), the reduced point's mean taken
+        over the same strain window from its time series, and the paper's power law there."""
+        v = self.values
+        full = self.study("full_size/phi010")
+        v["box.points"] = str(len(full))
+        rows = []
+        reduced = [p for p in self.study("prediction/volume_fraction")
+                   if param(p, "fibers.aspect_ratio") == 16
+                   and abs(param(p, "fibers.volume_fraction") - 0.10) < 1e-9]
+        k, m = self.power_law[0.1]
+        for p in full:
+            gamma = param(p, "contact.shear_rate")
+            start = param(p, "time.average_from")
+            end = param(p, "time.strain")
+            cells = param(p, "domain.cells")
+            rows.append(["%d x %d x %d" % tuple(cells), str(p["summary"]["fibers"]["count"]),
+                         "%s-%s" % (g(start), g(end)), with_error(average(p, "eta_r")),
+                         with_error(average(p, "eta_contact")),
+                         with_error(average(p, "mu_avg")),
+                         with_error(average(p, "contacts_per_fiber")),
+                         g(k * gamma ** -m), g(p["core_hours"], 2)])
+            for r in reduced:
+                if param(r, "contact.shear_rate") != gamma:
+                    continue
+                cells_r = param(r, "domain.cells")
+                rows.append(["%d x %d x %d" % tuple(cells_r),
+                             str(r["summary"]["fibers"]["count"]), "%s-%s" % (g(start), g(end))]
+                            + [with_error(series_mean(r, n, start, end))
+                               for n in ("eta_r", "eta_contact", "mu_avg",
+                                         "contacts_per_fiber")]
+                            + [g(k * gamma ** -m), g(r["core_hours"], 2)])
+        self.tables["box"] = markdown_table(
+            ["cells", "fibers", "strain window", "eta_r", "eta_contact", "mu_avg",
+             "contacts per fiber", "eta_r paper", "core-h"],
+            rows) if rows else "(no finished point yet)"
+
     # -----------------------------------------------------------------------------------------
     # The findings, computed
 
@@ -1227,6 +1284,7 @@ class Report:
         self.rigidity()
         self.friction()
         self.seeds()
+        self.box_size()
         self.findings()
         self.studies_status()
 

@@ -103,6 +103,26 @@ class Trend(unittest.TestCase):
         self.assertIsNone(report.trend(rising[:1], +1))
 
 
+class SeriesMean(unittest.TestCase):
+    def test_window_mean_and_batch_error(self):
+        # strain 0, 0.1, ..., 20: eta_r 5 before strain 10 (outside the window), then 1, 2,
+        # 3, 4, 5 for 20 rows each over the window 10-19.95 (100 rows: five batches of 20).
+        # The mean is 3, the error the batch means' standard error, sqrt(2.5 / 5).
+        with tempfile.TemporaryDirectory() as tmp:
+            rows = ["strain,eta_r"]
+            for i in range(201):
+                value = 5.0 if i < 100 else 1.0 + (i - 100) // 20
+                rows.append("%g,%g" % (i / 10, value))
+            with open(os.path.join(tmp, "timeseries.csv"), "w") as f:
+                f.write("\n".join(rows) + "\n")
+            point = {"path": tmp}
+            mean, err, _ = report.series_mean(point, "eta_r", 10.0, 19.95)
+            self.assertAlmostEqual(mean, 3.0, places=12)
+            self.assertAlmostEqual(err, math.sqrt(2.5 / 5), places=12)
+            self.assertIsNone(report.series_mean(point, "eta_r", 30.0, 40.0))
+            self.assertIsNone(report.series_mean(point, "mu_avg", 10.0, 20.0))
+
+
 class Studies(unittest.TestCase):
     @needs_fibershear
     def test_shear_rate_fits_recover_exact_power_laws(self):
