@@ -2,7 +2,7 @@
 /// \file FluidKernels.hpp
 /// Point kernels of the flow step on the staggered grid (docs/design.md section 3). Each takes
 /// pointers to the point (i, j, k) in each field and the fields' strides (x stride 1), so the
-/// driver's loops in NavierStokes.cpp stay vectorisable. Spacing dx in every direction.
+/// driver's loops in FractionalStep.cpp stay vectorisable. Spacing dx in every direction.
 ///
 /// Convection is the divergence form div(u u) of the paper's eq. NS, second order on the MAC
 /// grid: each flux is the product of two-point averages at the cell centre (normal flux) or

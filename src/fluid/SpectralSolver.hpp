@@ -9,26 +9,16 @@
 /// Laplacian.
 
 #include "fluid/Boundary.hpp"
+#include "fluid/SpectralKernels.hpp"
 #include "grid/Field.hpp"
 #include "grid/StaggeredGrid.hpp"
 
 #include <fftw3.h>
 
 #include <cstddef>
-#include <memory>
 #include <vector>
 
 namespace fibershear {
-
-/// Frees fftw_malloc'd memory.
-struct FftwDeleter {
-    void operator()(double* p) const { fftw_free(p); }
-};
-/// A SIMD-aligned array from fftw_malloc.
-using FftwBuffer = std::unique_ptr<double[], FftwDeleter>;
-
-/// Calls fftw_init_threads once per process (thread-safe); before any plan is made.
-void init_fftw_threads();
 
 /// The FFT-tridiagonal solver. Works on "plane" buffers laid out [p][k][i] (x fastest, then z,
 /// then the y plane p), p = j for the centre kinds and p = j - 1 for DirichletFace; each x row
@@ -38,7 +28,9 @@ void init_fftw_threads();
 /// plane by plane in the solver's own OpenMP loop over omp_get_max_threads() (at construction)
 /// threads, so results do not depend on the thread count; solve_in_place() allocates nothing.
 /// Not to be called from inside a parallel region.
-class SpectralSolver {
+/// planes(), row_length(), wall_rhs_coefficient() and the eigenvalues: SpectralGrid
+/// (fluid/SpectralKernels.hpp).
+class SpectralSolver : public SpectralGrid {
   public:
     /// grid: ny >= 2. fftw_flags: FFTW planner flags (FFTW_ESTIMATE gives deterministic plans).
     explicit SpectralSolver(const StaggeredGrid& grid, unsigned fftw_flags = FFTW_ESTIMATE);
@@ -46,14 +38,10 @@ class SpectralSolver {
     SpectralSolver(const SpectralSolver&) = delete;
     SpectralSolver& operator=(const SpectralSolver&) = delete;
 
-    /// Number of y planes of the unknowns of `kind` (ny, or ny - 1 for DirichletFace).
-    int planes(BoundaryKind kind) const;
     /// Doubles in a plane buffer of `kind`: planes(kind) * nz * row_length().
     std::size_t buffer_size(BoundaryKind kind) const;
     /// A new aligned plane buffer for `kind` (call outside the time loop).
     FftwBuffer make_buffer(BoundaryKind kind) const;
-    /// Doubles per x row of a plane buffer: 2 (nx/2 + 1).
-    int row_length() const { return m_row; }
     /// Index of (i, p, k) in a plane buffer.
     std::size_t plane_index(int i, int p, int k) const {
         return (static_cast<std::size_t>(p) * m_nz + k) * m_row + i;
@@ -66,10 +54,6 @@ class SpectralSolver {
     /// have zero sum (to round-off).
     void solve_in_place(BoundaryKind kind, double a, double b, double* buffer);
 
-    /// The coefficient k such that a wall value g adds k * g to the rhs of the first (last)
-    /// plane: 2 b / dx^2 for DirichletGhost, b / dx^2 for DirichletFace, 0 for NeumannCenter.
-    double wall_rhs_coefficient(BoundaryKind kind, double b) const;
-
     /// Convenience for tests and set-up: solves (a I - b Lap) phi = rhs with the walls at
     /// g_bottom, g_top (DirichletGhost: the value at the wall; DirichletFace: phi at j = 0, ny;
     /// ignored for NeumannCenter). Reads rhs at the unknowns, writes phi at the unknowns, the
@@ -78,20 +62,7 @@ class SpectralSolver {
     void solve(BoundaryKind kind, double a, double b, const Field<Loc>& rhs, Field<Loc>& phi,
                double g_bottom = 0.0, double g_top = 0.0);
 
-    /// Modified wavenumbers (eigenvalues of the periodic second difference), 1/L^2:
-    /// -(4/dx^2) sin^2(pi m / n) for the DFT index m (frequency min(m, n - m)) in x (nx values)
-    /// and z (nz values).
-    const std::vector<double>& eigenvalues_x() const { return m_lambda_x; }
-    const std::vector<double>& eigenvalues_z() const { return m_lambda_z; }
-
   private:
-    int m_nx;
-    int m_row; ///< 2 (nx/2 + 1)
-    int m_ny;
-    int m_nz;
-    double m_dx;
-    std::vector<double> m_lambda_x;
-    std::vector<double> m_lambda_z;
     fftw_plan m_forward = nullptr;     ///< r2c of one x-z plane, in place
     fftw_plan m_backward = nullptr;    ///< c2r of one x-z plane, in place
     std::vector<double> m_lambda_slot; ///< lambda_x of each slot of a mode-space row
