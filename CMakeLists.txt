@@ -62,6 +62,26 @@ fibershear_module(analysis fibershear_io)
 fibershear_module(simulation fibershear_fluid fibershear_coupling fibershear_interactions
                   fibershear_rheology fibershear_io)
 
+# The MPI parts (src/parallel, docs/scaling.md): AUTO builds them when MPI is found, ON
+# requires MPI, OFF leaves them out. Only this module includes mpi.h; fibershear_lib and the
+# command do not link it.
+set(FIBERSHEAR_MPI AUTO CACHE STRING "Build the MPI parts (src/parallel): AUTO, ON or OFF")
+set_property(CACHE FIBERSHEAR_MPI PROPERTY STRINGS AUTO ON OFF)
+string(TOUPPER "${FIBERSHEAR_MPI}" fibershear_mpi_mode)
+if(fibershear_mpi_mode STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX)
+elseif(FIBERSHEAR_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND AND (fibershear_mpi_mode STREQUAL "AUTO" OR FIBERSHEAR_MPI))
+  fibershear_module(parallel fibershear_fluid MPI::MPI_CXX)
+  # The C API only: leave out the deprecated C++ bindings' headers.
+  target_compile_definitions(fibershear_parallel PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  message(STATUS "fibershear: building the MPI parts (src/parallel)")
+else()
+  message(STATUS "fibershear: not building the MPI parts (FIBERSHEAR_MPI=${FIBERSHEAR_MPI})")
+endif()
+
 # libfibershear: the whole library.
 add_library(fibershear_lib INTERFACE)
 target_link_libraries(fibershear_lib INTERFACE fibershear_simulation fibershear_analysis)
@@ -70,6 +90,13 @@ add_library(fibershear::lib ALIAS fibershear_lib)
 file(GLOB_RECURSE app_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.cpp)
 add_executable(fibershear ${app_sources})
 target_link_libraries(fibershear PRIVATE fibershear_lib CLI11::CLI11 fibershear_warnings)
+
+# `cmake --install BUILD --prefix PREFIX`: the command under PREFIX/bin, the documentation and
+# the example cases under PREFIX/share/doc/fibershear (docs/scaling.md, "Building on a cluster").
+include(GNUInstallDirs)
+install(TARGETS fibershear RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs examples DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(FIBERSHEAR_TESTS)
   enable_testing()

@@ -9,7 +9,7 @@
 PACKAGES := g++ cmake ninja-build pkg-config libfftw3-dev libtomlplusplus-dev libcli11-dev \
             libhdf5-dev nlohmann-json3-dev libgsl-dev libgtest-dev libgmock-dev \
             libbenchmark-dev gnuplot-nox clang-14 libclang-rt-14-dev clang-format-14 clang-tidy-14 \
-            python3-vtk9 python3-h5py
+            python3-vtk9 python3-h5py libopenmpi-dev openmpi-bin
 JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUN_DIR ?= runs/default-$(shell date +%Y%m%d-%H%M%S)

@@ -9,7 +9,8 @@ foreach(source IN LISTS test_sources)
   get_filename_component(module ${source} DIRECTORY)
   get_filename_component(module ${module} NAME)
   get_filename_component(stem ${source} NAME_WE)
-  if(module STREQUAL "support")
+  # tests/parallel/ runs under mpiexec: registered below, when the MPI parts are built.
+  if(module STREQUAL "support" OR module STREQUAL "parallel")
     continue()
   endif()
   string(REGEX MATCH "^(unit|validation_long|validation|regression)_" prefix ${stem})
@@ -40,6 +41,50 @@ foreach(source IN LISTS test_sources)
   endif()
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The MPI tests (tests/parallel/unit_*.cpp, only with the MPI parts): each has its own main
+# (MPI_Init, rank 0 prints, a failure on any rank fails every rank) and runs under mpiexec on
+# 1, 2 and 3 ranks (3 to split both nz and nx/2 + 1 unevenly).
+if(TARGET fibershear_parallel)
+  # Open MPI's mpiexec refuses more ranks than cores, and root, without these flags.
+  set(mpiexec_flags "")
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE mpiexec_version
+                  ERROR_QUIET)
+  if(mpiexec_version MATCHES "OpenRTE|Open MPI|open-mpi")
+    set(mpiexec_flags --oversubscribe --allow-run-as-root)
+  endif()
+  set(mpi_test_environment "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  if(FIBERSHEAR_SANITIZE)
+    # Open MPI leaks its unloaded plugins' allocations at MPI_Finalize, with stacks that no
+    # suppression can name: leak checking off for these tests only (ASan's other checks stay).
+    string(APPEND mpi_test_environment ";ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  file(GLOB parallel_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/parallel/*.cpp)
+  foreach(source IN LISTS parallel_sources)
+    get_filename_component(stem ${source} NAME_WE)
+    if(NOT stem MATCHES "^unit_")
+      message(FATAL_ERROR "test file ${source} must start with unit_")
+    endif()
+    set(target test_parallel_${stem})
+    add_executable(${target} ${source})
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${target} PRIVATE fibershear_parallel GTest::gtest fibershear_warnings)
+    foreach(ranks 1 2 3)
+      add_test(NAME parallel.${stem}.np${ranks}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${mpiexec_flags}
+                       ${MPIEXEC_PREFLAGS} $<TARGET_FILE:${target}> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(parallel.${stem}.np${ranks} PROPERTIES LABELS unit
+                           PROCESSORS ${ranks} TIMEOUT 300
+                           ENVIRONMENT "${mpi_test_environment}")
+    endforeach()
+  endforeach()
+endif()
+
+# `cmake --install` into a fresh prefix gives a command that runs from there.
+add_test(NAME app.install
+         COMMAND sh -c "rm -rf install-test && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix install-test > install-test.log && install-test/${CMAKE_INSTALL_BINDIR}/fibershear --version && test -f install-test/${CMAKE_INSTALL_DOCDIR}/docs/input.md"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(app.install PROPERTIES LABELS unit)
 
 # The report generator (tools/report.py, standard library only): its fits on synthetic
 # results, and a run over the committed results/ that must fill docs/reproduction.in.md. The
