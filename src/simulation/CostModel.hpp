@@ -19,8 +19,8 @@ namespace fibershear {
 /// The model's constants, seconds per step and per item on one thread.
 struct CostConstants {
     double per_cell = 50e-9;              ///< flow step and the spreading's field passes
-    double per_point_implicit = 412e-9;   ///< fiber solve, interpolation, spreading twice
-    double per_point_explicit = 456e-9;   ///< interpolation with rotation, one spread with rotlets
+    double per_point_implicit = 380e-9;   ///< fiber solve, interpolation, spreading twice
+    double per_point_explicit = 424e-9;   ///< interpolation with rotation, one spread with rotlets
     double per_segment_per_phi = 1.28e-6; ///< interactions: 128 ns per segment at phi = 0.10
     double thread_exponent = 0.63;        ///< wall time / T^exponent on T threads
 };
