@@ -105,6 +105,18 @@ def average(point, name):
     return entry["mean"], entry.get("stderr") or 0.0, bool(entry.get("drifting"))
 
 
+def largest_distance(a, b, names):
+    """(distance, name): the largest |difference| between two points' averages over `names`,
+    in combined standard errors; None when no name has both."""
+    ratios = []
+    for n in names:
+        x, y = average(a, n), average(b, n)
+        if x and y:
+            err = math.hypot(x[1], y[1])
+            ratios.append((abs(x[0] - y[0]) / err if err > 0 else math.inf, n))
+    return max(ratios) if ratios else None
+
+
 def series_mean(point, name, start, end, batches=5):
     """(mean, stderr, False) of a timeseries.csv column over start <= strain <= end, the error
     from the means of `batches` consecutive batches (each longer than the correlation time
@@ -640,13 +652,7 @@ class Report:
             worst = None
             if i > 0 and abs(param(points[i - 1], "time.dt") - dt / 2) < 1e-12 * dt:
                 half = points[i - 1]
-                ratios = []
-                for n in compared:
-                    a, b = average(p, n), average(half, n)
-                    if a and b:
-                        err = math.hypot(a[1], b[1])
-                        ratios.append((abs(a[0] - b[0]) / err if err > 0 else math.inf, n))
-                worst = max(ratios) if ratios else None
+                worst = largest_distance(p, half, compared)
                 agree[dt] = worst is not None and worst[0] <= 2.0
                 overlap, overlap_half = average(p, "max_overlap"), average(half, "max_overlap")
                 change[dt] = (overlap[0] / overlap_half[0] - 1 if overlap and overlap_half
@@ -709,13 +715,7 @@ class Report:
         for p in ([ref] if ref else []) + points:
             worst = None
             if p is not ref and ref is not None:
-                ratios = []
-                for n in compared:
-                    a, b = average(p, n), average(ref, n)
-                    if a and b:
-                        err = math.hypot(a[1], b[1])
-                        ratios.append((abs(a[0] - b[0]) / err if err > 0 else math.inf, n))
-                worst = max(ratios) if ratios else None
+                worst = largest_distance(p, ref, compared)
             overlap = average(p, "max_overlap")
             rows.append([g(param(p, "contact.stiffness")), g(param(p, "time.dt"))] +
                         [with_error(average(p, n)) for n in compared] +
