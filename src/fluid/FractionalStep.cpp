@@ -33,12 +33,16 @@ void momentum_row(int nx, const MomentumCoefficients& m, const double* u, const 
                   const double* w, const FieldStrides& s, const double* own, long own_j, long own_k,
                   const double* pressure, long pressure_back, const double* force, double lift,
                   double* history, double* rhs) {
+    // The coefficients as locals: the stores to rhs and history (doubles) could otherwise
+    // alias the struct's doubles and force their reloads on every face.
+    const double alpha = m.alpha, beta = m.beta, dt = m.dt, c = m.diffusion_dx2;
+    const double inv_dx = m.inv_dx, q = m.quarter_inv_dx;
 #pragma omp simd
     for (int i = 0; i < nx; ++i) {
-        const double nn = Convection(u + i, v + i, w + i, s, m.quarter_inv_dx);
-        const double grad_p = (pressure[i] - pressure[i - pressure_back]) * m.inv_dx;
-        double r = momentum_rhs(own[i], nn, history[i], m.alpha, m.beta, grad_p, force[i], m.dt,
-                                m.diffusion_dx2, laplacian_dx2(own + i, own_j, own_k));
+        const double nn = Convection(u + i, v + i, w + i, s, q);
+        const double grad_p = (pressure[i] - pressure[i - pressure_back]) * inv_dx;
+        double r = momentum_rhs(own[i], nn, history[i], alpha, beta, grad_p, force[i], dt, c,
+                                laplacian_dx2(own + i, own_j, own_k));
         if constexpr (Lifted) {
             r += lift;
         }
