@@ -86,7 +86,7 @@ def core_hours(point_dir, summary):
 
 # Keys added after a point may have run: an older build's summary lacks them, and its run
 # had their default.
-ADDED_KEY_DEFAULTS = {"contact.load_scale": 1.0}
+ADDED_KEY_DEFAULTS = {"contact.load_scale": 1.0, "coupling.substeps": 1}
 
 
 def param(point, dotted):
@@ -782,6 +782,67 @@ class Report:
             rows) if points else "(no finished point yet)"
         v["stiffness.verdict"] = " ".join(verdicts) if verdicts else (
             "Not yet determined (%d finished points)." % len(points))
+
+    def substeps(self):
+        """Fiber sub-steps (timestep/substeps_warm at phi 0.10, timestep/substeps_warm_phi015 at
+        phi 0.15): each (dt, m) beside its study's own (1e-4, 1) point from the same warm start,
+        the largest distance over the quantities the dt study compares in combined standard
+        errors, and the core-seconds per strain unit of each run (its log's time in all over
+        its strain; the runs shared the machine with others, so the cost ratios are a guide;
+        docs/performance.md gives a quiet A/B)."""
+        v = self.values
+        compared = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg"]
+        verdicts, counted, hours = [], 0, 0.0
+        for name, phi in (("timestep/substeps_warm", "0.10"),
+                          ("timestep/substeps_warm_phi015", "0.15")):
+            points = sorted(self.study(name), key=lambda p: param(p, "time.dt"))
+            counted += len(points)
+            hours += sum(p["core_hours"] for p in points)
+            refs = [p for p in points if param(p, "coupling.substeps") == 1]
+            ref = refs[0] if refs else None
+            rows = []
+            for p in points:
+                m = param(p, "coupling.substeps")
+                strain = param(p, "time.strain")
+                per_strain = 3600.0 * p["core_hours"] / strain if strain else None
+                worst = None if p is ref or ref is None else largest_distance(p, ref, compared)
+                ref_cost = 3600.0 * ref["core_hours"] / param(ref, "time.strain") if ref else None
+                rows.append([g(param(p, "time.dt")), str(m)] +
+                            [with_error(average(p, n)) for n in compared] +
+                            [with_error(average(p, "max_overlap")), g(no_slip_residual(p)),
+                             "reference" if p is ref else
+                             "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
+                             g(per_strain, 3) if per_strain else "-",
+                             g(ref_cost / per_strain, 2) if ref_cost and per_strain else "-"])
+                if worst is not None:
+                    e, e_ref = average(p, "eta_r"), average(ref, "eta_r")
+                    c, c_ref = average(p, "eta_contact"), average(ref, "eta_contact")
+                    verdicts.append(
+                        "At phi %s, dt = %s in %d sub-steps %s dt = 1e-4 (largest distance %s "
+                        "standard errors, in %s; eta_r %s %%, contact part %s %%)." % (
+                            phi, g(param(p, "time.dt")), m,
+                            "agrees within two standard errors with" if worst[0] <= 2.0
+                            else "differs by more than two standard errors from",
+                            g(worst[0], 2), worst[1],
+                            "%+.1f" % (100 * (e[0] / e_ref[0] - 1)) if e and e_ref else "-",
+                            "%+.1f" % (100 * (c[0] / c_ref[0] - 1)) if c and c_ref else "-"))
+            for p, strain, diagnosis in self.stopped_points(name):
+                rows.append([g(param(p, "time.dt")), str(param(p, "coupling.substeps")),
+                             "stopped at strain %s: %s" % (g(strain), diagnosis)] +
+                            [""] * (len(compared) + 4))
+                verdicts.append("At phi %s, dt = %s in %d sub-steps stopped on an instability "
+                                "at strain %s." % (phi, g(param(p, "time.dt")),
+                                                   param(p, "coupling.substeps"), g(strain)))
+            key = "substeps" if phi == "0.10" else "substeps_phi015"
+            self.tables[key] = markdown_table(
+                ["dt", "sub-steps", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber",
+                 "mu_avg", "max overlap / d", "no-slip residual rms",
+                 "largest |difference| from dt 1e-4 in standard errors",
+                 "core-s per strain", "speed-up"], rows) if rows else "(no finished point yet)"
+        v["substeps.points"] = str(counted)
+        v["substeps.core_hours"] = g(hours, 2)
+        v["substeps.verdict"] = " ".join(verdicts) if verdicts else (
+            "Not yet determined (%d finished points)." % counted)
 
     def stopped_points(self, name):
         """The points of a stored sweep that stopped on an instability: [(point, strain,
@@ -1544,6 +1605,7 @@ class Report:
         self.explicit()
         self.time_step()
         self.stiffness()
+        self.substeps()
         self.shear_rate()
         self.volume_fraction()
         self.roughness()

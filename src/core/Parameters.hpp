@@ -192,6 +192,9 @@ struct OutputParams {
 /// [coupling]: how the fibers and the fluid exchange forces.
 struct CouplingParams {
     CouplingScheme scheme = CouplingScheme::implicit;
+    /// Fiber sub-steps per flow step (implicit scheme): the fiber solve and the interactions
+    /// advance by time.dt / substeps against the step's predicted flow (docs/fibers.md).
+    int substeps = 1;
 
     bool operator==(const CouplingParams&) const = default;
 };

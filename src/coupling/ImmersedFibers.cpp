@@ -70,13 +70,18 @@ FiberSolver make_solver(const FiberParams& params, double reynolds, double dt,
 
 ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
                                const FiberParams& params, double reynolds, double dt,
-                               CouplingScheme scheme)
-    : m_grid(grid), m_fibers(fibers), m_dt(dt), m_scheme(scheme),
+                               CouplingScheme scheme, int substeps)
+    : m_grid(grid), m_fibers(fibers), m_dt(dt), m_scheme(scheme), m_substeps(substeps),
       m_fluid_mass(scheme == CouplingScheme::implicit
                        ? fluid_mass_per_point(params.points, params.segment_length(), grid.dx(),
                                               params.section())
                        : std::vector<double>{}),
-      m_solver(make_solver(params, reynolds, dt, scheme, m_fluid_mass)), m_spreader(grid) {
+      m_solver(make_solver(params, reynolds, dt / std::max(substeps, 1), scheme, m_fluid_mass)),
+      m_spreader(grid) {
+    if (substeps < 1 || (substeps > 1 && scheme != CouplingScheme::implicit)) {
+        throw std::invalid_argument(
+            "ImmersedFibers: substeps must be >= 1, and 1 with the explicit scheme");
+    }
     // The implicit scheme's rod rotation (thickness_correction): Jeffery's lambda for Cox's
     // equivalent aspect ratio of the fiber.
     if (scheme == CouplingScheme::implicit && params.rotational_coupling > 0.0) {
@@ -262,9 +267,13 @@ double ImmersedFibers::solve_against(const PredictionView& prediction) {
 
     // The fiber solve moves the points to X^(n+1); the increments go to the fluid at X^n,
     // where the stencils were located (previous_position is X^n, bit for bit).
-    m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
+    if (m_substeps == 1) {
+        m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
+        m_timers.fiber_solve += omp_get_wtime() - t1;
+    } else {
+        solve_in_substeps();
+    }
     const double t2 = omp_get_wtime();
-    m_timers.fiber_solve += t2 - t1;
 
     const long n = static_cast<long>(f.total_points());
     double fx = 0.0, fy = 0.0, fz = 0.0;
@@ -278,6 +287,57 @@ double ImmersedFibers::solve_against(const PredictionView& prediction) {
     }
     m_net_force = {fx, fy, fz};
     return t2;
+}
+
+void ImmersedFibers::solve_in_substeps() {
+    if (!m_substep_interactions) {
+        throw std::logic_error("ImmersedFibers: sub-steps without set_substep_interactions");
+    }
+    FiberSet& f = m_fibers;
+    const std::size_t n = f.total_points();
+    if (m_step_start.x.size() != n) {
+        m_step_start.resize(n);
+        m_lump_velocity.resize(n);
+        m_substep_increment.resize(n);
+        m_force_increment.resize(n);
+    }
+    const long count = static_cast<long>(n);
+    // Each point's local fluid starts at the (rod-rotated) prediction J u* and takes up each
+    // sub-step's increment: its velocity after a sub-step is the point's, (X^(s+1) - X^s) / dt_s
+    // (FiberSolver::step_massless). The fluid receives the mean increment over the step.
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        m_step_start.set(p, f.position.get(p));
+        m_lump_velocity.set(p, f.fluid_velocity.get(p));
+        m_force_increment.set(p, Vec3{});
+    }
+    const double sub_dt = m_solver.dt();
+    for (int s = 0; s < m_substeps; ++s) {
+        if (s > 0) {
+            m_substep_interactions(sub_dt, m_lump_velocity);
+        }
+        const double t0 = omp_get_wtime();
+        m_solver.step_massless(f, m_lump_velocity, m_substep_increment);
+#pragma omp parallel for schedule(static)
+        for (long q = 0; q < count; ++q) {
+            const std::size_t p = static_cast<std::size_t>(q);
+            m_force_increment.add(p, m_substep_increment.get(p));
+            m_lump_velocity.set(p, f.velocity.get(p));
+        }
+        m_timers.fiber_solve += omp_get_wtime() - t0;
+    }
+    const double t0 = omp_get_wtime();
+    const double inv_m = 1.0 / m_substeps;
+    const double inv_dt = 1.0 / m_dt;
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < count; ++q) {
+        const std::size_t p = static_cast<std::size_t>(q);
+        m_force_increment.set(p, inv_m * m_force_increment.get(p));
+        f.previous_position.set(p, m_step_start.get(p));
+        f.velocity.set(p, inv_dt * (f.position.get(p) - m_step_start.get(p)));
+    }
+    m_timers.fiber_solve += omp_get_wtime() - t0;
 }
 
 void ImmersedFibers::thickness_correction() {

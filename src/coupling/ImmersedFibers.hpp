@@ -28,6 +28,7 @@
 #include "grid/Field.hpp"
 #include "grid/StaggeredGrid.hpp"
 
+#include <functional>
 #include <vector>
 
 namespace fibershear {
@@ -50,8 +51,22 @@ class ImmersedFibers {
     /// reynolds Re and dt as the flow solver's. B = B~ / ((pi/4) r_p^2 Re).
     /// scheme: CouplingScheme::explicit_ (the seed's, advance()) or
     /// CouplingScheme::implicit (spread_prediction_force() and correct()).
+    /// substeps (implicit scheme only, >= 1): the fiber solve of correct() runs as that many
+    /// sub-steps of dt / substeps against the same prediction, the interactions evaluated
+    /// again before each but the first (set_substep_interactions; docs/fibers.md,
+    /// "Sub-steps of the fibers").
     ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
-                   double reynolds, double dt, CouplingScheme scheme = CouplingScheme::explicit_);
+                   double reynolds, double dt, CouplingScheme scheme = CouplingScheme::explicit_,
+                   int substeps = 1);
+
+    /// What runs before each fiber sub-step but the first: recompute fibers.interaction_force
+    /// at the current positions for a sub-step of `dt`, with `predicted` the points' velocity
+    /// at the sub-step's start (for the implicit lubrication). Needed when substeps > 1.
+    using SubstepInteractions = std::function<void(double dt, const PointArrays& predicted)>;
+    void set_substep_interactions(SubstepInteractions interactions) {
+        m_substep_interactions = std::move(interactions);
+    }
+    int substeps() const { return m_substeps; }
 
     /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
     /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).
@@ -121,11 +136,20 @@ class ImmersedFibers {
     /// correct() up to the increment's spread: interpolation, rod rotation, fiber solve, the
     /// new coupling force. Returns the wall time at which the solve ended.
     double solve_against(const PredictionView& prediction);
+    /// The fiber solve of one flow step as m_substeps sub-steps (docs/fibers.md, "Sub-steps of
+    /// the fibers"): the local fluid mass carried from one to the next, the mean increment
+    /// into m_force_increment, previous_position back to X^n and velocity the step's mean.
+    void solve_in_substeps();
 
     StaggeredGrid m_grid;
     FiberSet& m_fibers;
     double m_dt;
     CouplingScheme m_scheme;
+    int m_substeps = 1;
+    SubstepInteractions m_substep_interactions;
+    PointArrays m_step_start;         ///< sub-steps: X^n
+    PointArrays m_lump_velocity;      ///< sub-steps: the local fluid's velocity at the points
+    PointArrays m_substep_increment;  ///< sub-steps: dF of one sub-step
     std::vector<double> m_fluid_mass; ///< implicit: local fluid mass per point (fiber units)
     FiberSolver m_solver;
     PointArrays m_force_increment;      ///< implicit: dF of the step, per unit fiber mass

@@ -570,6 +570,21 @@ std::vector<KeySpec> make_key_specs() {
     keys.push_back(choice_key<coupling, &CouplingParams::scheme>(
         "coupling.scheme", "fiber-fluid coupling: converged no-slip (implicit), or the seed "
                            "paper's direct forcing F = (U - U_ib)/dt, whose loads depend on dt"));
+    KeySpec substeps{"coupling.substeps", "-",
+                     "an integer in [1, 16]; above 1 only with coupling.scheme = \"implicit\"",
+                     "fiber sub-steps per flow step, each with its own interactions (the "
+                     "contacts' time step is time.dt / substeps)"};
+    substeps.read = [](const TableReader& r, std::string_view leaf, Parameters& p) {
+        r.integer(leaf, p.coupling.substeps);
+    };
+    substeps.write = [](const Parameters& p) { return std::to_string(p.coupling.substeps); };
+    substeps.check = [](const Parameters& p) -> std::optional<std::string> {
+        const int m = p.coupling.substeps;
+        const bool ok =
+            m >= 1 && m <= 16 && (m == 1 || p.coupling.scheme == CouplingScheme::implicit);
+        return ok ? std::nullopt : std::optional(std::to_string(m));
+    };
+    keys.push_back(substeps);
 
     keys.push_back(real_key<walls, &WallParams::strength, non_negative>(
         "walls.strength", "eta gamma_dot L^3", ">= 0", "Morse wall repulsion strength D_e"));

@@ -21,8 +21,10 @@ CostEstimate estimate_cost(const Parameters& p, const CostConstants& k) {
     const double per_point =
         p.coupling.scheme == CouplingScheme::implicit ? k.per_point_implicit : k.per_point_explicit;
     CostEstimate e;
-    e.seconds_per_step =
-        k.per_cell * cells + per_point * points + k.per_segment_per_phi * phi * segments;
+    const double substeps = p.coupling.substeps;
+    e.seconds_per_step = k.per_cell * cells + per_point * points +
+                         (substeps - 1.0) * k.per_point_substep * points +
+                         substeps * k.per_segment_per_phi * phi * segments;
     e.seconds_per_strain = e.seconds_per_step / p.time.dt;
     e.core_seconds = e.seconds_per_strain * p.time.strain;
     return e;

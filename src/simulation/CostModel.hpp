@@ -18,9 +18,12 @@ namespace fibershear {
 
 /// The model's constants, seconds per step and per item on one thread.
 struct CostConstants {
-    double per_cell = 50e-9;              ///< flow step and the spreading's field passes
-    double per_point_implicit = 380e-9;   ///< fiber solve, interpolation, spreading twice
-    double per_point_explicit = 424e-9;   ///< interpolation with rotation, one spread with rotlets
+    double per_cell = 50e-9;            ///< flow step and the spreading's field passes
+    double per_point_implicit = 380e-9; ///< fiber solve, interpolation, spreading twice
+    double per_point_explicit = 424e-9; ///< interpolation with rotation, one spread with rotlets
+    /// Each fiber sub-step beyond the first (coupling.substeps): a fiber solve and the
+    /// sub-step's bookkeeping (its interactions are counted per segment as well).
+    double per_point_substep = 120e-9;
     double per_segment_per_phi = 1.28e-6; ///< interactions: 128 ns per segment at phi = 0.10
     double thread_exponent = 0.63;        ///< wall time / T^exponent on T threads
 };
@@ -35,8 +38,8 @@ struct CostEstimate {
 };
 
 /// The estimate for a validated case: cells, fiber points and segments from the parameters
-/// (the fiber count that placement aims at), the coupling scheme, and time.strain / time.dt
-/// steps.
+/// (the fiber count that placement aims at), the coupling scheme and its sub-steps (each a
+/// fiber solve and the interactions again), and time.strain / time.dt steps.
 CostEstimate estimate_cost(const Parameters& params, const CostConstants& k = {});
 
 } // namespace fibershear

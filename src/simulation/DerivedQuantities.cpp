@@ -17,7 +17,9 @@ namespace fibershear {
 namespace {
 
 std::string show(const std::array<double, 3>& v) {
-    return "[" + format_real(v[0]) + ", " + format_real(v[1]) + ", " + format_real(v[2]) + "]";
+    std::ostringstream os;
+    os << '[' << format_real(v[0]) << ", " << format_real(v[1]) << ", " << format_real(v[2]) << ']';
+    return os.str();
 }
 
 std::string show(const std::array<int, 3>& v) {
@@ -40,9 +42,12 @@ std::vector<std::string> case_warnings(const Parameters& p) {
     std::vector<std::string> out;
     if (requested_fiber_count(p) > 0 &&
         p.contact.stiffness_law == ContactStiffness::rate_independent &&
-        p.time.dt > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
-        out.push_back("time.dt = " + format_real(p.time.dt) +
-                      " is above the largest step validated for contact.stiffness = " +
+        p.time.dt / p.coupling.substeps > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
+        const std::string step =
+            p.coupling.substeps == 1
+                ? "time.dt = " + format_real(p.time.dt)
+                : "time.dt / coupling.substeps = " + format_real(p.time.dt / p.coupling.substeps);
+        out.push_back(step + " is above the largest step validated for contact.stiffness = " +
                       format_real(p.contact.stiffness) +
                       " and contact.roughness = " + format_real(p.contact.roughness) + ", " +
                       format_real(validated_contact_dt(p.contact)) +

@@ -46,7 +46,7 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
       // more than d/4 (docs/interactions.md), bitwise the same forces as a rebuild every step.
       m_interactions(params, {grid.lx(), grid.ly(), grid.lz()}, 0.5 * params.fibers.diameter()),
       m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt,
-                 params.coupling.scheme) {
+                 params.coupling.scheme, params.coupling.substeps) {
     if (params.coupling.scheme == CouplingScheme::implicit) {
         // The massless fibers answer a force within a step with the local fluid mass.
         std::vector<double> mass = m_immersed.local_fluid_mass();
@@ -54,6 +54,15 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Plac
             m *= params.fibers.segment_length();
         }
         m_interactions.set_point_mass(std::move(mass));
+        // Sub-steps of the fibers: the interactions again before each but the first, at the
+        // sub-step's positions, with the local fluid's velocity there as the lubrication's
+        // prediction.
+        m_immersed.set_substep_interactions([this](double dt, const PointArrays& predicted) {
+            const double start = omp_get_wtime();
+            m_fibers.interaction_force.fill(0.0);
+            m_interactions.compute(m_fibers, dt, &predicted);
+            m_timers.interactions += omp_get_wtime() - start;
+        });
     }
     m_scales.reynolds = params.flow.reynolds;
     m_scales.section = params.fibers.section();
@@ -72,7 +81,8 @@ void Suspension::interact() {
     //    at the last sub-step): the coupling relaxes each point to it within the step.
     const double start = omp_get_wtime();
     m_fibers.interaction_force.fill(0.0);
-    m_interactions.compute(m_fibers, m_params.time.dt, &m_fibers.fluid_velocity);
+    m_interactions.compute(m_fibers, m_params.time.dt / m_immersed.substeps(),
+                           &m_fibers.fluid_velocity);
     m_timers.interactions += omp_get_wtime() - start;
 }
 

@@ -209,8 +209,8 @@ struct ImplicitCase {
     VectorField body_force{grid};
     ImmersedFibers immersed;
 
-    explicit ImplicitCase(double beta)
-        : immersed(grid, fibers, params(beta), 0.1, 1e-4, CouplingScheme::implicit) {
+    explicit ImplicitCase(double beta, int substeps = 1, double dt = 1e-4)
+        : immersed(grid, fibers, params(beta), 0.1, dt, CouplingScheme::implicit, substeps) {
         const double c = std::sqrt(0.5);
         test::place_arc(fibers, 0, {1.0, 1.0, 1.0}, {c, c, 0.0}, {-c, c, 0.0}, 1.5);
         test::place_arc(fibers, 1, {0.1, 1.4, 0.3}, {0.8, 0.0, 0.6}, {0.0, 1.0, 0.0}, 2.0);
@@ -314,4 +314,80 @@ TEST(ImmersedFibers, ImplicitResultsDoNotDependOnTheThreadCount) {
         ASSERT_EQ(target_one.y.data()[q], target_three.y.data()[q]);
         ASSERT_EQ(target_one.z.data()[q], target_three.z.data()[q]);
     }
+}
+
+TEST(ImmersedFibers, SubStepsGiveTheFluidTheMeanOfTheirForces) {
+    // With m sub-steps the fibers are solved m times per flow step against the same
+    // prediction, the interaction forces recomputed before each sub-step but the first (here
+    // springs pulling fiber 0's points toward a fixed point, so that the force changes as they
+    // move). Massless fibers pass on what acts on them (tension and bending telescope): the
+    // fluid receives sum w F^n = the mean over the sub-steps of sum w F^f, to round-off. The
+    // step ends with previous_position at X^n, bit for bit (the increments go to the fluid
+    // there), and the velocity the step's mean, (X^(n+1) - X^n) / dt.
+    const int m = 4;
+    const double dt = 4e-4;
+    ImplicitCase c(0.5, m, dt);
+    FiberSet& f = c.fibers;
+    const std::vector<double>& w = c.immersed.point_weights();
+    const Vec3 anchor{1.2, 1.1, 0.9};
+    const double stiffness = 2e4;
+    auto pull = [&] {
+        f.interaction_force.fill(0.0);
+        Vec3 total;
+        for (int k = 0; k < f.points_per_fiber(); ++k) {
+            const std::size_t q = f.index(0, k);
+            const Vec3 force = stiffness * (anchor - f.position.get(q));
+            f.interaction_force.set(q, force);
+            total += w[q] * force;
+        }
+        return total;
+    };
+    int calls = 0;
+    double sub_dt = 0.0;
+    Vec3 applied;
+    c.immersed.set_substep_interactions([&](double step, const PointArrays& predicted) {
+        ++calls;
+        sub_dt = step;
+        EXPECT_EQ(predicted.x.size(), f.total_points());
+        applied += pull();
+    });
+    VectorField target(grid);
+    Vec3 first_only;
+    for (int step = 0; step < 10; ++step) {
+        test::fill_velocity(grid, target, shear);
+        const PointArrays start = f.position;
+        calls = 0;
+        applied = pull(); // the step's interactions at X^n
+        first_only = applied;
+        c.immersed.spread_prediction_force(c.body_force);
+        c.immersed.correct(PredictionTarget(target), dt);
+        EXPECT_EQ(calls, m - 1);
+        EXPECT_EQ(sub_dt, dt / m);
+        const Vec3 mean = applied / m;
+        const double scale = 1e-10 * norm(mean);
+        EXPECT_NEAR(norm(c.immersed.net_coupling_force() - mean), 0.0, scale) << step;
+        // The forces did change between sub-steps: far more than the tolerance above.
+        EXPECT_GT(norm(first_only - mean), 1e3 * scale) << step;
+        for (std::size_t q = 0; q < f.total_points(); ++q) {
+            ASSERT_EQ(f.previous_position.get(q).x, start.x[q]);
+            ASSERT_EQ(f.previous_position.get(q).y, start.y[q]);
+            ASSERT_EQ(f.previous_position.get(q).z, start.z[q]);
+            const Vec3 mean_velocity = (f.position.get(q) - start.get(q)) / dt;
+            ASSERT_NEAR(norm(f.velocity.get(q) - mean_velocity), 0.0, 1e-12);
+        }
+    }
+}
+
+TEST(ImmersedFibers, SubStepsNeedTheImplicitSchemeAndTheirInteractions) {
+    FiberSet fibers(1, 17);
+    EXPECT_THROW(
+        ImmersedFibers(grid, fibers, fiber_params(0.02), 0.1, 1e-4, CouplingScheme::explicit_, 2),
+        std::invalid_argument);
+    EXPECT_THROW(
+        ImmersedFibers(grid, fibers, fiber_params(0.02), 0.1, 1e-4, CouplingScheme::implicit, 0),
+        std::invalid_argument);
+    ImplicitCase c(0.5, 2);
+    VectorField target(grid);
+    c.immersed.spread_prediction_force(c.body_force);
+    EXPECT_THROW(c.immersed.correct(PredictionTarget(target), 1e-4), std::logic_error);
 }

@@ -38,7 +38,7 @@ struct BucklingRun {
 };
 
 BucklingRun run_buckling(double b_tilde, double t_end, double dt,
-                         CouplingScheme scheme = CouplingScheme::implicit) {
+                         CouplingScheme scheme = CouplingScheme::implicit, int substeps = 1) {
     const double reynolds = 0.1;
     const StaggeredGrid grid(24, 24, 20, 1.0 / 16.0);
     NavierStokes fluid(grid, reynolds, dt);
@@ -50,7 +50,8 @@ BucklingRun run_buckling(double b_tilde, double t_end, double dt,
     FiberSet fibers(1, 17);
     const double c = std::sqrt(0.5);
     test::place_arc(fibers, 0, {0.75, 0.75, 0.625}, {c, -c, 0.0}, {c, c, 0.0}, 0.5);
-    ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme);
+    ImmersedFibers immersed(grid, fibers, params, reynolds, dt, scheme, substeps);
+    immersed.set_substep_interactions([](double, const PointArrays&) {}); // a lone fiber
     immersed.initialize(fluid.velocity());
     BucklingRun run{norm(fibers.end_to_end(0)), 1.0, 0.0, 0.0, 0.0, 0.0};
     const long steps = std::lround(t_end / dt);
@@ -70,11 +71,12 @@ BucklingRun run_buckling(double b_tilde, double t_end, double dt,
                 -0.5 * (fibers.tension[7] + fibers.tension[8]) * reynolds * params.section();
         }
     }
-    std::printf("%s, dt = %g, B~ = %g: end-to-end start %.5f, min %.5f, at t = 0.5 %.5f; "
-                "max %.5f; max stretch %.2e; mid-fiber compression at t = 0.25: %.4f\n",
-                scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt, b_tilde,
-                run.start_end_to_end, run.min_end_to_end, run.end_to_end_at_half,
-                run.max_end_to_end, run.max_stretch, run.compression);
+    std::printf(
+        "%s, dt = %g, %d sub-step(s), B~ = %g: end-to-end start %.5f, min %.5f, at t = 0.5 %.5f; "
+        "max %.5f; max stretch %.2e; mid-fiber compression at t = 0.25: %.4f\n",
+        scheme == CouplingScheme::implicit ? "implicit" : "explicit", dt, substeps, b_tilde,
+        run.start_end_to_end, run.min_end_to_end, run.end_to_end_at_half, run.max_end_to_end,
+        run.max_stretch, run.compression);
     return run;
 }
 
@@ -108,4 +110,14 @@ TEST(Buckling, MidFiberCompressionIsConvergedAtThePapersTimeStep) {
     // The explicit scheme at the paper's dt carries well under the converged compression
     // (measured 0.119 against the small-dt 0.295 of docs/fibers.md).
     EXPECT_LT(seed, 0.6 * quarter);
+}
+
+TEST(Buckling, MidFiberCompressionIsTheConvergedOneWithFourSubSteps) {
+    // The studies' flow step with fiber sub-steps (docs/performance.md, "Time step"): dt =
+    // 4e-4 in four fiber sub-steps of 1e-4 carries the converged compression of dt = 2.5e-5,
+    // within the same 5 % as the paper's dt does without sub-steps.
+    const double quarter = run_buckling(0.1, 0.25, 2.5e-5).compression;
+    const double substepped =
+        run_buckling(0.1, 0.25, 4e-4, CouplingScheme::implicit, 4).compression;
+    EXPECT_NEAR(substepped / quarter, 1.0, 0.05);
 }

@@ -49,6 +49,14 @@ TEST(CostModel, ScalesWithStepsCellsAndFibers) {
                 k.per_cell * 40960.0 + k.per_point_implicit * 17.0 * fibers +
                     k.per_segment_per_phi * phi * 16.0 * fibers,
                 1e-12);
+    // Fiber sub-steps: each beyond the first a fiber solve per point and the interactions
+    // again; the flow and the transfers once per step.
+    p = base;
+    p.coupling.substeps = 4;
+    EXPECT_NEAR(
+        estimate_cost(p).seconds_per_step - e.seconds_per_step,
+        3.0 * (k.per_point_substep * 17.0 * fibers + k.per_segment_per_phi * phi * 16.0 * fibers),
+        1e-12);
     p = base;
     p.coupling.scheme = CouplingScheme::explicit_;
     EXPECT_GT(estimate_cost(p).seconds_per_step, e.seconds_per_step);

@@ -67,6 +67,17 @@ TEST(DerivedQuantities, WarnsAboveTheValidatedContactStep) {
     // No fibers, or the paper's rate-dependent law: no such limit.
     EXPECT_TRUE(case_warnings(parse_config("[time]\ndt = 2e-4\n")).empty());
     EXPECT_TRUE(warnings("2e-4", "stiffness = \"paper\"\n").empty());
+    // With fiber sub-steps the contacts' step is time.dt / coupling.substeps.
+    const auto substepped = [](const std::string& dt, int substeps) {
+        return case_warnings(parse_config(
+            "[time]\ndt = " + dt + "\n[fibers]\nvolume_fraction = 0.05\n[coupling]\nsubsteps = " +
+            std::to_string(substeps) + "\n"));
+    };
+    EXPECT_TRUE(substepped("4e-4", 4).empty());
+    const std::vector<std::string> half = substepped("4e-4", 2);
+    ASSERT_EQ(half.size(), 1u);
+    EXPECT_NE(half[0].find("time.dt / coupling.substeps = 2e-04 is above"), std::string::npos)
+        << half[0];
 }
 
 } // namespace
