@@ -169,6 +169,10 @@ struct ScatterTarget {
     double* values;
     long origin, stride_j, stride_k;
     int ni, nk, j_begin, j_end;
+    /// A slab's target (scatter's Windowed): the whole grid's z planes z_first ..
+    /// z_first + z_count - 1 are the storage's planes 0 .. z_count - 1, nk the whole grid's.
+    int z_first = 0;
+    int z_count = 0;
 };
 
 /// The faces off the walls of a component: every row, v's without its first and last (the
@@ -192,7 +196,7 @@ template <class Layout> ScatterTarget scatter_target(double* values, const Layou
 /// stores, doubles, could otherwise alias the weights and force their reloads); one scalar
 /// update per face, so that the next point's updates of the same faces read them straight
 /// from the store queue (overlapping vector accesses of neighbouring points' rows would not).
-template <Location Loc, bool Rotlet>
+template <Location Loc, bool Rotlet, bool Windowed = false>
 inline void scatter(const ScatterTarget& t, const PointStencil& s, const double* ratio,
                     double value, double gx, double gy, double gz) {
     constexpr int ox = offset_choice<Loc>(0);
@@ -205,7 +209,19 @@ inline void scatter(const ScatterTarget& t, const PointStencil& s, const double*
     const std::array<double, 3> wy = stencil_weights(s, 1, oy);
     const std::array<double, 3> wz = stencil_weights(s, 2, oz);
     const long sj = t.stride_j;
-    const long plane[3] = {iz.i0 * t.stride_k, iz.i1 * t.stride_k, iz.i2 * t.stride_k};
+    long plane[3] = {iz.i0 * t.stride_k, iz.i1 * t.stride_k, iz.i2 * t.stride_k};
+    bool held[3] = {true, true, true}; // Windowed: whether the slab holds the plane
+    if constexpr (Windowed) {
+        const int whole[3] = {iz.i0, iz.i1, iz.i2};
+        for (int c = 0; c < 3; ++c) {
+            int local = whole[c] - t.z_first;
+            if (local < 0) {
+                local += t.nk;
+            }
+            held[c] = local < t.z_count;
+            plane[c] = local * t.stride_k;
+        }
+    }
     double* __restrict base = t.values + t.origin + static_cast<long>(j0) * sj;
     constexpr bool rx = ox == 1, ry = oy == 1, rz = oz == 1; // the rotlet's directions
     const std::array<double, 3> dx =
@@ -216,6 +232,11 @@ inline void scatter(const ScatterTarget& t, const PointStencil& s, const double*
         Rotlet && rz ? slope_weights(ratio[2]) : std::array<double, 3>{};
     auto scatter_rows = [&](int first_row, int end_row) {
         for (int c = 0; c < 3; ++c) {
+            if constexpr (Windowed) {
+                if (!held[c]) {
+                    continue;
+                }
+            }
             // value w_z + gz dw_z multiplies w_x w_y; gx w_z multiplies dw_x w_y; gy w_z,
             // w_x dw_y.
             const double plain = Rotlet && rz ? value * wz[c] + gz * dz[c] : value * wz[c];
@@ -252,12 +273,23 @@ inline void scatter(const ScatterTarget& t, const PointStencil& s, const double*
 /// The force (fx, fy, fz) of one point, and with Rotlet its rotlet of torque n (per unit
 /// volume and grid spacing), into the three components: (N x D)_x = N_y D_z - N_z D_y, and
 /// cyclically.
-template <bool Rotlet>
+template <bool Rotlet, bool Windowed = false>
 inline void scatter_point(const std::array<ScatterTarget, 3>& t, const PointStencil& s,
                           const double* d, double fx, double fy, double fz, const Vec3& n) {
-    scatter<Location::FaceX, Rotlet>(t[0], s, d, fx, 0.0, -n.z, n.y);
-    scatter<Location::FaceY, Rotlet>(t[1], s, d, fy, n.z, 0.0, -n.x);
-    scatter<Location::FaceZ, Rotlet>(t[2], s, d, fz, -n.y, n.x, 0.0);
+    scatter<Location::FaceX, Rotlet, Windowed>(t[0], s, d, fx, 0.0, -n.z, n.y);
+    scatter<Location::FaceY, Rotlet, Windowed>(t[1], s, d, fy, n.z, 0.0, -n.x);
+    scatter<Location::FaceZ, Rotlet, Windowed>(t[2], s, d, fz, -n.y, n.x, 0.0);
+}
+
+/// A slab's scatter targets: `t` (a slab's storage, its planes 0 .. count - 1) as the whole
+/// grid's z planes slab.begin .. slab.end - 1 of nz.
+std::array<ScatterTarget, 3> slab_targets(std::array<ScatterTarget, 3> t, int nz, ZCells slab) {
+    for (ScatterTarget& c : t) {
+        c.nk = nz;
+        c.z_first = slab.begin;
+        c.z_count = slab.end - slab.begin;
+    }
+    return t;
 }
 
 /// Zeroes z-plane k of a field, ghosts included.
@@ -274,6 +306,7 @@ class ComputedStencils {
           m_inv_h(1.0 / grid.dx()), m_cells{grid.nx(), grid.ny(), grid.nz()},
           m_inv_cells{1.0 / grid.nx(), 1.0 / grid.ny(), 1.0 / grid.nz()} {}
     std::size_t size() const { return m_positions.x.size(); }
+    std::size_t total() const { return size(); } ///< the points the outputs hold
     /// f(p, stencil, ratio) for the q-th point (ratio: point_stencil's derivative ratios,
     /// nullptr unless Slope).
     template <bool Slope, class F> void with(std::size_t q, F&& f) const {
@@ -299,6 +332,7 @@ template <class Slope> class StoredStencils {
                    const std::vector<std::size_t>& order)
         : m_stencil(stencil), m_slope(slope), m_order(order) {}
     std::size_t size() const { return m_order.size(); }
+    std::size_t total() const { return size(); }
     template <bool WithSlope, class F> void with(std::size_t e, F&& f) const {
         f(m_order[e], m_stencil[e], WithSlope ? m_slope[e].ratio : nullptr);
     }
@@ -309,6 +343,27 @@ template <class Slope> class StoredStencils {
     const std::vector<std::size_t>& m_order;
 };
 
+/// A run [first, last) of a Spreader's stored stencils in its bucket order (the points of a
+/// slab's z cells); the outputs hold every located point.
+template <class Slope> class StoredStencilRun {
+  public:
+    StoredStencilRun(const std::vector<PointStencil>& stencil, const std::vector<Slope>& slope,
+                     const std::vector<std::size_t>& order, std::size_t first, std::size_t last)
+        : m_stencil(stencil), m_slope(slope), m_order(order), m_first(first), m_last(last) {}
+    std::size_t size() const { return m_last - m_first; }
+    std::size_t total() const { return m_order.size(); }
+    template <bool WithSlope, class F> void with(std::size_t q, F&& f) const {
+        const std::size_t e = m_first + q;
+        f(m_order[e], m_stencil[e], WithSlope ? m_slope[e].ratio : nullptr);
+    }
+
+  private:
+    const std::vector<PointStencil>& m_stencil;
+    const std::vector<Slope>& m_slope;
+    const std::vector<std::size_t>& m_order;
+    std::size_t m_first, m_last;
+};
+
 /// The one interpolation loop: J u (with Velocity) and (1/2) curl u (with Rotation) at every
 /// point of a stencil source, threaded over points; each point's values are its own sums, in
 /// a fixed order, whatever the source, the storage of u and the thread count.
@@ -316,14 +371,15 @@ template <bool Velocity, bool Rotation, class Source, class Velocities>
 void interpolate_points(const Source& source, const Velocities& u, double inv_h,
                         PointArrays* velocity, PointArrays* rotation) {
     const std::size_t n = source.size();
+    const std::size_t total = source.total();
     if constexpr (Velocity) {
-        if (velocity->x.size() != n) {
-            velocity->resize(n);
+        if (velocity->x.size() != total) {
+            velocity->resize(total);
         }
     }
     if constexpr (Rotation) {
-        if (rotation->x.size() != n) {
-            rotation->resize(n);
+        if (rotation->x.size() != total) {
+            rotation->resize(total);
         }
     }
     const double half_inv_h = 0.5 * inv_h;
@@ -657,6 +713,112 @@ void Spreader::interpolate_with_rotation(const PredictionView& u, PointArrays& v
     }
     interpolate_points<true, true>(StoredStencils(m_stencil, m_slope, m_order), u,
                                    1.0 / m_grid.dx(), &velocity, &rotation);
+}
+
+template <class Visit> void Spreader::for_each_reaching(ZCells slab, Visit visit) const {
+    const int slabs = slab_count();
+    const int nz = m_grid.nz();
+    const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
+    // A point in z-cell k touches the z planes k - 1 .. k + 2 (both offsets, wrapped).
+    const auto reaches = [&](int k) {
+        for (int d = -1; d <= 2; ++d) {
+            int plane = k + d;
+            plane += plane < 0 ? nz : (plane >= nz ? -nz : 0);
+            if (plane >= slab.begin && plane < slab.end) {
+                return true;
+            }
+        }
+        return false;
+    };
+    // for_each_in_colour_order's loops, the cells that do not reach the slab left out: each
+    // face the slab holds gets its contributions in the same order.
+    for (int colour = 0; colour < 2; ++colour) {
+#pragma omp parallel for schedule(dynamic, 1)
+        for (int s = colour; s < slabs; s += 2) {
+            const int a = m_slab_first[static_cast<std::size_t>(s)];
+            const int b = m_slab_first[static_cast<std::size_t>(s) + 1];
+            for (int k = a; k < b; ++k) {
+                if (!reaches(k)) {
+                    continue;
+                }
+                const std::size_t bucket0 = static_cast<std::size_t>(k) * ny;
+                const std::size_t first = m_start[bucket0];
+                const std::size_t last = m_start[bucket0 + ny];
+                for (std::size_t e = first; e < last; ++e) {
+                    visit(e);
+                }
+            }
+        }
+    }
+}
+
+std::span<const std::size_t> Spreader::points_in(ZCells cells) const {
+    const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
+    const std::size_t first = m_start[static_cast<std::size_t>(cells.begin) * ny];
+    const std::size_t last = m_start[static_cast<std::size_t>(cells.end) * ny];
+    return {m_order.data() + first, last - first};
+}
+
+void Spreader::interpolate_window(const VelocityWindow& u, ZCells cells, PointArrays& velocity,
+                                  PointArrays* rotation) const {
+    const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
+    const std::size_t first = m_start[static_cast<std::size_t>(cells.begin) * ny];
+    const std::size_t last = m_start[static_cast<std::size_t>(cells.end) * ny];
+    const StoredStencilRun run(m_stencil, m_slope, m_order, first, last);
+    if (rotation == nullptr) {
+        interpolate_points<true, false>(run, u, 1.0 / m_grid.dx(), &velocity, nullptr);
+        return;
+    }
+    if (!m_has_derivatives) {
+        throw std::logic_error("Spreader::interpolate_window: the rotation needs locate() with "
+                               "the derivatives");
+    }
+    interpolate_points<true, true>(run, u, 1.0 / m_grid.dx(), &velocity, rotation);
+}
+
+void Spreader::spread_slab(const PointArrays& force, const std::vector<double>& weight,
+                           VectorField& slab_force, ZCells slab) {
+    const std::size_t n = located();
+    if (force.x.size() != n || weight.size() != n) {
+        throw std::invalid_argument("Spreader::spread_slab: not one value per located point");
+    }
+    std::fill(slab_force.x.data(), slab_force.x.data() + slab_force.x.size(), 0.0);
+    std::fill(slab_force.y.data(), slab_force.y.data() + slab_force.y.size(), 0.0);
+    std::fill(slab_force.z.data(), slab_force.z.data() + slab_force.z.size(), 0.0);
+    const double inv_h = 1.0 / m_grid.dx();
+    const double inv_volume = inv_h * inv_h * inv_h;
+    const std::array<ScatterTarget, 3> t =
+        slab_targets({scatter_target(slab_force.x.data(), slab_force.x),
+                      scatter_target(slab_force.y.data(), slab_force.y),
+                      scatter_target(slab_force.z.data(), slab_force.z)},
+                     m_grid.nz(), slab);
+    for_each_reaching(slab, [&](std::size_t e) {
+        const std::size_t p = m_order[e];
+        const double scale = weight[p] * inv_volume;
+        scatter_point<false, true>(t, m_stencil[e], nullptr, scale * force.x[p], scale * force.y[p],
+                                   scale * force.z[p], Vec3{});
+    });
+}
+
+void Spreader::add_slab(const PointArrays& force, const std::vector<double>& weight, double scale,
+                        const PredictionTarget& target, ZCells slab) {
+    const std::size_t n = located();
+    if (force.x.size() != n || weight.size() != n) {
+        throw std::invalid_argument("Spreader::add_slab: not one value per located point");
+    }
+    const double inv_h = 1.0 / m_grid.dx();
+    const double factor = scale * inv_h * inv_h * inv_h;
+    const PredictionView& view = target.layout();
+    const std::array<ScatterTarget, 3> t = slab_targets({scatter_target(target.values(0), view.x),
+                                                         scatter_target(target.values(1), view.y),
+                                                         scatter_target(target.values(2), view.z)},
+                                                        m_grid.nz(), slab);
+    for_each_reaching(slab, [&](std::size_t e) {
+        const std::size_t p = m_order[e];
+        const double w = factor * weight[p];
+        scatter_point<false, true>(t, m_stencil[e], nullptr, w * force.x[p], w * force.y[p],
+                                   w * force.z[p], Vec3{});
+    });
 }
 
 } // namespace fibershear

@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace fibershear {
@@ -91,6 +92,13 @@ struct PointStencil {
     int first[3][2];
 };
 
+/// A run of z cells of the whole grid, [begin, end), 0 <= begin <= end <= nz: a rank's z-slab
+/// (docs/scaling.md, "Fibers across ranks").
+struct ZCells {
+    int begin = 0;
+    int end = 0;
+};
+
 /// Spreads point forces onto the grid and interpolates the velocity at the points, through
 /// kernel stencils computed once per set of positions (locate()).
 ///
@@ -139,6 +147,28 @@ class Spreader {
     void interpolate_with_rotation(const PredictionView& u, PointArrays& velocity,
                                    PointArrays& rotation) const;
 
+    /// The located points whose z cell (floor(z/h), wrapped) is in `cells`: indices into the
+    /// positions of the last locate(), a contiguous run of the bucket order.
+    std::span<const std::size_t> points_in(ZCells cells) const;
+    /// J u, and with `rotation` (1/2) curl u (needs the derivatives), from a window of the
+    /// velocity around a slab (VelocityWindow: the planes from one below the z cells `cells`
+    /// to two above them) at the located points in `cells` only; the other points' values are
+    /// left as they are. Bitwise interpolate()'s and interpolate_with_rotation()'s values at
+    /// those points. The outputs are resized to the located count if needed.
+    void interpolate_window(const VelocityWindow& u, ZCells cells, PointArrays& velocity,
+                            PointArrays* rotation) const;
+    /// spread() (no rotlets) onto the faces of a z-slab alone: `slab_force` holds the whole
+    /// grid's z cells `slab` as its planes 0 .. slab.end - slab.begin - 1 (a DistributedFlow's
+    /// body force). Every located point whose kernel reaches the slab adds to its faces in the
+    /// order spread() takes on the whole grid, so that each face is bitwise the serial one.
+    /// Overwrites the whole field (what the slab's points do not reach, ghosts included, zero).
+    void spread_slab(const PointArrays& force, const std::vector<double>& weight,
+                     VectorField& slab_force, ZCells slab);
+    /// add() onto a target that holds the z cells `slab` (its planes 0 .. count - 1), in the
+    /// same way: each face of the slab gets what add() gives it on the whole grid, bitwise.
+    void add_slab(const PointArrays& force, const std::vector<double>& weight, double scale,
+                  const PredictionTarget& target, ZCells slab);
+
     int slab_count() const { return static_cast<int>(m_slab_first.size()) - 1; }
 
   private:
@@ -152,6 +182,8 @@ class Spreader {
     /// comment), calling before(slab, k) ahead of each z-cell k and visit(e) for each point
     /// (e: its place in bucket order).
     template <class Before, class Visit> void for_each_in_colour_order(Before before, Visit visit);
+    /// The same order, restricted to the z cells whose kernels reach the z cells `slab`.
+    template <class Visit> void for_each_reaching(ZCells slab, Visit visit) const;
 
     StaggeredGrid m_grid;
     std::vector<int> m_slab_first;           ///< first z-cell of each slab, plus nz at the end

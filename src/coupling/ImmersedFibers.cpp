@@ -102,9 +102,107 @@ ImmersedFibers::ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers,
     m_force_increment.resize(fibers.total_points());
 }
 
+void ImmersedFibers::share_over(const FiberSlabs* slabs) {
+    if (slabs != nullptr && m_scheme != CouplingScheme::implicit) {
+        throw std::logic_error("ImmersedFibers::share_over: the implicit scheme only");
+    }
+    m_slabs = slabs;
+    if (slabs == nullptr) {
+        return;
+    }
+    m_cell_owner.assign(static_cast<std::size_t>(m_grid.nz()), 0);
+    for (int r = 0; r < slabs->size(); ++r) {
+        const ZCells cells = slabs->slab(r);
+        for (int k = cells.begin; k < cells.end; ++k) {
+            m_cell_owner[static_cast<std::size_t>(k)] = r;
+        }
+    }
+    m_slip_spread = std::make_unique<Spreader>(m_grid);
+}
+
+int ImmersedFibers::owner(int fiber) const {
+    if (m_slabs == nullptr) {
+        return 0;
+    }
+    const double lz = m_grid.lz();
+    double z = m_fibers.center(fiber).z;
+    z -= lz * std::floor(z / lz);
+    const int cell = std::clamp(static_cast<int>(std::floor(z / m_grid.dx())), 0, m_grid.nz() - 1);
+    return m_cell_owner[static_cast<std::size_t>(cell)];
+}
+
+void ImmersedFibers::share_points(std::span<const std::size_t> points, PointArrays& a,
+                                  PointArrays* b) {
+    const std::size_t per = b != nullptr ? 7 : 4;
+    std::vector<double> mine;
+    mine.reserve(per * points.size());
+    for (const std::size_t p : points) {
+        mine.insert(mine.end(), {static_cast<double>(p), a.x[p], a.y[p], a.z[p]});
+        if (b != nullptr) {
+            mine.insert(mine.end(), {b->x[p], b->y[p], b->z[p]});
+        }
+    }
+    const std::vector<double> all = m_slabs->all_gather(mine);
+    for (std::size_t e = 0; e + per <= all.size(); e += per) {
+        const auto p = static_cast<std::size_t>(all[e]);
+        a.set(p, {all[e + 1], all[e + 2], all[e + 3]});
+        if (b != nullptr) {
+            b->set(p, {all[e + 4], all[e + 5], all[e + 6]});
+        }
+    }
+}
+
+void ImmersedFibers::share_solved_fibers() {
+    FiberSet& f = m_fibers;
+    const int np = f.points_per_fiber();
+    const auto nt = static_cast<std::size_t>(np - 1); // tensions per fiber
+    PointArrays* arrays[5] = {&f.position, &f.previous_position, &f.velocity, &f.fluid_velocity,
+                              &m_force_increment};
+    const std::size_t per = 1 + 15 * static_cast<std::size_t>(np) + nt;
+    std::vector<double> mine;
+    mine.reserve(per * m_owned.size());
+    for (const int fiber : m_owned) {
+        mine.push_back(static_cast<double>(fiber));
+        for (int q = 0; q < np; ++q) {
+            const std::size_t k = f.index(fiber, q);
+            for (const PointArrays* a : arrays) {
+                mine.insert(mine.end(), {a->x[k], a->y[k], a->z[k]});
+            }
+        }
+        const auto t0 = static_cast<std::size_t>(fiber) * nt;
+        mine.insert(mine.end(), f.tension.begin() + static_cast<std::ptrdiff_t>(t0),
+                    f.tension.begin() + static_cast<std::ptrdiff_t>(t0 + nt));
+    }
+    const std::vector<double> all = m_slabs->all_gather(mine);
+    for (std::size_t e = 0; e + per <= all.size(); e += per) {
+        const int fiber = static_cast<int>(all[e]);
+        std::size_t v = e + 1;
+        for (int q = 0; q < np; ++q) {
+            const std::size_t k = f.index(fiber, q);
+            for (PointArrays* a : arrays) {
+                a->set(k, {all[v], all[v + 1], all[v + 2]});
+                v += 3;
+            }
+        }
+        std::copy(all.begin() + static_cast<std::ptrdiff_t>(v),
+                  all.begin() + static_cast<std::ptrdiff_t>(v + nt),
+                  f.tension.begin() +
+                      static_cast<std::ptrdiff_t>(static_cast<std::size_t>(fiber) * nt));
+    }
+}
+
 void ImmersedFibers::initialize(const VectorField& u) {
     check_wall_clearance(m_grid, m_fibers);
-    interpolate(m_grid, u, m_fibers.position, m_fibers.fluid_velocity);
+    if (m_slabs != nullptr) {
+        // The points of this rank's z cells from the velocity around its slab, then everyone's.
+        const ZCells mine = m_slabs->slab(m_slabs->rank());
+        m_spreader.locate(m_fibers.position, false);
+        m_slabs->fill_window(PredictionView(u), m_window);
+        m_spreader.interpolate_window(m_window, mine, m_fibers.fluid_velocity, nullptr);
+        share_points(m_spreader.points_in(mine), m_fibers.fluid_velocity, nullptr);
+    } else {
+        interpolate(m_grid, u, m_fibers.position, m_fibers.fluid_velocity);
+    }
     FiberSet& f = m_fibers;
     const long n = static_cast<long>(f.total_points());
 #pragma omp parallel for schedule(static)
@@ -209,6 +307,14 @@ void ImmersedFibers::rotational_coupling() {
 
 void ImmersedFibers::interpolate_located(const PredictionView& u) {
     FiberSet& f = m_fibers;
+    if (m_slabs != nullptr) {
+        const ZCells mine = m_slabs->slab(m_slabs->rank());
+        PointArrays* rotation = m_rotational ? &m_fluid_rotation : nullptr;
+        m_slabs->fill_window(u, m_window);
+        m_spreader.interpolate_window(m_window, mine, f.fluid_velocity, rotation);
+        share_points(m_spreader.points_in(mine), f.fluid_velocity, rotation);
+        return;
+    }
     if (m_rotational) {
         m_spreader.interpolate_with_rotation(u, f.fluid_velocity, m_fluid_rotation);
     } else {
@@ -227,19 +333,34 @@ void ImmersedFibers::spread_prediction_force(VectorField& body_force) {
     m_spreader.locate(f.position, m_rotational);
     m_located = true;
     m_timers.stencils += omp_get_wtime() - t0;
-    m_spreader.spread(f.coupling_force, m_weight, body_force);
+    if (m_slabs != nullptr) {
+        m_spreader.spread_slab(f.coupling_force, m_weight, body_force,
+                               m_slabs->slab(m_slabs->rank()));
+    } else {
+        m_spreader.spread(f.coupling_force, m_weight, body_force);
+    }
     m_timers.spreading += omp_get_wtime() - t0;
 }
 
 void ImmersedFibers::correct(const PredictionTarget& prediction, double scale) {
     const double t2 = solve_against(prediction.layout());
-    m_spreader.add(m_force_increment, m_weight, scale, prediction);
+    if (m_slabs != nullptr) {
+        m_spreader.add_slab(m_force_increment, m_weight, scale, prediction,
+                            m_slabs->slab(m_slabs->rank()));
+    } else {
+        m_spreader.add(m_force_increment, m_weight, scale, prediction);
+    }
     m_timers.spreading += omp_get_wtime() - t2;
 }
 
 void ImmersedFibers::correct(const PredictionView& prediction, VectorField& correction) {
     const double t2 = solve_against(prediction);
-    m_spreader.spread(m_force_increment, m_weight, correction);
+    if (m_slabs != nullptr) {
+        m_spreader.spread_slab(m_force_increment, m_weight, correction,
+                               m_slabs->slab(m_slabs->rank()));
+    } else {
+        m_spreader.spread(m_force_increment, m_weight, correction);
+    }
     m_timers.spreading += omp_get_wtime() - t2;
 }
 
@@ -254,15 +375,30 @@ double ImmersedFibers::solve_against(const PredictionView& prediction) {
     FiberSet& f = m_fibers;
     const double t0 = omp_get_wtime();
     interpolate_located(prediction);
+    if (m_slabs != nullptr) {
+        // The fibers this rank solves: those whose centre at X^n is in its slab.
+        m_owned.clear();
+        for (int fiber = 0; fiber < f.count(); ++fiber) {
+            if (owner(fiber) == m_slabs->rank()) {
+                m_owned.push_back(fiber);
+            }
+        }
+    }
     if (m_rotational) {
-        thickness_correction();
+        thickness_correction(m_slabs != nullptr ? &m_owned : nullptr);
     }
     const double t1 = omp_get_wtime();
     m_timers.interpolation += t1 - t0;
 
     // The fiber solve moves the points to X^(n+1); the increments go to the fluid at X^n,
     // where the stencils were located (previous_position is X^n, bit for bit).
-    m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
+    if (m_slabs != nullptr) {
+        m_solver.step_massless(f, f.fluid_velocity, m_force_increment, m_owned);
+        m_shared_inextensibility = m_slabs->max(m_solver.inextensibility_error());
+        share_solved_fibers();
+    } else {
+        m_solver.step_massless(f, f.fluid_velocity, m_force_increment);
+    }
     const double t2 = omp_get_wtime();
     m_timers.fiber_solve += t2 - t1;
 
@@ -280,14 +416,15 @@ double ImmersedFibers::solve_against(const PredictionView& prediction) {
     return t2;
 }
 
-void ImmersedFibers::thickness_correction() {
+void ImmersedFibers::thickness_correction(const std::vector<int>* subset) {
     FiberSet& f = m_fibers;
     const int np = f.points_per_fiber();
-    const int count = f.count();
+    const int count = subset != nullptr ? static_cast<int>(subset->size()) : f.count();
     const double ds = f.segment_length();
     const double shortfall = 1.0 - m_jeffery_lambda;
 #pragma omp parallel for schedule(static)
-    for (int fiber = 0; fiber < count; ++fiber) {
+    for (int q = 0; q < count; ++q) {
+        const int fiber = subset != nullptr ? (*subset)[static_cast<std::size_t>(q)] : q;
         const std::size_t base = f.index(fiber, 0);
         // The fiber's axis p (end to end) and centre, and the rigid rotation of the predicted
         // flow at its points about the centre, across p: omega_line = p x sum w s (U - U_c) /
@@ -337,6 +474,31 @@ ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
     PointArrays& at_points = m_slip_scratch;
     const PointArrays& where =
         m_scheme == CouplingScheme::implicit ? f.previous_position : f.position;
+    if (m_slabs != nullptr) {
+        // Each rank's points, then every |U - J u| on every rank, summed in point order.
+        const ZCells mine = m_slabs->slab(m_slabs->rank());
+        m_slip_spread->locate(where, false);
+        m_slabs->fill_window(PredictionView(u), m_window);
+        m_slip_spread->interpolate_window(m_window, mine, at_points, nullptr);
+        std::vector<double> local;
+        for (const std::size_t p : m_slip_spread->points_in(mine)) {
+            local.insert(local.end(),
+                         {static_cast<double>(p), norm(f.velocity.get(p) - at_points.get(p))});
+        }
+        const std::vector<double> all = m_slabs->all_gather(local);
+        std::vector<double> slip(f.total_points(), 0.0);
+        for (std::size_t e = 0; e + 2 <= all.size(); e += 2) {
+            slip[static_cast<std::size_t>(all[e])] = all[e + 1];
+        }
+        Slip out;
+        double sum = 0.0;
+        for (const double s : slip) {
+            out.max = std::max(out.max, s);
+            sum += s * s;
+        }
+        out.rms = slip.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(slip.size()));
+        return out;
+    }
     interpolate(m_grid, u, where, at_points);
     const long n = static_cast<long>(f.total_points());
     double worst = 0.0, sum = 0.0;

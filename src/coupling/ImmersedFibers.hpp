@@ -22,12 +22,15 @@
 /// correct() after it, then the fluid's projection.
 
 #include "core/Parameters.hpp"
+#include "coupling/FiberSlabs.hpp"
 #include "coupling/ImmersedBoundary.hpp"
 #include "fibers/FiberSet.hpp"
 #include "fibers/FiberSolver.hpp"
 #include "grid/Field.hpp"
 #include "grid/StaggeredGrid.hpp"
 
+#include <memory>
+#include <span>
 #include <vector>
 
 namespace fibershear {
@@ -52,6 +55,20 @@ class ImmersedFibers {
     /// CouplingScheme::implicit (spread_prediction_force() and correct()).
     ImmersedFibers(const StaggeredGrid& grid, FiberSet& fibers, const FiberParams& params,
                    double reynolds, double dt, CouplingScheme scheme = CouplingScheme::explicit_);
+
+    /// Shares the coupling's work over the z-slabs of `slabs` (not owned, outliving this
+    /// object; docs/scaling.md, "Fibers across ranks"), implicit scheme only
+    /// (std::logic_error otherwise): from then on the velocity, body force and prediction
+    /// passed in are this rank's slab of the flow (local z planes, the slab's z cells
+    /// slabs->slab(rank)). Every rank keeps every fiber's state, the same on every rank after
+    /// each call: it interpolates the points in its slab's z cells, solves the fibers it owns
+    /// (owner()) and spreads onto its slab's faces every point that reaches them, in the
+    /// serial order, so that every value is bitwise the serial one. initialize, the two
+    /// halves of the step and slip are then collective.
+    void share_over(const FiberSlabs* slabs);
+    /// The rank that solves fiber f (with share_over): the one whose slab holds the z cell
+    /// of its centre of mass (FiberSet::center, wrapped into the box); 0 without slabs.
+    int owner(int fiber) const;
 
     /// Start every point at the local fluid velocity: U_ib^0 = J u, X^(-1) = X^0 - dt U_ib^0,
     /// U^0 = U_ib^(-1) = U_ib^0, F = 0 (so that the first coupling force does not kick the fluid).
@@ -95,7 +112,9 @@ class ImmersedFibers {
     Slip slip(const VectorField& u) const;
 
     /// Max relative segment-length error after the last step.
-    double inextensibility_error() const { return m_solver.inextensibility_error(); }
+    double inextensibility_error() const {
+        return m_slabs != nullptr ? m_shared_inextensibility : m_solver.inextensibility_error();
+    }
     /// Net force spread to the grid at the last advance, sum_p (pi/4) r_p^2 w_p ds F_p, in the
     /// fluid's force unit rho gamma_dot^2 L^4 (equal to h^3 times the body force summed).
     Vec3 net_coupling_force() const { return m_net_force; }
@@ -115,7 +134,15 @@ class ImmersedFibers {
     /// the predicted velocity J u* at every fiber's points (fluid_velocity) from the material
     /// line's rotation to Jeffery's rod of Cox's equivalent aspect ratio, removing the share
     /// 1 - lambda of the strain's part of the rotation. Reads m_fluid_rotation.
-    void thickness_correction();
+    /// With `subset`, its fibers alone (the rank's own, with slabs).
+    void thickness_correction(const std::vector<int>* subset = nullptr);
+    /// With slabs: every rank's values of `a` (and `b`) at the points it interpolated
+    /// (`points`, its slab's), into every rank's arrays.
+    void share_points(std::span<const std::size_t> points, PointArrays& a, PointArrays* b);
+    /// With slabs: the state each rank's fiber solve wrote for its own fibers (position,
+    /// previous position, velocity, fluid velocity, force increment, tension), into every
+    /// rank's arrays.
+    void share_solved_fibers();
     /// J u (and (1/2) curl u) at the located points into fluid_velocity (m_fluid_rotation).
     void interpolate_located(const PredictionView& u);
     /// correct() up to the increment's spread: interpolation, rod rotation, fiber solve, the
@@ -139,6 +166,14 @@ class ImmersedFibers {
     PointArrays m_fluid_rotation; ///< (1/2) curl u at the points
     Vec3 m_net_force;
     CouplingTimers m_timers;
+
+    // Shared over z-slabs (share_over); unused otherwise.
+    const FiberSlabs* m_slabs = nullptr;
+    std::vector<int> m_cell_owner;                   ///< the rank of each z cell
+    std::vector<int> m_owned;                        ///< this rank's fibers, at the last solve
+    mutable VelocityWindow m_window;                 ///< the velocity around the slab
+    mutable std::unique_ptr<Spreader> m_slip_spread; ///< the stencils of slip()
+    double m_shared_inextensibility = 0.0;           ///< over every rank's fibers
 };
 
 } // namespace fibershear

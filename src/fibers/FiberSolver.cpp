@@ -104,7 +104,19 @@ void FiberSolver::step_massless(FiberSet& fibers, const PointArrays& fluid_predi
     run(fibers, &fluid_prediction, &force_increment);
 }
 
-void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment) {
+void FiberSolver::step_massless(FiberSet& fibers, const PointArrays& fluid_prediction,
+                                PointArrays& force_increment, const std::vector<int>& subset) {
+    if (!m_massless) {
+        throw std::logic_error("FiberSolver::step_massless: this solver was made for step");
+    }
+    if (force_increment.x.size() != fibers.total_points()) {
+        force_increment.resize(fibers.total_points());
+    }
+    run(fibers, &fluid_prediction, &force_increment, &subset);
+}
+
+void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment,
+                      const std::vector<int>* subset) {
     if (fibers.points_per_fiber() != m_points) {
         throw std::invalid_argument("FiberSolver::step: the FiberSet has another N_p");
     }
@@ -113,9 +125,10 @@ void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArra
         m_scratch.resize(static_cast<std::size_t>(omp_get_max_threads()), Scratch(m_points));
     }
     double max_error = 0.0;
-    const int count = fibers.count();
+    const int count = subset != nullptr ? static_cast<int>(subset->size()) : fibers.count();
 #pragma omp parallel for schedule(static) reduction(max : max_error)
-    for (int fiber = 0; fiber < count; ++fiber) {
+    for (int q = 0; q < count; ++q) {
+        const int fiber = subset != nullptr ? (*subset)[static_cast<std::size_t>(q)] : q;
         step_fiber(fibers, fiber, m_scratch[static_cast<std::size_t>(omp_get_thread_num())],
                    max_error, prediction, increment);
     }

@@ -65,6 +65,11 @@ class FiberSolver {
     /// velocity and tension; does not change coupling_force.
     void step_massless(FiberSet& fibers, const PointArrays& fluid_prediction,
                        PointArrays& force_increment);
+    /// The same for the fibers `subset` alone (indices into fibers, each once), the others'
+    /// points and increments untouched: a rank's own fibers (docs/scaling.md, "Fibers across
+    /// ranks"). inextensibility_error() is then over those fibers.
+    void step_massless(FiberSet& fibers, const PointArrays& fluid_prediction,
+                       PointArrays& force_increment, const std::vector<int>& subset);
 
     /// Max over all segments of | |X_{k+1} - X_k| / ds - 1 | after the last step.
     double inextensibility_error() const { return m_inextensibility_error; }
@@ -80,7 +85,9 @@ class FiberSolver {
         std::vector<double> inverse_diagonal;              ///< [N-1] 1 / diag of P's factor
         explicit Scratch(int n);
     };
-    void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment);
+    /// Every fiber, or those of `subset` when it is not nullptr.
+    void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment,
+             const std::vector<int>* subset = nullptr);
     void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
                     const PointArrays* prediction, PointArrays* increment) const;
     /// pred += M0^-1 t(tension) with the tension forces along D*.

@@ -59,6 +59,10 @@ constexpr char k_other_error = 'E';
 
 } // namespace
 
+void FlowPartition::fill_window(const PredictionView& /*slab*/, VelocityWindow& /*window*/) const {
+    throw std::logic_error("FlowPartition::fill_window: the flow is not split over ranks");
+}
+
 std::unique_ptr<FlowPartition> SingleRank::make_flow(const StaggeredGrid& grid, double reynolds,
                                                      double dt) const {
     return std::make_unique<SerialFlow>(grid, reynolds, dt);

@@ -13,6 +13,7 @@
 #include "fluid/FractionalStep.hpp"
 #include "fluid/NavierStokes.hpp"
 #include "grid/Field.hpp"
+#include "grid/FieldView.hpp"
 #include "grid/StaggeredGrid.hpp"
 
 #include <array>
@@ -77,6 +78,12 @@ class FlowPartition {
     /// Hands every rank its part of what load_target() received on rank 0 (nothing to do on
     /// one rank). The caller then calls flow().restore_clock, which fills the ghosts.
     virtual void scatter() = 0;
+    /// A velocity of this rank's slab (`slab`: a view of its faces, local z planes 0 ..
+    /// field_grid().nz() - 1, e.g. flow().prediction()) with the planes around it that the
+    /// kernels of the points in its z cells read, the neighbours' planes exchanged
+    /// (docs/scaling.md, "Fibers across ranks"; parallel/SlabFields.hpp). Collective on
+    /// several ranks; std::logic_error on one (the serial coupling reads the whole field).
+    virtual void fill_window(const PredictionView& slab, VelocityWindow& window) const;
 };
 
 /// The processes that run one case together: one (SingleRank) or MPI's ranks
@@ -98,6 +105,9 @@ class RunRanks {
     /// Every rank's `values` (the same count on every rank), one after the other in rank
     /// order, on every rank.
     virtual std::vector<double> all_gather(std::span<const double> values) const = 0;
+    /// Every rank's `values` (a count of its own, which may differ between ranks), one after
+    /// the other in rank order, on every rank.
+    virtual std::vector<double> all_gather_varying(std::span<const double> values) const = 0;
     /// Rank 0's `values` on every rank (the same count on every rank).
     virtual void broadcast(std::span<double> values) const = 0;
     /// Rank 0's `text` on every rank.
@@ -117,6 +127,9 @@ class SingleRank final : public RunRanks {
     int size() const override { return 1; }
     double max(double value) const override { return value; }
     std::vector<double> all_gather(std::span<const double> values) const override {
+        return {values.begin(), values.end()};
+    }
+    std::vector<double> all_gather_varying(std::span<const double> values) const override {
         return {values.begin(), values.end()};
     }
     void broadcast(std::span<double> /*values*/) const override {}

@@ -122,6 +122,25 @@ void FractionalStep::step() {
     finish_step();
 }
 
+PredictionView FractionalStep::prediction() const {
+    const long row = m_layout.row_length;
+    const long plane = static_cast<long>(m_layout.z_planes) * row;
+    const int nx = m_field_grid.nx();
+    const int ny = m_field_grid.ny();
+    const int nz = m_field_grid.nz();
+    PredictionView view;
+    view.x = FaceView<Location::FaceX>{m_rhs[0].get(), 0, plane, row, nx, ny, nz};
+    // v's plane p holds face j = p + 1 (the walls j = 0 and ny are not stored; the spare plane
+    // after the last one is zero, for a kernel weight of exactly 0 on the top wall).
+    view.y = FaceView<Location::FaceY>{m_rhs[1].get(), -plane, plane, row, nx, ny + 1, nz};
+    view.z = FaceView<Location::FaceZ>{m_rhs[2].get(), 0, plane, row, nx, ny, nz};
+    return view;
+}
+
+std::array<double*, 3> FractionalStep::prediction_storage() {
+    return {m_rhs[0].get(), m_rhs[1].get(), m_rhs[2].get()};
+}
+
 void FractionalStep::predict() {
     {
         ScopedTimer t(m_timers.convection);

@@ -18,10 +18,12 @@
 #include "fluid/Boundary.hpp"
 #include "fluid/SpectralKernels.hpp"
 #include "grid/Field.hpp"
+#include "grid/FieldView.hpp"
 #include "grid/StaggeredGrid.hpp"
 
 #include <omp.h>
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -89,6 +91,22 @@ class FractionalStep {
     /// One fractional step (docs/design.md section 3) with body_force() in the momentum
     /// equation: predict() then finish_step().
     void step();
+    /// The first half of a step: the explicit right-hand sides (with body_force()) and the
+    /// three Crank-Nicolson solves, leaving the predicted velocity u* (not yet projected) in the
+    /// solver's plane buffers (prediction()). Collective for DistributedFlow.
+    void predict();
+    /// A read-only view of the predicted velocity u* after predict(), indexable as the faces of
+    /// a VectorField of field_grid() (x periodic through index wrapping; no ghosts are stored;
+    /// a slab's z planes only).
+    PredictionView prediction() const;
+    /// The storage prediction() views, writable (u, v, w), for forces added straight into u*
+    /// between predict() and finish_step() (the implicit coupling spreads its increment there,
+    /// as NavierStokes::add_to_prediction adds a whole field): only the faces off the walls may
+    /// change (v's spare plane after its last unknown stays zero).
+    std::array<double*, 3> prediction_storage();
+    /// The second half: the pressure Poisson solve and the projection of u* (with whatever was
+    /// added to it), the pressure update and the clock. Collective for DistributedFlow.
+    void finish_step();
 
     /// The velocity, the pressure and the body force (the f of eq. NS per unit volume, code
     /// units, on the velocity faces; read on the unknown faces, not cleared by the step) on
@@ -134,10 +152,6 @@ class FractionalStep {
                    double dt, const char* solver);
     ~FractionalStep() = default;
 
-    /// The first half of a step: steps 1 and 2, leaving u* in the plane buffers m_rhs.
-    void predict();
-    /// The second half: steps 3 and 4 and the clock.
-    void finish_step();
     /// The y and x ghosts of u, v, w (moving walls) and p (Neumann), then fill_z_ghosts().
     void fill_all_ghosts();
 

@@ -33,25 +33,6 @@ PlaneRows NavierStokes::phi_before_first() {
             static_cast<std::size_t>(m_layout.z_planes) * m_layout.row_length};
 }
 
-PredictionView NavierStokes::prediction() const {
-    const long row = m_solver.row_length();
-    const long plane = static_cast<long>(m_grid.nz()) * row;
-    PredictionView view;
-    view.x = FaceView<Location::FaceX>{m_rhs[0].get(), 0,           plane,      row,
-                                       m_grid.nx(),    m_grid.ny(), m_grid.nz()};
-    // v's plane p holds face j = p + 1 (the walls j = 0 and ny are not stored; the spare plane
-    // after the last one is zero, for a kernel weight of exactly 0 on the top wall).
-    view.y = FaceView<Location::FaceY>{m_rhs[1].get(), -plane,          plane,      row,
-                                       m_grid.nx(),    m_grid.ny() + 1, m_grid.nz()};
-    view.z = FaceView<Location::FaceZ>{m_rhs[2].get(), 0,           plane,      row,
-                                       m_grid.nx(),    m_grid.ny(), m_grid.nz()};
-    return view;
-}
-
-std::array<double*, 3> NavierStokes::prediction_storage() {
-    return {m_rhs[0].get(), m_rhs[1].get(), m_rhs[2].get()};
-}
-
 void NavierStokes::add_to_prediction(const VectorField& f, double scale) {
     ScopedTimer t(m_timers.convection);
     const int nx = m_grid.nx();

@@ -31,24 +31,9 @@ class NavierStokes final : public FractionalStep {
     NavierStokes(const StaggeredGrid& grid, double reynolds, double dt,
                  unsigned fftw_flags = FFTW_ESTIMATE);
 
-    /// The first half of a step: the explicit right-hand sides (with body_force()) and the
-    /// three Crank-Nicolson solves, leaving the predicted velocity u* (not yet projected) in the
-    /// solver's plane buffers (prediction()).
-    using FractionalStep::predict;
-    /// A read-only view of the predicted velocity u* after predict(), indexable as the faces of
-    /// a VectorField (x, z periodic through index wrapping; no ghosts are stored).
-    PredictionView prediction() const;
-    /// The storage prediction() views, writable (u, v, w), for forces added straight into u*
-    /// between predict() and finish_step() (the implicit coupling spreads its increment there,
-    /// as add_to_prediction adds a whole field): only the faces off the walls may change (v's
-    /// spare plane after its last unknown stays zero).
-    std::array<double*, 3> prediction_storage();
     /// u* += scale f on every unknown face (f: a body force on the velocity faces, ghosts
     /// ignored), between predict() and finish_step(): a force applied after the viscous solve.
     void add_to_prediction(const VectorField& f, double scale);
-    /// The second half: the pressure Poisson solve and the projection of u* (with whatever
-    /// add_to_prediction added), the pressure update and the clock.
-    using FractionalStep::finish_step;
 
     /// Mean over both walls and the wall area of du/dy at the wall, in eta gamma_dot (1 for
     /// Couette).

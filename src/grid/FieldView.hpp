@@ -8,6 +8,8 @@
 
 #include "grid/Field.hpp"
 
+#include <vector>
+
 namespace fibershear {
 
 template <Location Loc> struct FaceView {
@@ -42,6 +44,43 @@ struct PredictionView {
 
     PredictionView() = default;
     explicit PredictionView(const VectorField& u) : x(u.x), y(u.y), z(u.z) {}
+};
+
+/// One velocity component on a run of z planes of the whole grid around a rank's z-slab,
+/// stored compactly [plane][j][i] (docs/scaling.md, "Fibers across ranks"): what the kernels
+/// of the points in the slab's z cells read. index() takes the whole grid's z index
+/// (0 <= k < nk, as the kernel stencils wrap it) and finds its plane in the window, periodic
+/// in z; only the window's planes are valid.
+template <Location Loc> struct WindowView {
+    static constexpr Location location = Loc;
+    const double* values = nullptr;
+    int ni_ = 0, nj_ = 0;
+    int nk_ = 0;     ///< the whole grid's z planes
+    int k_first = 0; ///< the whole grid's z index of the window's first plane (may be -1)
+
+    int ni() const { return ni_; }
+    int nj() const { return nj_; }
+    int nk() const { return nk_; }
+    long stride_j() const { return ni_; }
+    long index(int i, int j, int k) const {
+        int plane = k - k_first;
+        if (plane < 0) {
+            plane += nk_;
+        } else if (plane >= nk_) {
+            plane -= nk_;
+        }
+        return i + static_cast<long>(j) * ni_ + static_cast<long>(plane) * ni_ * nj_;
+    }
+    const double* data() const { return values; }
+};
+
+/// A velocity's three components on the planes around a slab (WindowView), with their storage:
+/// values[c] holds component c's planes, [plane][j][i] over the view's ni x nj faces.
+struct VelocityWindow {
+    WindowView<Location::FaceX> x;
+    WindowView<Location::FaceY> y;
+    WindowView<Location::FaceZ> z;
+    std::vector<double> values[3];
 };
 
 } // namespace fibershear

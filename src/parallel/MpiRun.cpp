@@ -82,6 +82,11 @@ class SlabFlow final : public FlowPartition {
         return target;
     }
 
+    void fill_window(const PredictionView& slab, VelocityWindow& window) const override {
+        exchange_velocity_window(slab, m_flow.z_begin(), m_flow.grid().nz(), m_flow.communicator(),
+                                 window);
+    }
+
     void scatter() override {
         Whole* whole = m_root ? &buffers() : nullptr;
         const SlabDecomposition& d = m_flow.decomposition();
@@ -175,6 +180,22 @@ std::vector<double> MpiRanks::all_gather(std::span<const double> values) const {
     std::vector<double> all(values.size() * static_cast<std::size_t>(m_size));
     const int count = as_int(values.size(), "MpiRanks::all_gather");
     MPI_Allgather(values.data(), count, MPI_DOUBLE, all.data(), count, MPI_DOUBLE, MPI_COMM_WORLD);
+    return all;
+}
+
+std::vector<double> MpiRanks::all_gather_varying(std::span<const double> values) const {
+    const int count = as_int(values.size(), "MpiRanks::all_gather_varying");
+    std::vector<int> counts(static_cast<std::size_t>(m_size));
+    MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    std::vector<int> displs(static_cast<std::size_t>(m_size), 0);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+        displs[r] = as_int(total, "MpiRanks::all_gather_varying");
+        total += static_cast<std::size_t>(counts[r]);
+    }
+    std::vector<double> all(total);
+    MPI_Allgatherv(values.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                   MPI_DOUBLE, MPI_COMM_WORLD);
     return all;
 }
 

@@ -37,6 +37,7 @@ class MpiRanks final : public RunRanks {
     int size() const override { return m_size; }
     double max(double value) const override;
     std::vector<double> all_gather(std::span<const double> values) const override;
+    std::vector<double> all_gather_varying(std::span<const double> values) const override;
     void broadcast(std::span<double> values) const override;
     void broadcast(std::string& text) const override;
     /// NavierStokes on one rank; a DistributedFlow slab on each of several. InputError when

@@ -131,4 +131,65 @@ void gather_vector(const VectorField& slab, VectorField* whole,
     gather_field(slab.z, whole != nullptr ? &whole->z : nullptr, decomposition, comm, root);
 }
 
+namespace {
+
+/// Local z plane k of one component's view into `out` (nj rows of ni values), the rows below
+/// `first_row` zero.
+template <Location Loc>
+void copy_plane(const FaceView<Loc>& view, int k, int first_row, double* out) {
+    const auto ni = static_cast<std::size_t>(view.ni());
+    for (int j = 0; j < view.nj(); ++j) {
+        double* row = out + static_cast<std::size_t>(j) * ni;
+        if (j < first_row) {
+            std::fill(row, row + ni, 0.0);
+        } else {
+            const double* from = view.data() + view.index(0, j, k);
+            std::copy(from, from + ni, row);
+        }
+    }
+}
+
+/// One component of exchange_velocity_window; tags `tag` and `tag + 1`.
+template <Location Loc>
+void window_component(const FaceView<Loc>& view, int z_begin, int nz, ZNeighbours neighbours,
+                      MPI_Comm comm, int tag, std::vector<double>& values,
+                      WindowView<Loc>& window) {
+    const int nk = view.nk();
+    const std::size_t plane =
+        static_cast<std::size_t>(view.ni()) * static_cast<std::size_t>(view.nj());
+    const int first_row = Loc == Location::FaceY ? 1 : 0;
+    values.resize(plane * static_cast<std::size_t>(nk + 3));
+    // Window plane w is the whole grid's z_begin - 1 + w: the slab's planes at 1 .. nk.
+    for (int k = 0; k < nk; ++k) {
+        copy_plane(view, k, first_row, values.data() + static_cast<std::size_t>(k + 1) * plane);
+    }
+    const int count = static_cast<int>(plane);
+    // The first two planes down, the rank above's first two into planes nk + 1 and nk + 2.
+    MPI_Sendrecv(values.data() + plane, 2 * count, MPI_DOUBLE, neighbours.below, tag,
+                 values.data() + static_cast<std::size_t>(nk + 1) * plane, 2 * count, MPI_DOUBLE,
+                 neighbours.above, tag, comm, MPI_STATUS_IGNORE);
+    // The last plane up, the rank below's last into plane 0.
+    MPI_Sendrecv(values.data() + static_cast<std::size_t>(nk) * plane, count, MPI_DOUBLE,
+                 neighbours.above, tag + 1, values.data(), count, MPI_DOUBLE, neighbours.below,
+                 tag + 1, comm, MPI_STATUS_IGNORE);
+    window.values = values.data();
+    window.ni_ = view.ni();
+    window.nj_ = view.nj();
+    window.nk_ = nz;
+    window.k_first = z_begin - 1;
+}
+
+} // namespace
+
+void exchange_velocity_window(const PredictionView& slab, int z_begin, int nz, MPI_Comm comm,
+                              VelocityWindow& window) {
+    if (slab.x.nk() < 2) {
+        throw std::invalid_argument("exchange_velocity_window: a slab of fewer than 2 z planes");
+    }
+    const ZNeighbours neighbours = z_neighbours(comm);
+    window_component(slab.x, z_begin, nz, neighbours, comm, 700, window.values[0], window.x);
+    window_component(slab.y, z_begin, nz, neighbours, comm, 702, window.values[1], window.y);
+    window_component(slab.z, z_begin, nz, neighbours, comm, 704, window.values[2], window.z);
+}
+
 } // namespace fibershear

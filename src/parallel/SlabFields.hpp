@@ -12,6 +12,7 @@
 /// travels as one message and a slab is one contiguous run of a whole field's storage.
 
 #include "grid/Field.hpp"
+#include "grid/FieldView.hpp"
 #include "parallel/SlabDecomposition.hpp"
 
 #include <mpi.h>
@@ -79,5 +80,16 @@ void scatter_vector(const VectorField* whole, VectorField& slab,
                     const SlabDecomposition& decomposition, MPI_Comm comm, int root = 0);
 void gather_vector(const VectorField& slab, VectorField* whole,
                    const SlabDecomposition& decomposition, MPI_Comm comm, int root = 0);
+
+/// The planes of a velocity around a rank's slab that the kernels of the points in its z cells
+/// read (docs/scaling.md, "Fibers across ranks"): `window` gets the whole grid's planes
+/// z_begin - 1 .. z_begin + local nz + 1 of `slab` (a view of the rank's faces, its local z
+/// planes 0 .. nk - 1, e.g. the prediction of a DistributedFlow), its own planes copied, the
+/// one below from the rank below's last plane, the two above from the rank above's first two
+/// (periodic in z). nz: the whole grid's z planes. Collective over comm; every slab needs at
+/// least 2 z planes (std::invalid_argument otherwise). v's rows j = 0 (a wall the prediction
+/// does not store) are zero in the window.
+void exchange_velocity_window(const PredictionView& slab, int z_begin, int nz, MPI_Comm comm,
+                              VelocityWindow& window);
 
 } // namespace fibershear

@@ -5,15 +5,17 @@
 /// the Model and the coupling's validation tests take the same path.
 
 #include "coupling/ImmersedFibers.hpp"
-#include "fluid/NavierStokes.hpp"
+#include "fluid/FractionalStep.hpp"
 
 namespace fibershear {
 
 /// implicit: the forces F^(n-1), N^(n-1) at X^n into the predictor u*, the massless fiber solve
 /// against J u*, the increment spread at X^n straight into u* (times dt), then the projection;
 /// one set of kernel stencils at X^n serves both spreads and the interpolation. explicit: the
-/// coupling force at u^n, then the whole fluid step with it.
-inline void coupled_step(NavierStokes& fluid, ImmersedFibers& fibers) {
+/// coupling force at u^n, then the whole fluid step with it. `fluid`: the whole grid's
+/// NavierStokes, or a rank's DistributedFlow slab when `fibers` shares its work over the slabs
+/// (ImmersedFibers::share_over, the implicit scheme only).
+inline void coupled_step(FractionalStep& fluid, ImmersedFibers& fibers) {
     if (fibers.scheme() == CouplingScheme::implicit) {
         fibers.spread_prediction_force(fluid.body_force());
         fluid.predict();

@@ -6,8 +6,11 @@
 
 #include <climits>
 #include <cmath>
+#include <span>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace fibershear {
 
@@ -121,15 +124,60 @@ bool first_non_finite_over_ranks(const RunRanks& ranks, int z_begin, const Field
     return false;
 }
 
+/// The run's ranks and its flow's z-slabs as the coupling sees them (FiberSlabs).
+class RankSlabs final : public FiberSlabs {
+  public:
+    /// Collective: gathers every rank's slab.
+    RankSlabs(const RunRanks& ranks, const FlowPartition& partition)
+        : m_ranks(ranks), m_partition(partition) {
+        const double mine[2] = {static_cast<double>(partition.z_begin()),
+                                static_cast<double>(partition.flow().field_grid().nz())};
+        const std::vector<double> all = ranks.all_gather(mine);
+        for (std::size_t r = 0; r + 1 < all.size(); r += 2) {
+            const int begin = static_cast<int>(all[r]);
+            m_slabs.push_back({begin, begin + static_cast<int>(all[r + 1])});
+        }
+    }
+    int rank() const override { return m_ranks.rank(); }
+    int size() const override { return m_ranks.size(); }
+    ZCells slab(int r) const override { return m_slabs[static_cast<std::size_t>(r)]; }
+    std::vector<double> all_gather(std::span<const double> values) const override {
+        return m_ranks.all_gather_varying(values);
+    }
+    double max(double value) const override { return m_ranks.max(value); }
+    void fill_window(const PredictionView& slab, VelocityWindow& window) const override {
+        m_partition.fill_window(slab, window);
+    }
+
+  private:
+    const RunRanks& m_ranks;
+    const FlowPartition& m_partition;
+    std::vector<ZCells> m_slabs;
+};
+
 } // namespace
 
 void Model::refuse_fibers_on_ranks(const Parameters& params, const RunRanks& ranks) {
-    if (ranks.size() > 1 && requested_fiber_count(params) > 0) {
-        throw InputError("this case has fibers (" + std::to_string(requested_fiber_count(params)) +
-                         " requested) and runs on " + std::to_string(ranks.size()) +
-                         " MPI ranks: fibers across ranks are not implemented yet (only the "
-                         "flow without fibers is distributed); run it on one rank, without "
-                         "mpirun or with mpirun -np 1");
+    if (ranks.size() == 1 || requested_fiber_count(params) == 0) {
+        return;
+    }
+    const std::string start =
+        "this case has fibers (" + std::to_string(requested_fiber_count(params)) +
+        " requested) and runs on " + std::to_string(ranks.size()) + " MPI ranks: ";
+    const std::string advice = "; run it on one rank, without mpirun or with mpirun -np 1";
+    if (params.coupling.scheme != CouplingScheme::implicit) {
+        throw InputError(start +
+                         "coupling.scheme = \"explicit\" across ranks is not implemented (only "
+                         "the implicit scheme shares its fibers over the ranks)" +
+                         advice);
+    }
+    const int nz = params.domain.cells[2];
+    if (nz < 2 * ranks.size()) {
+        throw InputError(start +
+                         "fibers across ranks need at least 2 z cells per rank (the "
+                         "kernel reads one plane below a slab and two above it from the "
+                         "neighbouring ranks), and domain.cells has nz = " +
+                         std::to_string(nz) + advice);
     }
 }
 
@@ -145,6 +193,10 @@ Model::Model(const Parameters& params, const RunRanks& ranks)
     if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
         m_suspension = std::make_unique<Suspension>(params, m_grid);
         if (m_suspension->count() > 0) {
+            if (ranks.size() > 1) {
+                m_fiber_slabs = std::make_unique<RankSlabs>(ranks, *m_partition);
+                m_suspension->immersed().share_over(m_fiber_slabs.get());
+            }
             m_suspension->initialize(m_flow.velocity());
         } else {
             m_suspension.reset(); // a volume fraction that rounds to no fiber: flow only
@@ -173,7 +225,7 @@ void Model::step() {
         // 2-4. The implicit coupling (docs/fibers.md): the forces of the last step at X^n in
         //    the fluid's predictor u*; the fibers solved as massless elasticas against J u* and
         //    the local fluid mass; their force increment added to u*; the projection.
-        coupled_step(*m_serial, m_suspension->immersed());
+        coupled_step(m_flow, m_suspension->immersed());
         return;
     }
     if (m_suspension) {

@@ -4,7 +4,8 @@
 /// sliding walls and, with a suspension, the fibers and their interactions. Model::step()
 /// reads top to bottom like the method section of the paper. The flow goes through the
 /// FlowPartition of its RunRanks (fluid/FlowPartition.hpp): NavierStokes on one rank, a
-/// DistributedFlow slab on each of several MPI ranks (flow only: fibers need one rank).
+/// DistributedFlow slab on each of several MPI ranks, where the fibers' coupling shares its
+/// work over the slabs (ImmersedFibers::share_over; docs/scaling.md, "Fibers across ranks").
 
 #include "core/Parameters.hpp"
 #include "fluid/FlowPartition.hpp"
@@ -28,11 +29,13 @@ class Model {
     /// `params` validated (io/Config). Places the fibers (InputError when the volume fraction
     /// cannot be placed) and starts them at the local fluid velocity. `ranks`: the processes
     /// that share the run (outliving the model); on more than one, InputError for a case with
-    /// fibers (refuse_fibers_on_ranks) and for a grid the slabs cannot split.
+    /// fibers that cannot run there (refuse_fibers_on_ranks) and for a grid the slabs cannot
+    /// split.
     explicit Model(const Parameters& params, const RunRanks& ranks = single_rank());
 
     /// InputError, before anything is built or written, when `params` has fibers and `ranks`
-    /// more than one rank: the fibers are not distributed yet.
+    /// more than one rank, and the case needs what is not distributed yet: the explicit
+    /// coupling scheme, or a z-slab of fewer than 2 cells (nz < 2 x ranks).
     static void refuse_fibers_on_ranks(const Parameters& params, const RunRanks& ranks);
 
     /// One time step of docs/design.md section 3.
@@ -85,6 +88,8 @@ class Model {
     NavierStokes* m_serial; ///< m_partition's serial solver; nullptr on several ranks
     mutable double m_last_wall_stress = 0.0; ///< of the last observe() (progress line)
     std::unique_ptr<Suspension> m_suspension;
+    /// The slabs the coupling shares its work over, on several ranks; nullptr on one.
+    std::unique_ptr<FiberSlabs> m_fiber_slabs;
 };
 
 } // namespace fibershear

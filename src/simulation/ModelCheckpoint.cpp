@@ -187,6 +187,57 @@ std::uint64_t case_config_hash(const Parameters& params) {
     return fnv1a64(std::as_bytes(std::span<const char>(text.data(), text.size())));
 }
 
+namespace {
+
+/// On several ranks, rank 0's fibers and friction springs (read from a checkpoint there) on
+/// every rank, which keeps every fiber (docs/scaling.md, "Fibers across ranks"). Collective;
+/// nothing to do on one rank.
+void share_fibers(Model& model) {
+    const RunRanks& ranks = model.ranks();
+    Suspension* suspension = model.suspension();
+    if (ranks.size() == 1 || suspension == nullptr) {
+        return;
+    }
+    FiberSet& fibers = suspension->fibers();
+    for (const auto& [name, member] : fiber_arrays()) {
+        PointArrays& a = fibers.*member;
+        ranks.broadcast(a.x);
+        ranks.broadcast(a.y);
+        ranks.broadcast(a.z);
+    }
+    ranks.broadcast(fibers.tension);
+    constexpr std::size_t per = 7; // fiber_a, fiber_b, location_a, location_b, spring
+    std::vector<ContactRecord> springs = suspension->interactions().contact_history();
+    double count = static_cast<double>(springs.size());
+    ranks.broadcast(std::span<double>(&count, 1));
+    std::vector<double> values(per * static_cast<std::size_t>(count));
+    if (ranks.rank() == 0) {
+        for (std::size_t r = 0; r < springs.size(); ++r) {
+            const ContactRecord& c = springs[r];
+            const double record[per] = {static_cast<double>(c.fiber_a),
+                                        static_cast<double>(c.fiber_b),
+                                        c.location_a,
+                                        c.location_b,
+                                        c.spring.x,
+                                        c.spring.y,
+                                        c.spring.z};
+            std::copy(record, record + per, values.begin() + static_cast<std::ptrdiff_t>(per * r));
+        }
+    }
+    ranks.broadcast(values);
+    if (ranks.rank() != 0) {
+        springs.assign(static_cast<std::size_t>(count), ContactRecord{});
+        for (std::size_t r = 0; r < springs.size(); ++r) {
+            const double* v = values.data() + per * r;
+            springs[r] = {static_cast<int>(v[0]), static_cast<int>(v[1]), v[2], v[3],
+                          Vec3{v[4], v[5], v[6]}};
+        }
+        suspension->interactions().set_contact_history(std::move(springs));
+    }
+}
+
+} // namespace
+
 void save_model(const Model& model, const Clock& clock, CheckpointWriter& out) {
     save_model(model, model.partition().gather(true), clock, out);
 }
@@ -278,6 +329,7 @@ void load_model(Model& model, Clock& clock, const CheckpointReader* reader) {
         stored_clock[3] = in.get_int64("fluid/has_history") != 0 ? 1.0 : 0.0;
     });
     model.partition().scatter();
+    share_fibers(model);
     model.ranks().broadcast(stored_clock);
     model.partition().flow().restore_clock(stored_clock[1], static_cast<long>(stored_clock[2]),
                                            stored_clock[3] != 0.0);
@@ -326,6 +378,7 @@ void load_initial_state(Model& model, const CheckpointReader* reader) {
         read_state(model, in);
     });
     model.partition().scatter();
+    share_fibers(model);
     // A new clock, and no convection history: the first step is a cold start's, so that a
     // change of dt does not extrapolate the history of another step.
     model.partition().flow().restore_clock(0.0, 0, false);

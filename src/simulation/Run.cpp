@@ -410,12 +410,14 @@ std::vector<Observables> keep_rows_until_checkpoint(const Parameters& params,
 /// checkpoints and the profile, registered on the simulation by `wire`.
 class RunOutputs {
   public:
-    /// Collective: the writers are made on rank 0 (fibers only ever run on one rank).
+    /// Collective: the writers are made on rank 0; the outputs fire on every rank.
     RunOutputs(const Parameters& params, const RunOptions& options, Model& model,
                const ResumeState& state, RunLog& log)
         : m_params(params), m_dir(options.directory), m_model(model), m_log(log),
           m_fiber_entries(state.fiber_entries), m_flow_entries(state.flow_entries),
           m_flow_snapshots_on(params.output.flow_snapshot_every > 0.0),
+          m_fiber_snapshots_on(model.suspension() != nullptr && params.output.snapshot_every > 0.0),
+          m_trajectories_on(model.suspension() != nullptr && params.output.trajectories),
           m_checkpoint_step(options.resume ? state.clock.step : -1) {
         run_on_root(model.ranks(), [&] {
             Suspension* fibers = model.suspension();
@@ -439,7 +441,7 @@ class RunOutputs {
     /// `fibershear resume --strain`.
     void wire(Simulation& sim) {
         const OutputParams& out = m_params.output;
-        if (m_fiber_snapshots) {
+        if (m_fiber_snapshots_on) {
             sim.add_output({"fiber snapshots", Schedule::every_strain(out.snapshot_every), true,
                             true, [this](const Clock& c) { write_fiber_snapshot(c); }});
         }
@@ -447,11 +449,13 @@ class RunOutputs {
             sim.add_output({"flow snapshots", Schedule::every_strain(out.flow_snapshot_every), true,
                             true, [this](const Clock& c) { write_flow_snapshot(c); }});
         }
-        if (m_trajectories) {
+        if (m_trajectories_on) {
             sim.add_output({"trajectories.csv", Schedule::every_strain(out.every), true, true,
                             [this](const Clock& c) {
-                                m_trajectories->write(m_model.suspension()->fibers(),
-                                                      output_strain(c));
+                                run_on_root(m_model.ranks(), [&] {
+                                    m_trajectories->write(m_model.suspension()->fibers(),
+                                                          output_strain(c));
+                                });
                             }});
         }
         sim.add_output({"checkpoint",
@@ -467,9 +471,12 @@ class RunOutputs {
                         [this](const Clock&) { write_profile(); }});
     }
 
+    /// Collective: every rank keeps every fiber; rank 0 writes them.
     void write_fiber_snapshot(const Clock& c) {
-        if (m_fiber_snapshots && m_fiber_snapshot_step != c.step) {
-            m_fiber_snapshots->write(m_model.suspension()->fibers(), output_strain(c));
+        if (m_fiber_snapshots_on && m_fiber_snapshot_step != c.step) {
+            run_on_root(m_model.ranks(), [&] {
+                m_fiber_snapshots->write(m_model.suspension()->fibers(), output_strain(c));
+            });
             m_fiber_snapshot_step = c.step;
         }
     }
@@ -520,7 +527,9 @@ class RunOutputs {
     RunLog& m_log;
     std::vector<SnapshotEntry> m_fiber_entries;
     std::vector<SnapshotEntry> m_flow_entries;
-    bool m_flow_snapshots_on; ///< on every rank; the writer is on rank 0
+    bool m_flow_snapshots_on;  ///< on every rank; the writer is on rank 0
+    bool m_fiber_snapshots_on; ///< the same for the fiber snapshots
+    bool m_trajectories_on;    ///< and trajectories.csv
 
     std::unique_ptr<FiberSnapshotWriter> m_fiber_snapshots;
     std::unique_ptr<FlowSnapshotWriter> m_flow_snapshots;
@@ -653,7 +662,8 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
                                << row.get(Column::contacts_per_fiber).value_or(0.0)
                                << ", max overlap " << row.get(Column::max_overlap).value_or(0.0)
                                << " d, inextensibility error " << fibers->inextensibility_error();
-                            const ImmersedFibers::Slip slip = fibers->slip(model.flow().velocity());
+                            const ImmersedFibers::Slip slip =
+                                fibers->slip(model.partition().flow().velocity());
                             os << ", no-slip residual rms " << slip.rms << " max " << slip.max
                                << " gamma_dot L";
                             log.line(os.str());

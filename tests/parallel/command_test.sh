@@ -1,8 +1,8 @@
 #!/bin/sh
 # The `fibershear` command under mpiexec (CTest parallel.command.np2, docs/scaling.md "Running
 # on several ranks"): a flow-only case on 2 ranks writes a serial run's files and prints its
-# summary once; a case with fibers is refused with exit status 2, one error line and nothing
-# written; `fibershear sweep --ntasks 2` runs its points that way. Arguments: the fibershear executable, the source directory, then the mpiexec
+# summary once; a case with fibers in the explicit coupling scheme (not distributed) is refused
+# with exit status 2, one error line and nothing written; `fibershear sweep --ntasks 2` runs its points that way. Arguments: the fibershear executable, the source directory, then the mpiexec
 # command with its flags and rank count.
 set -u
 export OMP_NUM_THREADS=1 # ranks x threads within the test machine's cores
@@ -28,11 +28,11 @@ test "$(grep -c '^fibershear run:' "$dir/flow.out")" -eq 1 || fail "the summary 
 grep -q "MPI ranks: 2" "$dir/flow/log.txt" || fail "log.txt does not name the 2 ranks"
 test "$(wc -l < "$dir/flow/timeseries.csv")" -eq 7 || fail "timeseries.csv has not 6 rows"
 
-"$@" "$exe" run "$src/examples/two_fibers.toml" --out "$dir/fibers" \
+"$@" "$exe" run "$src/examples/two_fibers.toml" --set coupling.scheme=explicit --out "$dir/fibers" \
     > "$dir/fibers.out" 2> "$dir/fibers.err"
 status=$?
-test "$status" -eq 2 || fail "the case with fibers on 2 ranks exited with $status, not 2"
-grep -q "fibers across ranks are not implemented yet" "$dir/fibers.err" || fail "no message"
+test "$status" -eq 2 || fail "the explicit scheme on 2 ranks exited with $status, not 2"
+grep -q "across ranks is not implemented" "$dir/fibers.err" || fail "no message"
 test "$(grep -c '^error:' "$dir/fibers.err")" -eq 1 || fail "the error not reported once"
 test ! -e "$dir/fibers" || fail "the refused run wrote $dir/fibers"
 # fibershear sweep --ntasks 2: each point under mpiexec (as the sweep finds it on the PATH,

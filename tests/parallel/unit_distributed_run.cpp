@@ -3,9 +3,9 @@
 // timeseries.csv and profile.csv within 1e-12 relative on every column (bitwise on one rank),
 // the same files; a checkpoint of the run on every rank resumed on every rank (bitwise the
 // uninterrupted run) and on rank 0 alone (the serial numerics from there); a stop request of one
-// rank stopping every rank at the same step with a checkpoint; a case with fibers refused on
-// several ranks before anything is written; the partition's diagnostics and gather on a random
-// flow against NavierStokes. Run by CTest under mpiexec on 1, 2 and 3 ranks.
+// rank stopping every rank at the same step with a checkpoint; a case with fibers in the explicit
+// coupling scheme refused on several ranks before anything is written; the partition's diagnostics
+// and gather on a random flow against NavierStokes. Run by CTest under mpiexec on 1, 2 and 3 ranks.
 
 #include "core/Error.hpp"
 #include "fluid/FlowPartition.hpp"
@@ -315,13 +315,14 @@ TEST(DistributedRun, AStopRequestOfOneRankStopsEveryRank) {
     remove_scratch(dir);
 }
 
-TEST(DistributedRun, FibersAreRefusedOnSeveralRanksBeforeAnythingIsWritten) {
+TEST(DistributedRun, ExplicitFibersAreRefusedOnSeveralRanksBeforeAnythingIsWritten) {
     if (world().size() == 1) {
         GTEST_SKIP() << "one rank runs fibers";
     }
     const fs::path dir = scratch("fibers");
     Parameters params = startup_case();
     params.fibers.list.push_back({{0.25, 1.0, 0.25}, {1.0, 0.0, 0.0}});
+    params.coupling.scheme = CouplingScheme::explicit_;
     RunOptions options;
     options.directory = dir / "run";
     options.ranks = &world();
@@ -330,8 +331,7 @@ TEST(DistributedRun, FibersAreRefusedOnSeveralRanksBeforeAnythingIsWritten) {
         ADD_FAILURE() << "a case with fibers ran on " << world().size() << " ranks";
     } catch (const InputError& e) {
         const std::string message = e.what();
-        EXPECT_NE(message.find("fibers across ranks are not implemented yet"), std::string::npos)
-            << message;
+        EXPECT_NE(message.find("across ranks is not implemented"), std::string::npos) << message;
         EXPECT_NE(message.find("run it on one rank"), std::string::npos) << message;
     }
     MPI_Barrier(MPI_COMM_WORLD);

@@ -1,0 +1,43 @@
+#pragma once
+/// \file FiberSlabs.hpp
+/// How the coupling shares its work when the flow is split in z-slabs over several ranks
+/// (docs/scaling.md, "Fibers across ranks"): every rank holds every fiber; each interpolates
+/// the points in its slab's z cells, solves the fibers whose centre is in its slab and spreads
+/// onto its slab's faces. The coupling sees the ranks and the flow's slabs only through this
+/// interface (no MPI, no flow solver), which the simulation implements over its RunRanks and
+/// FlowPartition.
+
+#include "coupling/ImmersedBoundary.hpp"
+#include "grid/FieldView.hpp"
+
+#include <span>
+#include <vector>
+
+namespace fibershear {
+
+/// The ranks of a run whose flow is split in z-slabs, as the coupling needs them. Every
+/// function but rank, size and slab is collective: every rank calls it, in the same order.
+class FiberSlabs {
+  public:
+    FiberSlabs() = default;
+    virtual ~FiberSlabs() = default;
+    FiberSlabs(const FiberSlabs&) = delete;
+    FiberSlabs& operator=(const FiberSlabs&) = delete;
+
+    virtual int rank() const = 0;
+    virtual int size() const = 0;
+    /// The whole grid's z cells of rank r's slab (contiguous, in rank order, covering 0 .. nz).
+    virtual ZCells slab(int r) const = 0;
+    /// Every rank's `values` (any count, which may differ between ranks), one after the other
+    /// in rank order, on every rank.
+    virtual std::vector<double> all_gather(std::span<const double> values) const = 0;
+    /// The largest of every rank's `value`, on every rank.
+    virtual double max(double value) const = 0;
+    /// A velocity on this rank's slab (`slab`: its faces, local z planes 0 .. count - 1) with
+    /// the planes the kernels of the points in its z cells read: `window` gets the whole
+    /// grid's planes slab.begin - 1 .. slab.end + 1 (periodic), the neighbours' planes
+    /// exchanged.
+    virtual void fill_window(const PredictionView& slab, VelocityWindow& window) const = 0;
+};
+
+} // namespace fibershear
