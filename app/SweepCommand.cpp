@@ -10,6 +10,7 @@
 #include "io/Config.hpp"
 #include "io/Output.hpp"
 #include "simulation/CostModel.hpp"
+#include "simulation/Model.hpp"
 
 #include <omp.h>
 
@@ -296,12 +297,13 @@ void check_ranks(const SweepCommand& command, const SweepSpec& spec,
                      "cluster\"); --ntasks 1 runs each point on one rank");
 #endif
     for (const SweepPoint& point : spec.points) {
-        const Parameters params = parse_config(cases[point.index]);
-        if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
+        // What `mpirun -np N fibershear run` refuses of a case with fibers, refused before any
+        // point runs.
+        try {
+            Model::refuse_fibers_on_ranks(parse_config(cases[point.index]), command.ntasks);
+        } catch (const InputError& e) {
             throw InputError("sweep: --ntasks " + std::to_string(command.ntasks) + ": " +
-                             point_name(spec, point) +
-                             " has fibers, and fibers across MPI ranks are not implemented yet "
-                             "(docs/scaling.md): run it with --ntasks 1");
+                             point_name(spec, point) + ": " + e.what() + " (here: --ntasks 1)");
         }
     }
 }

@@ -505,20 +505,27 @@ TEST_F(SweepCommand, SubmitCallsSbatchForTheArrayThenTheCollectionAfterIt) {
               std::string::npos);
 }
 
-TEST_F(SweepCommand, SeveralRanksPerPointAreRefusedForFibersAndWithoutMpi) {
-    // A point with fibers: refused before anything runs, by the fibers (a build with MPI) or by
-    // the build (without); the flow-only sweep is refused only by a build without MPI.
+TEST_F(SweepCommand, SeveralRanksPerPointAreRefusedWhereARunWouldBeAndWithoutMpi) {
+    // A point with fibers runs on several ranks as `mpirun -np N fibershear run` does; what
+    // that refuses (here the explicit scheme) is refused before anything runs, naming the
+    // point, by the case (a build with MPI) or by the build (without).
     std::string fibers = k_sweep;
     fibers.replace(fibers.find("volume_fraction = 0.0"), 21, "volume_fraction = 0.02");
     write_text(dir() / "fibers.toml", fibers);
     const CommandResult with_fibers = run("sweep fibers.toml --out out --ntasks 2 --dry-run");
-    EXPECT_EQ(with_fibers.status, 2);
     const bool without_mpi = with_fibers.err.find("built without MPI") != std::string::npos;
-    const bool refused_for_fibers =
-        with_fibers.err.find("--ntasks 2: point 1 of 2") != std::string::npos &&
-        with_fibers.err.find("has fibers, and fibers across MPI ranks are not implemented yet") !=
-            std::string::npos;
-    EXPECT_TRUE(without_mpi || refused_for_fibers) << with_fibers.err;
+    EXPECT_EQ(with_fibers.status, without_mpi ? 2 : 0) << with_fibers.err;
+    std::string explicit_case = fibers;
+    explicit_case.insert(explicit_case.find("[sweep.values]"),
+                         "[coupling]\nscheme = \"explicit\"\n");
+    write_text(dir() / "explicit.toml", explicit_case);
+    const CommandResult explicit_scheme = run("sweep explicit.toml --out out --ntasks 2 --dry-run");
+    EXPECT_EQ(explicit_scheme.status, 2);
+    EXPECT_TRUE(without_mpi ||
+                (explicit_scheme.err.find("--ntasks 2: point 1 of 2") != std::string::npos &&
+                 explicit_scheme.err.find("coupling.scheme = \"explicit\" across ranks is not "
+                                          "implemented") != std::string::npos))
+        << explicit_scheme.err;
     write_text(dir() / "re.toml", k_sweep);
     const CommandResult flow = run("sweep re.toml --out out --ntasks 2 --dry-run");
     EXPECT_EQ(flow.status, without_mpi ? 2 : 0) << flow.err;
