@@ -798,38 +798,77 @@ class Report:
             points = sorted(self.study(name), key=lambda p: param(p, "time.dt"))
             counted += len(points)
             hours += sum(p["core_hours"] for p in points)
-            refs = [p for p in points if param(p, "coupling.substeps") == 1]
+            refs = [p for p in points if param(p, "coupling.substeps") == 1
+                    and abs(param(p, "time.dt") - 1e-4) < 1e-12]
             ref = refs[0] if refs else None
+            # The yardstick: how far dt = 5e-5 lies from dt = 1e-4 from the same warm start
+            # (this study's point, or at phi 0.10 the dt study's), quantity by quantity.
+            halves = [p for p in points + (self.study("timestep/dt_warm") if phi == "0.10"
+                                           else [])
+                      if param(p, "coupling.substeps") == 1
+                      and abs(param(p, "time.dt") - 5e-5) < 1e-12]
+            spread = {}
+            if ref is not None and halves:
+                for n in compared:
+                    a, b = average(halves[0], n), average(ref, n)
+                    if a and b:
+                        spread[n] = abs(a[0] - b[0])
             rows = []
             for p in points:
                 m = param(p, "coupling.substeps")
                 strain = param(p, "time.strain")
                 per_strain = 3600.0 * p["core_hours"] / strain if strain else None
                 worst = None if p is ref or ref is None else largest_distance(p, ref, compared)
+                beyond = None  # the largest |difference| over max(2 sigma, the 5e-5 spread)
+                if worst is not None and spread and p not in halves:
+                    ratios = []
+                    for n in compared:
+                        x, y = average(p, n), average(ref, n)
+                        if x and y and n in spread:
+                            allowed = max(2.0 * math.hypot(x[1], y[1]), spread[n])
+                            ratios.append((abs(x[0] - y[0]) / allowed if allowed > 0
+                                           else math.inf, n))
+                    beyond = max(ratios) if ratios else None
                 ref_cost = 3600.0 * ref["core_hours"] / param(ref, "time.strain") if ref else None
                 rows.append([g(param(p, "time.dt")), str(m)] +
                             [with_error(average(p, n)) for n in compared] +
                             [with_error(average(p, "max_overlap")), g(no_slip_residual(p)),
                              "reference" if p is ref else
                              "-" if worst is None else "%s (%s)" % (g(worst[0], 2), worst[1]),
+                             "yardstick" if p in halves else
+                             "-" if beyond is None else "%s (%s)" % (g(beyond[0], 2), beyond[1]),
                              g(per_strain, 3) if per_strain else "-",
                              g(ref_cost / per_strain, 2) if ref_cost and per_strain else "-"])
-                if worst is not None:
+                if worst is not None and p in halves:
+                    verdicts.append(
+                        "At phi %s, dt = 5e-5 lies %s standard errors (in %s) from dt = 1e-4: "
+                        "the yardstick of the last column but two." % (
+                            phi, g(worst[0], 2), worst[1]))
+                elif worst is not None:
                     e, e_ref = average(p, "eta_r"), average(ref, "eta_r")
                     c, c_ref = average(p, "eta_contact"), average(ref, "eta_contact")
+                    if beyond is None:
+                        agreement = ("agrees within two standard errors with" if worst[0] <= 2.0
+                                     else "differs by more than two standard errors from")
+                    elif beyond[0] <= 1.0:
+                        agreement = ("agrees, within two standard errors or the distance of "
+                                     "dt = 5e-5 from 1e-4 (%s of it at most, in %s), with" % (
+                                         g(beyond[0], 2), beyond[1]))
+                    else:
+                        agreement = ("differs, by %s times the larger of two standard errors "
+                                     "and the distance of dt = 5e-5 from 1e-4 in %s, from" % (
+                                         g(beyond[0], 2), beyond[1]))
                     verdicts.append(
-                        "At phi %s, dt = %s in %d sub-steps %s dt = 1e-4 (largest distance %s "
+                        "At phi %s, dt = %s in %d sub-step(s) %s dt = 1e-4 (largest distance %s "
                         "standard errors, in %s; eta_r %s %%, contact part %s %%)." % (
-                            phi, g(param(p, "time.dt")), m,
-                            "agrees within two standard errors with" if worst[0] <= 2.0
-                            else "differs by more than two standard errors from",
+                            phi, g(param(p, "time.dt")), m, agreement,
                             g(worst[0], 2), worst[1],
                             "%+.1f" % (100 * (e[0] / e_ref[0] - 1)) if e and e_ref else "-",
                             "%+.1f" % (100 * (c[0] / c_ref[0] - 1)) if c and c_ref else "-"))
             for p, strain, diagnosis in self.stopped_points(name):
                 rows.append([g(param(p, "time.dt")), str(param(p, "coupling.substeps")),
                              "stopped at strain %s: %s" % (g(strain), diagnosis)] +
-                            [""] * (len(compared) + 4))
+                            [""] * (len(compared) + 5))
                 verdicts.append("At phi %s, dt = %s in %d sub-steps stopped on an instability "
                                 "at strain %s." % (phi, g(param(p, "time.dt")),
                                                    param(p, "coupling.substeps"), g(strain)))
@@ -838,6 +877,7 @@ class Report:
                 ["dt", "sub-steps", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber",
                  "mu_avg", "max overlap / d", "no-slip residual rms",
                  "largest |difference| from dt 1e-4 in standard errors",
+                 "largest |difference| / max(2 sigma, distance of 5e-5 from 1e-4)",
                  "core-s per strain", "speed-up"], rows) if rows else "(no finished point yet)"
         v["substeps.points"] = str(counted)
         v["substeps.core_hours"] = g(hours, 2)

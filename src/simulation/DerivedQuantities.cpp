@@ -54,6 +54,12 @@ std::vector<std::string> case_warnings(const Parameters& p) {
                       " (1e-4 sqrt(100 / K) sqrt(eps_r / 0.05)): the contact part of eta_r and "
                       "mu_avg may depend on dt there (docs/performance.md, \"Time step\")");
     }
+    if (requested_fiber_count(p) > 0 && p.coupling.substeps > validated_substeps) {
+        out.push_back("coupling.substeps = " + std::to_string(p.coupling.substeps) +
+                      " is above the " + std::to_string(validated_substeps) +
+                      " fiber sub-steps validated per flow step (3 moved N2 at phi 0.15 and 4 "
+                      "stopped on an instability: docs/performance.md, \"Fiber sub-steps\")");
+    }
     return out;
 }
 

@@ -37,6 +37,10 @@ double contact_dt_estimate(const ContactParams& contact);
 /// contact_dt_estimate. Only for contact.stiffness = K.
 double validated_contact_dt(const ContactParams& contact);
 
+/// The most fiber sub-steps per flow step (coupling.substeps) validated against dt = 1e-4
+/// (docs/performance.md, "Fiber sub-steps").
+inline constexpr int validated_substeps = 2;
+
 /// Warnings about a valid case that may not give what its user wants: a time step above the
 /// validated contact step, for a case with fibers and the rate-independent Hertz stiffness.
 /// `fibershear check` prints them and every run logs them.

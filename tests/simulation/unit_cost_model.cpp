@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
 
 namespace fibershear {
 namespace {
@@ -78,6 +79,22 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
     // the built-in default case over strain 0-1 beside the reduced base;
     EXPECT_NEAR(estimate_cost(parse_config(default_case_toml())).seconds_per_strain / 35.8, 1.0,
                 0.30);
+    // fiber sub-steps: the reduced base from its warm starts at phi 0.10 and 0.15, dt 3e-4 in
+    // 3 sub-steps against dt 1e-4, a quiet machine, best of three interleaved runs of 0.3
+    // strain units (docs/performance.md, "Time step"): 5.55 s against 9.87 s at phi 0.10,
+    // 8.68 s against 14.30 s at phi 0.15. The model's share of the flow and the transfers
+    // against the fiber solve and the interactions gives the ratio within 15 %.
+    for (const auto& [phi, measured] :
+         {std::pair{0.10, 5.55 / 9.87}, std::pair{0.15, 8.68 / 14.30}}) {
+        Parameters one = default_case_in("[2.0,2.5,2.0]", "[32,40,32]", phi, 10.0);
+        Parameters three = one;
+        three.time.dt = 3e-4;
+        three.coupling.substeps = 3;
+        EXPECT_NEAR(estimate_cost(three).seconds_per_strain /
+                        estimate_cost(one).seconds_per_strain / measured,
+                    1.0, 0.15)
+            << phi;
+    }
     // the paper's size, phi 0.15, implicit, lattice start: bench_step, 139 ms per step.
     const Parameters paper = default_case_in("[5.0,8.0,5.0]", "[80,128,80]", 0.15, 1.0);
     EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.139, 1.0, 0.30);

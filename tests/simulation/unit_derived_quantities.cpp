@@ -73,11 +73,17 @@ TEST(DerivedQuantities, WarnsAboveTheValidatedContactStep) {
             "[time]\ndt = " + dt + "\n[fibers]\nvolume_fraction = 0.05\n[coupling]\nsubsteps = " +
             std::to_string(substeps) + "\n"));
     };
-    EXPECT_TRUE(substepped("4e-4", 4).empty());
+    EXPECT_TRUE(substepped("2e-4", 2).empty());
     const std::vector<std::string> half = substepped("4e-4", 2);
     ASSERT_EQ(half.size(), 1u);
     EXPECT_NE(half[0].find("time.dt / coupling.substeps = 2e-04 is above"), std::string::npos)
         << half[0];
+    // More sub-steps than validated: warned even at the contacts' validated step.
+    const std::vector<std::string> many = substepped("4e-4", 4);
+    ASSERT_EQ(many.size(), 1u);
+    EXPECT_NE(many[0].find("coupling.substeps = 4 is above the 2 fiber sub-steps validated"),
+              std::string::npos)
+        << many[0];
 }
 
 } // namespace
