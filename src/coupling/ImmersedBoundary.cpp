@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace fibershear {
 
@@ -186,6 +187,13 @@ template <class Layout> ScatterTarget scatter_target(double* values, const Layou
     const long origin = layout.index(0, 0, 0);
     return {values,      origin,      layout.stride_j(), layout.index(0, 0, 1) - origin,
             layout.ni(), layout.nk(), rows[0],           rows[1]};
+}
+
+/// The three components of a PredictionTarget as scatter writes them.
+std::array<ScatterTarget, 3> prediction_targets(const PredictionTarget& target) {
+    const PredictionView& view = target.layout();
+    return {scatter_target(target.values(0), view.x), scatter_target(target.values(1), view.y),
+            scatter_target(target.values(2), view.z)};
 }
 
 /// Adds the force `value` and, with Rotlet, the rotlet with components (gx, gy, gz) of the
@@ -587,7 +595,7 @@ void Spreader::locate(const PointArrays& positions, bool derivatives) {
 }
 
 template <class Before, class Visit>
-void Spreader::for_each_in_colour_order(Before before, Visit visit) {
+void Spreader::for_each_in_colour_order(Before before, Visit visit) const {
     const int slabs = slab_count();
     const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
     // Colour 0 (even slabs) then colour 1 (odd slabs); with one slab, colour 0 does all.
@@ -597,7 +605,13 @@ void Spreader::for_each_in_colour_order(Before before, Visit visit) {
             const int a = m_slab_first[static_cast<std::size_t>(s)];
             const int b = m_slab_first[static_cast<std::size_t>(s) + 1];
             for (int k = a; k < b; ++k) {
-                before(s, k);
+                if constexpr (std::is_same_v<std::invoke_result_t<Before, int, int>, bool>) {
+                    if (!before(s, k)) {
+                        continue;
+                    }
+                } else {
+                    before(s, k);
+                }
                 const std::size_t bucket0 = static_cast<std::size_t>(k) * ny;
                 const std::size_t first = m_start[bucket0];
                 const std::size_t last = m_start[bucket0 + ny];
@@ -687,10 +701,7 @@ void Spreader::add(const PointArrays& force, const std::vector<double>& weight, 
     }
     const double inv_h = 1.0 / m_grid.dx();
     const double factor = scale * inv_h * inv_h * inv_h;
-    const PredictionView& view = target.layout();
-    const std::array<ScatterTarget, 3> t = {scatter_target(target.values(0), view.x),
-                                            scatter_target(target.values(1), view.y),
-                                            scatter_target(target.values(2), view.z)};
+    const std::array<ScatterTarget, 3> t = prediction_targets(target);
     for_each_in_colour_order([](int, int) {},
                              [&](std::size_t e) {
                                  const std::size_t p = m_order[e];
@@ -716,9 +727,7 @@ void Spreader::interpolate_with_rotation(const PredictionView& u, PointArrays& v
 }
 
 template <class Visit> void Spreader::for_each_reaching(ZCells slab, Visit visit) const {
-    const int slabs = slab_count();
     const int nz = m_grid.nz();
-    const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
     // A point in z-cell k touches the z planes k - 1 .. k + 2 (both offsets, wrapped).
     const auto reaches = [&](int k) {
         for (int d = -1; d <= 2; ++d) {
@@ -730,26 +739,9 @@ template <class Visit> void Spreader::for_each_reaching(ZCells slab, Visit visit
         }
         return false;
     };
-    // for_each_in_colour_order's loops, the cells that do not reach the slab left out: each
+    // for_each_in_colour_order's order, the cells that do not reach the slab left out: each
     // face the slab holds gets its contributions in the same order.
-    for (int colour = 0; colour < 2; ++colour) {
-#pragma omp parallel for schedule(dynamic, 1)
-        for (int s = colour; s < slabs; s += 2) {
-            const int a = m_slab_first[static_cast<std::size_t>(s)];
-            const int b = m_slab_first[static_cast<std::size_t>(s) + 1];
-            for (int k = a; k < b; ++k) {
-                if (!reaches(k)) {
-                    continue;
-                }
-                const std::size_t bucket0 = static_cast<std::size_t>(k) * ny;
-                const std::size_t first = m_start[bucket0];
-                const std::size_t last = m_start[bucket0 + ny];
-                for (std::size_t e = first; e < last; ++e) {
-                    visit(e);
-                }
-            }
-        }
-    }
+    for_each_in_colour_order([&](int, int k) { return reaches(k); }, visit);
 }
 
 std::span<const std::size_t> Spreader::points_in(ZCells cells) const {
@@ -808,11 +800,8 @@ void Spreader::add_slab(const PointArrays& force, const std::vector<double>& wei
     }
     const double inv_h = 1.0 / m_grid.dx();
     const double factor = scale * inv_h * inv_h * inv_h;
-    const PredictionView& view = target.layout();
-    const std::array<ScatterTarget, 3> t = slab_targets({scatter_target(target.values(0), view.x),
-                                                         scatter_target(target.values(1), view.y),
-                                                         scatter_target(target.values(2), view.z)},
-                                                        m_grid.nz(), slab);
+    const std::array<ScatterTarget, 3> t =
+        slab_targets(prediction_targets(target), m_grid.nz(), slab);
     for_each_reaching(slab, [&](std::size_t e) {
         const std::size_t p = m_order[e];
         const double w = factor * weight[p];

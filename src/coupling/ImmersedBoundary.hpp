@@ -180,8 +180,10 @@ class Spreader {
     };
     /// Visits the located points slab by slab in the colouring's order (see the class
     /// comment), calling before(slab, k) ahead of each z-cell k and visit(e) for each point
-    /// (e: its place in bucket order).
-    template <class Before, class Visit> void for_each_in_colour_order(Before before, Visit visit);
+    /// (e: its place in bucket order). A `before` that returns a bool skips the cell's points
+    /// where it returns false.
+    template <class Before, class Visit>
+    void for_each_in_colour_order(Before before, Visit visit) const;
     /// The same order, restricted to the z cells whose kernels reach the z cells `slab`.
     template <class Visit> void for_each_reaching(ZCells slab, Visit visit) const;
 

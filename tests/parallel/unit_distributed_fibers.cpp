@@ -10,6 +10,7 @@
 #include "core/Error.hpp"
 #include "io/Checkpoint.hpp"
 #include "io/Config.hpp"
+#include "parallel/DistributedRunSupport.hpp"
 #include "parallel/MpiRun.hpp"
 #include "parallel/MpiTestMain.hpp"
 #include "simulation/Run.hpp"
@@ -32,16 +33,12 @@ namespace fibershear {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::csv_rows;
 using testing::on_rank_zero;
-
-/// The ranks of MPI_COMM_WORLD, one OpenMP thread each (see unit_distributed_run.cpp).
-const MpiRanks& world() {
-    static int argc = 0;
-    static char** argv = nullptr;
-    static const MpiRanks ranks(argc, argv);
-    omp_set_num_threads(1);
-    return ranks;
-}
+using testing::remove_scratch;
+using testing::run;
+using testing::text_of;
+using testing::world;
 
 /// examples/studies/reduced/base.toml at phi 0.12 with an isotropic start (more crossings,
 /// sooner contacts), to `strain` at dt = 1e-4, a row every 10 steps.
@@ -59,66 +56,9 @@ Parameters dense_case(double strain = 0.01) {
     return parse_config(toml.str());
 }
 
+/// A fresh directory for this test, the same on every rank.
 fs::path scratch(const std::string& name) {
-    double pid = on_rank_zero() ? static_cast<double>(getpid()) : 0.0;
-    MPI_Bcast(&pid, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
-    const fs::path dir =
-        fs::temp_directory_path() /
-        ("fibershear_distributed_fibers_" + std::to_string(static_cast<long>(pid)) + "_" +
-         std::to_string(comm_size(MPI_COMM_WORLD)) + "_" + name);
-    if (on_rank_zero()) {
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    return dir;
-}
-
-void remove_scratch(const fs::path& dir) {
-    MPI_Barrier(MPI_COMM_WORLD);
-    if (on_rank_zero()) {
-        fs::remove_all(dir);
-    }
-}
-
-/// Runs `params` into `dir` on every rank or, with `serial`, on rank 0 alone.
-RunResult run(const Parameters& params, const fs::path& dir, bool serial, bool resume = false) {
-    RunOptions options;
-    options.directory = dir;
-    options.resume = resume;
-    RunResult result;
-    if (!serial) {
-        options.ranks = &world();
-        result = run_case(params, options);
-    } else if (on_rank_zero()) {
-        result = run_case(params, options);
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    return result;
-}
-
-std::string text_of(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-}
-
-std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
-    std::ifstream in(file);
-    std::vector<std::vector<std::string>> rows;
-    for (std::string line; std::getline(in, line);) {
-        std::vector<std::string> cells;
-        std::stringstream ss(line);
-        for (std::string cell; std::getline(ss, cell, ',');) {
-            cells.push_back(cell);
-        }
-        if (!line.empty() && line.back() == ',') {
-            cells.emplace_back();
-        }
-        rows.push_back(cells);
-    }
-    return rows;
+    return testing::scratch("fibershear_distributed_fibers", name);
 }
 
 /// Per column of two CSV files with the same header: the largest relative difference of its
@@ -296,25 +236,11 @@ TEST(DistributedFibers, CheckpointOnEveryRankResumesOnEveryRankAndOnOne) {
     remove_scratch(dir);
 }
 
-/// run_case of `params` on every rank is refused with an InputError naming `expected` and
-/// "run it on one rank", before anything is written.
+/// run_case of `params` on every rank is refused, naming `expected`, before anything is
+/// written.
 void expect_refused(const Parameters& params, const std::string& name,
                     const std::string& expected) {
-    const fs::path dir = scratch(name);
-    RunOptions options;
-    options.directory = dir / "run";
-    options.ranks = &world();
-    try {
-        run_case(params, options);
-        ADD_FAILURE() << name << " ran on " << world().size() << " ranks";
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        EXPECT_NE(message.find(expected), std::string::npos) << message;
-        EXPECT_NE(message.find("run it on one rank"), std::string::npos) << message;
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    EXPECT_FALSE(fs::exists(dir / "run"));
-    remove_scratch(dir);
+    testing::expect_run_refused(params, scratch(name), expected);
 }
 
 TEST(DistributedFibers, WhatIsNotDistributedIsRefusedOnSeveralRanks) {

@@ -12,6 +12,7 @@
 #include "fluid/NavierStokes.hpp"
 #include "io/Checkpoint.hpp"
 #include "io/Config.hpp"
+#include "parallel/DistributedRunSupport.hpp"
 #include "parallel/MpiRun.hpp"
 #include "parallel/MpiTestMain.hpp"
 #include "simulation/Run.hpp"
@@ -36,18 +37,16 @@ namespace fibershear {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::csv_rows;
 using testing::on_rank_zero;
+using testing::remove_scratch;
+using testing::run;
+using testing::text_of;
+using testing::world;
 
-/// The ranks of MPI_COMM_WORLD (MPI is already initialised by the test's main). The runs take
-/// one OpenMP thread per rank: 3 ranks of 2 threads, each spinning in its waits, on a 2-core
-/// machine take minutes for what takes a second (the thread count's results are
-/// unit_distributed_flow's).
-const MpiRanks& world() {
-    static int argc = 0;
-    static char** argv = nullptr;
-    static const MpiRanks ranks(argc, argv);
-    omp_set_num_threads(1);
-    return ranks;
+/// A fresh directory for this test, the same on every rank.
+fs::path scratch(const std::string& name) {
+    return testing::scratch("fibershear_distributed_run", name);
 }
 
 /// Start-up Couette flow (examples/startup.toml) on 4 x 16 x 4 cells, which splits over up to
@@ -59,70 +58,6 @@ Parameters startup_case(double strain = 0.02) {
          << "[time]\ndt = 1e-4\nstrain = " << strain << "\naverage_from = 0.0\n"
          << "[output]\nevery = 0.001\n";
     return parse_config(toml.str());
-}
-
-/// A fresh directory for this test, the same on every rank (rank 0's pid in its name).
-fs::path scratch(const std::string& name) {
-    double pid = on_rank_zero() ? static_cast<double>(getpid()) : 0.0;
-    MPI_Bcast(&pid, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
-    const fs::path dir = fs::temp_directory_path() /
-                         ("fibershear_distributed_run_" + std::to_string(static_cast<long>(pid)) +
-                          "_" + std::to_string(comm_size(MPI_COMM_WORLD)) + "_" + name);
-    if (on_rank_zero()) {
-        fs::remove_all(dir);
-        fs::create_directories(dir);
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    return dir;
-}
-
-void remove_scratch(const fs::path& dir) {
-    MPI_Barrier(MPI_COMM_WORLD);
-    if (on_rank_zero()) {
-        fs::remove_all(dir);
-    }
-}
-
-/// Runs `params` into `dir` on every rank (ranks = world()) or, with `serial`, on rank 0 alone
-/// while the others wait.
-RunResult run(const Parameters& params, const fs::path& dir, bool serial, bool resume = false) {
-    RunOptions options;
-    options.directory = dir;
-    options.resume = resume;
-    RunResult result;
-    if (!serial) {
-        options.ranks = &world();
-        result = run_case(params, options);
-    } else if (on_rank_zero()) {
-        result = run_case(params, options);
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    return result;
-}
-
-std::string text_of(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-}
-
-/// The rows of a CSV file, each split into its cells.
-std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
-    std::ifstream in(file);
-    std::vector<std::vector<std::string>> rows;
-    for (std::string line; std::getline(in, line);) {
-        std::vector<std::string> cells;
-        std::stringstream ss(line);
-        for (std::string cell; std::getline(ss, cell, ',');) {
-            cells.push_back(cell);
-        }
-        if (!line.empty() && line.back() == ',') {
-            cells.emplace_back();
-        }
-        rows.push_back(cells);
-    }
-    return rows;
 }
 
 /// The largest relative difference of two CSV files of numbers with the same header, row count
@@ -319,24 +254,10 @@ TEST(DistributedRun, ExplicitFibersAreRefusedOnSeveralRanksBeforeAnythingIsWritt
     if (world().size() == 1) {
         GTEST_SKIP() << "one rank runs fibers";
     }
-    const fs::path dir = scratch("fibers");
     Parameters params = startup_case();
     params.fibers.list.push_back({{0.25, 1.0, 0.25}, {1.0, 0.0, 0.0}});
     params.coupling.scheme = CouplingScheme::explicit_;
-    RunOptions options;
-    options.directory = dir / "run";
-    options.ranks = &world();
-    try {
-        run_case(params, options);
-        ADD_FAILURE() << "a case with fibers ran on " << world().size() << " ranks";
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        EXPECT_NE(message.find("across ranks is not implemented"), std::string::npos) << message;
-        EXPECT_NE(message.find("run it on one rank"), std::string::npos) << message;
-    }
-    MPI_Barrier(MPI_COMM_WORLD);
-    EXPECT_FALSE(fs::exists(dir / "run"));
-    remove_scratch(dir);
+    testing::expect_run_refused(params, scratch("fibers"), "across ranks is not implemented");
 }
 
 TEST(DistributedRun, TooManyRanksForTheGridAreRefused) {
