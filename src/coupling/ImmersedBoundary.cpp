@@ -189,6 +189,13 @@ template <class Layout> ScatterTarget scatter_target(double* values, const Layou
             layout.ni(), layout.nk(), rows[0],           rows[1]};
 }
 
+/// The three components of a force field as scatter writes them (ghosts neither read nor
+/// written).
+std::array<ScatterTarget, 3> field_targets(VectorField& f) {
+    return {scatter_target(f.x.data(), f.x), scatter_target(f.y.data(), f.y),
+            scatter_target(f.z.data(), f.z)};
+}
+
 /// The three components of a PredictionTarget as scatter writes them.
 std::array<ScatterTarget, 3> prediction_targets(const PredictionTarget& target) {
     const PredictionView& view = target.layout();
@@ -669,9 +676,7 @@ void Spreader::spread(const PointArrays& force, const std::vector<double>& weigh
             clear(k + 2);
         }
     };
-    const std::array<ScatterTarget, 3> t = {scatter_target(body_force.x.data(), body_force.x),
-                                            scatter_target(body_force.y.data(), body_force.y),
-                                            scatter_target(body_force.z.data(), body_force.z)};
+    const std::array<ScatterTarget, 3> t = field_targets(body_force);
     if (torque == nullptr) {
         for_each_in_colour_order(clear_ahead, [&](std::size_t e) {
             const std::size_t p = m_order[e];
@@ -744,18 +749,20 @@ template <class Visit> void Spreader::for_each_reaching(ZCells slab, Visit visit
     for_each_in_colour_order([&](int, int k) { return reaches(k); }, visit);
 }
 
-std::span<const std::size_t> Spreader::points_in(ZCells cells) const {
+std::array<std::size_t, 2> Spreader::bucket_range(ZCells cells) const {
     const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
-    const std::size_t first = m_start[static_cast<std::size_t>(cells.begin) * ny];
-    const std::size_t last = m_start[static_cast<std::size_t>(cells.end) * ny];
+    return {m_start[static_cast<std::size_t>(cells.begin) * ny],
+            m_start[static_cast<std::size_t>(cells.end) * ny]};
+}
+
+std::span<const std::size_t> Spreader::points_in(ZCells cells) const {
+    const auto [first, last] = bucket_range(cells);
     return {m_order.data() + first, last - first};
 }
 
 void Spreader::interpolate_window(const VelocityWindow& u, ZCells cells, PointArrays& velocity,
                                   PointArrays* rotation) const {
-    const std::size_t ny = static_cast<std::size_t>(m_grid.ny());
-    const std::size_t first = m_start[static_cast<std::size_t>(cells.begin) * ny];
-    const std::size_t last = m_start[static_cast<std::size_t>(cells.end) * ny];
+    const auto [first, last] = bucket_range(cells);
     const StoredStencilRun run(m_stencil, m_slope, m_order, first, last);
     if (rotation == nullptr) {
         interpolate_points<true, false>(run, u, 1.0 / m_grid.dx(), &velocity, nullptr);
@@ -780,10 +787,7 @@ void Spreader::spread_slab(const PointArrays& force, const std::vector<double>& 
     const double inv_h = 1.0 / m_grid.dx();
     const double inv_volume = inv_h * inv_h * inv_h;
     const std::array<ScatterTarget, 3> t =
-        slab_targets({scatter_target(slab_force.x.data(), slab_force.x),
-                      scatter_target(slab_force.y.data(), slab_force.y),
-                      scatter_target(slab_force.z.data(), slab_force.z)},
-                     m_grid.nz(), slab);
+        slab_targets(field_targets(slab_force), m_grid.nz(), slab);
     for_each_reaching(slab, [&](std::size_t e) {
         const std::size_t p = m_order[e];
         const double scale = weight[p] * inv_volume;

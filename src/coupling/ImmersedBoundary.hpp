@@ -172,6 +172,8 @@ class Spreader {
     int slab_count() const { return static_cast<int>(m_slab_first.size()) - 1; }
 
   private:
+    /// [first, last) in bucket order of the points in the z cells `cells`.
+    std::array<std::size_t, 2> bucket_range(ZCells cells) const;
     /// The kernel's derivative in each direction at offset 1/2 (the only one the rotation and
     /// the rotlets take): a / sqrt(1 - 3 a^2) (roma_stencil_derivative), from which the three
     /// derivative weights follow.

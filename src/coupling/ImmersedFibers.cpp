@@ -140,7 +140,8 @@ int ImmersedFibers::owner(int fiber) const {
 void ImmersedFibers::share_points(std::span<const std::size_t> points, PointArrays& a,
                                   PointArrays* b) {
     const std::size_t per = b != nullptr ? 7 : 4;
-    std::vector<double> mine;
+    std::vector<double>& mine = m_share_buffer; // kept: no allocation once it has grown
+    mine.clear();
     mine.reserve(per * points.size());
     for (const std::size_t p : points) {
         mine.insert(mine.end(), {static_cast<double>(p), a.x[p], a.y[p], a.z[p]});
@@ -165,7 +166,8 @@ void ImmersedFibers::share_solved_fibers() {
     PointArrays* arrays[5] = {&f.position, &f.previous_position, &f.velocity, &f.fluid_velocity,
                               &m_force_increment};
     const std::size_t per = 1 + 15 * static_cast<std::size_t>(np) + nt;
-    std::vector<double> mine;
+    std::vector<double>& mine = m_share_buffer;
+    mine.clear();
     mine.reserve(per * m_owned.size());
     for (const int fiber : m_owned) {
         mine.push_back(static_cast<double>(fiber));

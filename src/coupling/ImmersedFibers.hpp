@@ -193,9 +193,10 @@ class ImmersedFibers {
 
     // Shared over z-slabs (share_over); unused otherwise.
     const FiberSlabs* m_slabs = nullptr;
-    std::vector<int> m_cell_owner;                   ///< the rank of each z cell
-    std::vector<int> m_owned;                        ///< this rank's fibers, at the last solve
-    mutable VelocityWindow m_window;                 ///< the velocity around the slab
+    std::vector<int> m_cell_owner;      ///< the rank of each z cell
+    std::vector<double> m_share_buffer; ///< several ranks: this rank's values to all-gather
+    std::vector<int> m_owned;           ///< this rank's fibers, at the last solve
+    mutable VelocityWindow m_window;    ///< the velocity around the slab
     mutable std::unique_ptr<Spreader> m_slip_spread; ///< the stencils of slip()
     double m_shared_inextensibility = 0.0;           ///< over every rank's fibers
 };
