@@ -28,9 +28,11 @@ class FiberSlabs {
     virtual int size() const = 0;
     /// The whole grid's z cells of rank r's slab (contiguous, in rank order, covering 0 .. nz).
     virtual ZCells slab(int r) const = 0;
-    /// Every rank's `values` (any count, which may differ between ranks), one after the other
-    /// in rank order, on every rank.
-    virtual std::vector<double> all_gather(std::span<const double> values) const = 0;
+    /// Every rank's `values`, one after the other in rank order, into `all` on every rank:
+    /// counts[r] is rank r's count, known to every rank (values.size() == counts[rank()]).
+    /// `all` is resized to their sum; no allocation once it has grown.
+    virtual void all_gather(std::span<const double> values, std::span<const int> counts,
+                            std::vector<double>& all) const = 0;
     /// The largest of every rank's `value`, on every rank.
     virtual double max(double value) const = 0;
     /// A velocity on this rank's slab (`slab`: its faces, local z planes 0 .. count - 1) with

@@ -137,63 +137,127 @@ int ImmersedFibers::owner(int fiber) const {
     return m_cell_owner[static_cast<std::size_t>(cell)];
 }
 
-void ImmersedFibers::share_points(std::span<const std::size_t> points, PointArrays& a,
-                                  PointArrays* b) {
-    const std::size_t per = b != nullptr ? 7 : 4;
+void ImmersedFibers::gather_by_slab(const Spreader& spreader, std::size_t per) const {
+    // Every rank knows which points each rank sends (those of its slab's z cells, in the
+    // bucket order every rank has located), so no indices and no counts travel.
+    const int ranks = m_slabs->size();
+    m_share_counts.resize(static_cast<std::size_t>(ranks));
+    for (int r = 0; r < ranks; ++r) {
+        m_share_counts[static_cast<std::size_t>(r)] =
+            static_cast<int>(per * spreader.points_in(m_slabs->slab(r)).size());
+    }
+    m_slabs->all_gather(m_share_buffer, m_share_counts, m_gathered);
+}
+
+void ImmersedFibers::share_points(const Spreader& spreader, PointArrays& a, PointArrays* b) {
+    const std::size_t per = b != nullptr ? 6 : 3;
+    const int me = m_slabs->rank();
     std::vector<double>& mine = m_share_buffer; // kept: no allocation once it has grown
     mine.clear();
-    mine.reserve(per * points.size());
-    for (const std::size_t p : points) {
-        mine.insert(mine.end(), {static_cast<double>(p), a.x[p], a.y[p], a.z[p]});
+    for (const std::size_t p : spreader.points_in(m_slabs->slab(me))) {
+        mine.insert(mine.end(), {a.x[p], a.y[p], a.z[p]});
         if (b != nullptr) {
             mine.insert(mine.end(), {b->x[p], b->y[p], b->z[p]});
         }
     }
-    const std::vector<double> all = m_slabs->all_gather(mine);
-    for (std::size_t e = 0; e + per <= all.size(); e += per) {
-        const auto p = static_cast<std::size_t>(all[e]);
-        a.set(p, {all[e + 1], all[e + 2], all[e + 3]});
-        if (b != nullptr) {
-            b->set(p, {all[e + 4], all[e + 5], all[e + 6]});
+    gather_by_slab(spreader, per);
+    std::size_t e = 0;
+    for (int r = 0; r < m_slabs->size(); ++r) {
+        const std::span<const std::size_t> points = spreader.points_in(m_slabs->slab(r));
+        if (r == me) {
+            e += per * points.size();
+            continue;
+        }
+        for (const std::size_t p : points) {
+            a.set(p, {m_gathered[e], m_gathered[e + 1], m_gathered[e + 2]});
+            if (b != nullptr) {
+                b->set(p, {m_gathered[e + 3], m_gathered[e + 4], m_gathered[e + 5]});
+            }
+            e += per;
         }
     }
 }
 
+void ImmersedFibers::assign_owners() {
+    // Owner by the centre at X^n, which every rank holds alike: a counting sort of the
+    // fibers by owner, in fiber order within each rank.
+    const FiberSet& f = m_fibers;
+    const int ranks = m_slabs->size();
+    m_fiber_owner.resize(static_cast<std::size_t>(f.count()));
+    m_owner_start.assign(static_cast<std::size_t>(ranks) + 1, 0);
+    for (int fiber = 0; fiber < f.count(); ++fiber) {
+        const int r = owner(fiber);
+        m_fiber_owner[static_cast<std::size_t>(fiber)] = r;
+        ++m_owner_start[static_cast<std::size_t>(r) + 1];
+    }
+    for (std::size_t r = 1; r < m_owner_start.size(); ++r) {
+        m_owner_start[r] += m_owner_start[r - 1];
+    }
+    m_by_owner.resize(static_cast<std::size_t>(f.count()));
+    m_owner_fill.assign(m_owner_start.begin(), m_owner_start.end() - 1);
+    for (int fiber = 0; fiber < f.count(); ++fiber) {
+        const auto r = static_cast<std::size_t>(m_fiber_owner[static_cast<std::size_t>(fiber)]);
+        m_by_owner[m_owner_fill[r]++] = fiber;
+    }
+    const auto me = static_cast<std::size_t>(m_slabs->rank());
+    m_owned.assign(m_by_owner.begin() + static_cast<std::ptrdiff_t>(m_owner_start[me]),
+                   m_by_owner.begin() + static_cast<std::ptrdiff_t>(m_owner_start[me + 1]));
+}
+
 void ImmersedFibers::share_solved_fibers() {
+    // The owners send each fiber's new position, force increment and tensions, nothing else:
+    // every rank holds X^n, so that the previous position (X^n) and the velocity
+    // (X^(n+1) - X^n) / dt follow as the solver forms them, bit for bit, and the fluid
+    // velocity (J u* with the rod rotation) is every rank's already.
     FiberSet& f = m_fibers;
     const int np = f.points_per_fiber();
     const auto nt = static_cast<std::size_t>(np - 1); // tensions per fiber
-    PointArrays* arrays[5] = {&f.position, &f.previous_position, &f.velocity, &f.fluid_velocity,
-                              &m_force_increment};
-    const std::size_t per = 1 + 15 * static_cast<std::size_t>(np) + nt;
+    const std::size_t per = 6 * static_cast<std::size_t>(np) + nt;
+    const int me = m_slabs->rank();
     std::vector<double>& mine = m_share_buffer;
     mine.clear();
-    mine.reserve(per * m_owned.size());
     for (const int fiber : m_owned) {
-        mine.push_back(static_cast<double>(fiber));
         for (int q = 0; q < np; ++q) {
             const std::size_t k = f.index(fiber, q);
-            for (const PointArrays* a : arrays) {
-                mine.insert(mine.end(), {a->x[k], a->y[k], a->z[k]});
-            }
+            mine.insert(mine.end(),
+                        {f.position.x[k], f.position.y[k], f.position.z[k], m_force_increment.x[k],
+                         m_force_increment.y[k], m_force_increment.z[k]});
         }
         const auto t0 = static_cast<std::size_t>(fiber) * nt;
         mine.insert(mine.end(), f.tension.begin() + static_cast<std::ptrdiff_t>(t0),
                     f.tension.begin() + static_cast<std::ptrdiff_t>(t0 + nt));
     }
-    const std::vector<double> all = m_slabs->all_gather(mine);
-    for (std::size_t e = 0; e + per <= all.size(); e += per) {
-        const int fiber = static_cast<int>(all[e]);
-        std::size_t v = e + 1;
+    const int ranks = m_slabs->size();
+    m_share_counts.resize(static_cast<std::size_t>(ranks));
+    for (std::size_t r = 0; r < static_cast<std::size_t>(ranks); ++r) {
+        m_share_counts[r] = static_cast<int>(per * (m_owner_start[r + 1] - m_owner_start[r]));
+    }
+    m_slabs->all_gather(mine, m_share_counts, m_gathered);
+    const double inv_dt = 1.0 / m_solver.dt();
+    const auto own_first = m_owner_start[static_cast<std::size_t>(me)];
+    const auto own_last = m_owner_start[static_cast<std::size_t>(me) + 1];
+    const long count = static_cast<long>(m_by_owner.size());
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < count; ++e) {
+        const auto slot = static_cast<std::size_t>(e);
+        if (slot >= own_first && slot < own_last) {
+            continue; // this rank's own fibers: solved here
+        }
+        const int fiber = m_by_owner[slot];
+        std::size_t v = slot * per;
         for (int q = 0; q < np; ++q) {
             const std::size_t k = f.index(fiber, q);
-            for (PointArrays* a : arrays) {
-                a->set(k, {all[v], all[v + 1], all[v + 2]});
-                v += 3;
-            }
+            const Vec3 now = f.position.get(k);
+            const Vec3 next{m_gathered[v], m_gathered[v + 1], m_gathered[v + 2]};
+            f.previous_position.set(k, now);
+            f.position.set(k, next);
+            f.velocity.set(k, {(next.x - now.x) * inv_dt, (next.y - now.y) * inv_dt,
+                               (next.z - now.z) * inv_dt});
+            m_force_increment.set(k, {m_gathered[v + 3], m_gathered[v + 4], m_gathered[v + 5]});
+            v += 6;
         }
-        std::copy(all.begin() + static_cast<std::ptrdiff_t>(v),
-                  all.begin() + static_cast<std::ptrdiff_t>(v + nt),
+        std::copy(m_gathered.begin() + static_cast<std::ptrdiff_t>(v),
+                  m_gathered.begin() + static_cast<std::ptrdiff_t>(v + nt),
                   f.tension.begin() +
                       static_cast<std::ptrdiff_t>(static_cast<std::size_t>(fiber) * nt));
     }
@@ -207,7 +271,7 @@ void ImmersedFibers::initialize(const VectorField& u) {
         m_spreader.locate(m_fibers.position, false);
         m_slabs->fill_window(PredictionView(u), m_window);
         m_spreader.interpolate_window(m_window, mine, m_fibers.fluid_velocity, nullptr);
-        share_points(m_spreader.points_in(mine), m_fibers.fluid_velocity, nullptr);
+        share_points(m_spreader, m_fibers.fluid_velocity, nullptr);
     } else {
         interpolate(m_grid, u, m_fibers.position, m_fibers.fluid_velocity);
     }
@@ -320,7 +384,7 @@ void ImmersedFibers::interpolate_located(const PredictionView& u) {
         PointArrays* rotation = m_rotational ? &m_fluid_rotation : nullptr;
         m_slabs->fill_window(u, m_window);
         m_spreader.interpolate_window(m_window, mine, f.fluid_velocity, rotation);
-        share_points(m_spreader.points_in(mine), f.fluid_velocity, rotation);
+        share_points(m_spreader, f.fluid_velocity, rotation);
         return;
     }
     if (m_rotational) {
@@ -385,15 +449,12 @@ double ImmersedFibers::solve_against(const PredictionView& prediction) {
     interpolate_located(prediction);
     if (m_slabs != nullptr) {
         // The fibers this rank solves: those whose centre at X^n is in its slab.
-        m_owned.clear();
-        for (int fiber = 0; fiber < f.count(); ++fiber) {
-            if (owner(fiber) == m_slabs->rank()) {
-                m_owned.push_back(fiber);
-            }
-        }
+        assign_owners();
     }
     if (m_rotational) {
-        thickness_correction(m_slabs != nullptr ? &m_owned : nullptr);
+        // Every fiber on every rank (each rank has every point's J u* and rotation): the
+        // corrected fluid velocity is then every rank's without being sent.
+        thickness_correction();
     }
     const double t1 = omp_get_wtime();
     m_timers.interpolation += t1 - t0;
@@ -479,16 +540,15 @@ void ImmersedFibers::solve_in_substeps() {
     m_timers.fiber_solve += omp_get_wtime() - t0;
 }
 
-void ImmersedFibers::thickness_correction(const std::vector<int>* subset) {
+void ImmersedFibers::thickness_correction() {
     FiberSet& f = m_fibers;
     const int np = f.points_per_fiber();
-    const int count = subset != nullptr ? static_cast<int>(subset->size()) : f.count();
+    const int count = f.count();
     const double ds = f.segment_length();
     const double shortfall = 1.0 - m_jeffery_lambda;
 #pragma omp parallel for schedule(static)
     for (int e = 0; e < count; ++e) {
-        const int fiber = subset != nullptr ? (*subset)[static_cast<std::size_t>(e)] : e;
-        const std::size_t base = f.index(fiber, 0);
+        const std::size_t base = f.index(e, 0);
         // The fiber's axis p (end to end) and centre, and the rigid rotation of the predicted
         // flow at its points about the centre, across p: omega_line = p x sum w s (U - U_c) /
         // sum w s^2 (s the distance along p), the rotation of the material line.
@@ -543,15 +603,18 @@ ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
         m_slip_spread->locate(where, false);
         m_slabs->fill_window(PredictionView(u), m_window);
         m_slip_spread->interpolate_window(m_window, mine, at_points, nullptr);
-        std::vector<double> local;
+        m_share_buffer.clear();
         for (const std::size_t p : m_slip_spread->points_in(mine)) {
-            local.insert(local.end(),
-                         {static_cast<double>(p), norm(f.velocity.get(p) - at_points.get(p))});
+            m_share_buffer.push_back(norm(f.velocity.get(p) - at_points.get(p)));
         }
-        const std::vector<double> all = m_slabs->all_gather(local);
-        std::vector<double> slip(f.total_points(), 0.0);
-        for (std::size_t e = 0; e + 2 <= all.size(); e += 2) {
-            slip[static_cast<std::size_t>(all[e])] = all[e + 1];
+        gather_by_slab(*m_slip_spread, 1);
+        std::vector<double>& slip = m_slip_norms;
+        slip.assign(f.total_points(), 0.0);
+        std::size_t e = 0;
+        for (int r = 0; r < m_slabs->size(); ++r) {
+            for (const std::size_t p : m_slip_spread->points_in(m_slabs->slab(r))) {
+                slip[p] = m_gathered[e++];
+            }
         }
         Slip out;
         double sum = 0.0;

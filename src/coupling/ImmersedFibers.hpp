@@ -149,14 +149,18 @@ class ImmersedFibers {
     /// the predicted velocity J u* at every fiber's points (fluid_velocity) from the material
     /// line's rotation to Jeffery's rod of Cox's equivalent aspect ratio, removing the share
     /// 1 - lambda of the strain's part of the rotation. Reads m_fluid_rotation.
-    /// With `subset`, its fibers alone (the rank's own, with slabs).
-    void thickness_correction(const std::vector<int>* subset = nullptr);
-    /// With slabs: every rank's values of `a` (and `b`) at the points it interpolated
-    /// (`points`, its slab's), into every rank's arrays.
-    void share_points(std::span<const std::size_t> points, PointArrays& a, PointArrays* b);
+    void thickness_correction();
+    /// With slabs: all-gathers m_share_buffer, `per` values for each point that `spreader`
+    /// located in this rank's slab (in its bucket order), into m_gathered, rank after rank.
+    void gather_by_slab(const Spreader& spreader, std::size_t per) const;
+    /// With slabs: every rank's values of `a` (and `b`) at the points it interpolated (those
+    /// `spreader` located in its slab), into every rank's arrays.
+    void share_points(const Spreader& spreader, PointArrays& a, PointArrays* b);
+    /// With slabs: each fiber's owner (the rank whose slab holds its centre at X^n), the
+    /// fibers by owner and this rank's own (m_owned).
+    void assign_owners();
     /// With slabs: the state each rank's fiber solve wrote for its own fibers (position,
-    /// previous position, velocity, fluid velocity, force increment, tension), into every
-    /// rank's arrays.
+    /// previous position, velocity, force increment, tension), into every rank's arrays.
     void share_solved_fibers();
     /// J u (and (1/2) curl u) at the located points into fluid_velocity (m_fluid_rotation).
     void interpolate_located(const PredictionView& u);
@@ -193,10 +197,17 @@ class ImmersedFibers {
 
     // Shared over z-slabs (share_over); unused otherwise.
     const FiberSlabs* m_slabs = nullptr;
-    std::vector<int> m_cell_owner;      ///< the rank of each z cell
-    std::vector<double> m_share_buffer; ///< several ranks: this rank's values to all-gather
-    std::vector<int> m_owned;           ///< this rank's fibers, at the last solve
-    mutable VelocityWindow m_window;    ///< the velocity around the slab
+    std::vector<int> m_cell_owner;              ///< the rank of each z cell
+    mutable std::vector<double> m_share_buffer; ///< this rank's values to all-gather
+    mutable std::vector<double> m_gathered;     ///< every rank's, after the all-gather
+    mutable std::vector<int> m_share_counts;    ///< values per rank of the all-gather
+    mutable std::vector<double> m_slip_norms;   ///< slip(): |U - J u| per point
+    std::vector<int> m_fiber_owner;             ///< the rank of each fiber, at the last solve
+    std::vector<std::size_t> m_owner_start;     ///< first entry of each rank in m_by_owner
+    std::vector<std::size_t> m_owner_fill;
+    std::vector<int> m_by_owner;     ///< the fibers sorted by owner (fiber order within)
+    std::vector<int> m_owned;        ///< this rank's fibers, at the last solve
+    mutable VelocityWindow m_window; ///< the velocity around the slab
     mutable std::unique_ptr<Spreader> m_slip_spread; ///< the stencils of slip()
     double m_shared_inextensibility = 0.0;           ///< over every rank's fibers
 };

@@ -108,6 +108,11 @@ class RunRanks {
     /// Every rank's `values` (a count of its own, which may differ between ranks), one after
     /// the other in rank order, on every rank.
     virtual std::vector<double> all_gather_varying(std::span<const double> values) const = 0;
+    /// The same when every rank knows every rank's count beforehand (counts[r], the same on
+    /// every rank; values.size() == counts[rank()]): into `all`, resized to their sum, with no
+    /// exchange of counts and no allocation once `all` has grown. For the time loop.
+    virtual void all_gather_counted(std::span<const double> values, std::span<const int> counts,
+                                    std::vector<double>& all) const = 0;
     /// Rank 0's `values` on every rank (the same count on every rank).
     virtual void broadcast(std::span<double> values) const = 0;
     /// Rank 0's `text` on every rank.
@@ -131,6 +136,10 @@ class SingleRank final : public RunRanks {
     }
     std::vector<double> all_gather_varying(std::span<const double> values) const override {
         return {values.begin(), values.end()};
+    }
+    void all_gather_counted(std::span<const double> values, std::span<const int> /*counts*/,
+                            std::vector<double>& all) const override {
+        all.assign(values.begin(), values.end());
     }
     void broadcast(std::span<double> /*values*/) const override {}
     void broadcast(std::string& /*text*/) const override {}

@@ -199,6 +199,23 @@ std::vector<double> MpiRanks::all_gather_varying(std::span<const double> values)
     return all;
 }
 
+void MpiRanks::all_gather_counted(std::span<const double> values, std::span<const int> counts,
+                                  std::vector<double>& all) const {
+    if (counts.size() != static_cast<std::size_t>(m_size) ||
+        static_cast<std::size_t>(counts[static_cast<std::size_t>(m_rank)]) != values.size()) {
+        throw std::logic_error("MpiRanks::all_gather_counted: counts do not match the ranks");
+    }
+    m_displacements.resize(counts.size());
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+        m_displacements[r] = as_int(total, "MpiRanks::all_gather_counted");
+        total += static_cast<std::size_t>(counts[r]);
+    }
+    all.resize(total);
+    MPI_Allgatherv(values.data(), counts[static_cast<std::size_t>(m_rank)], MPI_DOUBLE, all.data(),
+                   counts.data(), m_displacements.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+}
+
 void MpiRanks::broadcast(std::span<double> values) const {
     MPI_Bcast(values.data(), as_int(values.size(), "MpiRanks::broadcast"), MPI_DOUBLE, 0,
               MPI_COMM_WORLD);

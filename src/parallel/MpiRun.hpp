@@ -38,6 +38,8 @@ class MpiRanks final : public RunRanks {
     double max(double value) const override;
     std::vector<double> all_gather(std::span<const double> values) const override;
     std::vector<double> all_gather_varying(std::span<const double> values) const override;
+    void all_gather_counted(std::span<const double> values, std::span<const int> counts,
+                            std::vector<double>& all) const override;
     void broadcast(std::span<double> values) const override;
     void broadcast(std::string& text) const override;
     /// NavierStokes on one rank; a DistributedFlow slab on each of several. InputError when
@@ -54,6 +56,7 @@ class MpiRanks final : public RunRanks {
     std::unique_ptr<MpiEnvironment> m_environment;
     int m_rank = 0;
     int m_size = 1;
+    mutable std::vector<int> m_displacements; ///< all_gather_counted's, kept between calls
 };
 
 } // namespace fibershear

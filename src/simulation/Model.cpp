@@ -141,8 +141,9 @@ class RankSlabs final : public FiberSlabs {
     int rank() const override { return m_ranks.rank(); }
     int size() const override { return m_ranks.size(); }
     ZCells slab(int r) const override { return m_slabs[static_cast<std::size_t>(r)]; }
-    std::vector<double> all_gather(std::span<const double> values) const override {
-        return m_ranks.all_gather_varying(values);
+    void all_gather(std::span<const double> values, std::span<const int> counts,
+                    std::vector<double>& all) const override {
+        m_ranks.all_gather_counted(values, counts, all);
     }
     double max(double value) const override { return m_ranks.max(value); }
     void fill_window(const PredictionView& slab, VelocityWindow& window) const override {
