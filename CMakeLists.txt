@@ -12,7 +12,7 @@ endif()
 option(FIBERSHEAR_TESTS "Build the test suite" ON)
 option(FIBERSHEAR_BENCH "Build the benchmarks" ON)
 option(FIBERSHEAR_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
-option(FIBERSHEAR_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(FIBERSHEAR_NATIVE "Optimise for the build machine (-march=native, no FP contraction)" OFF)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
@@ -35,7 +35,11 @@ if(FIBERSHEAR_SANITIZE)
   target_link_options(fibershear_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(FIBERSHEAR_NATIVE)
-  target_compile_options(fibershear_warnings INTERFACE -march=native)
+  # The build machine's vector instructions, without contracting a * b + c into fused
+  # multiply-adds: contraction rounds differently wherever the compiler applies it, so the
+  # serial and the MPI slab code paths, and a build with and without this option, would no
+  # longer agree bit for bit (docs/performance.md, "The build").
+  target_compile_options(fibershear_warnings INTERFACE -march=native -ffp-contract=off)
 endif()
 
 # One static library per module (docs/design.md section 5); a module links only the modules

@@ -29,7 +29,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -284,6 +286,45 @@ TEST(DistributedRun, TooManyRanksForTheGridAreRefused) {
     MPI_Barrier(MPI_COMM_WORLD);
     EXPECT_FALSE(fs::exists(dir / "run"));
     remove_scratch(dir);
+}
+
+TEST(DistributedRun, CountedAllGatherPutsEveryRanksValuesInRankOrder) {
+    // Rank r sends r + 1 values, 100 r + i: every rank gets 0 | 100 101 | 200 201 202 | ...
+    const MpiRanks& ranks = world();
+    std::vector<int> counts;
+    for (int r = 0; r < ranks.size(); ++r) {
+        counts.push_back(r + 1);
+    }
+    std::vector<double> mine;
+    for (int i = 0; i <= ranks.rank(); ++i) {
+        mine.push_back(100.0 * ranks.rank() + i);
+    }
+    std::vector<double> all(1, -1.0); // resized by the gather
+    ranks.all_gather_counted(mine, counts, all);
+    std::vector<double> expected;
+    for (int r = 0; r < ranks.size(); ++r) {
+        for (int i = 0; i <= r; ++i) {
+            expected.push_back(100.0 * r + i);
+        }
+    }
+    EXPECT_EQ(all, expected);
+    // A second gather of fewer values reuses the buffer: the same storage, the new size.
+    const double* storage = all.data();
+    const std::vector<int> ones(static_cast<std::size_t>(ranks.size()), 1);
+    const double one = ranks.rank();
+    ranks.all_gather_counted(std::span<const double>(&one, 1), ones, all);
+    EXPECT_EQ(all.size(), static_cast<std::size_t>(ranks.size()));
+    EXPECT_EQ(all.data(), storage);
+    EXPECT_EQ(all.back(), static_cast<double>(ranks.size() - 1));
+    // Counts that do not match this rank's values are a programming error, found on every
+    // rank before any message.
+    std::vector<int> wrong = counts;
+    for (int& c : wrong) {
+        ++c;
+    }
+    EXPECT_THROW(ranks.all_gather_counted(mine, wrong, all), std::logic_error);
+    wrong.pop_back();
+    EXPECT_THROW(ranks.all_gather_counted(mine, wrong, all), std::logic_error);
 }
 
 TEST(DistributedRun, PartitionDiagnosticsAndGatherMatchNavierStokesOnARandomFlow) {
