@@ -616,28 +616,34 @@ ImmersedFibers::Slip ImmersedFibers::slip(const VectorField& u) const {
                 slip[p] = m_gathered[e++];
             }
         }
-        Slip out;
-        double sum = 0.0;
-        for (const double s : slip) {
-            out.max = std::max(out.max, s);
-            sum += s * s;
-        }
-        out.rms = slip.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(slip.size()));
-        return out;
+        return slip_of(m_slip_norms, where);
     }
     interpolate(m_grid, u, where, at_points);
     const long n = static_cast<long>(f.total_points());
-    double worst = 0.0, sum = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) reduction(+ : sum)
+    m_slip_norms.resize(f.total_points());
+#pragma omp parallel for schedule(static)
     for (long q = 0; q < n; ++q) {
         const std::size_t p = static_cast<std::size_t>(q);
-        const double s = norm(f.velocity.get(p) - at_points.get(p));
-        worst = std::max(worst, s);
-        sum += s * s;
+        m_slip_norms[p] = norm(f.velocity.get(p) - at_points.get(p));
     }
+    return slip_of(m_slip_norms, where);
+}
+
+ImmersedFibers::Slip ImmersedFibers::slip_of(const std::vector<double>& norms,
+                                             const PointArrays& where) {
+    // In point order, so that the sum and the worst point do not depend on the threads or
+    // the ranks.
     Slip out;
-    out.max = worst;
-    out.rms = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+    double sum = 0.0;
+    for (std::size_t p = 0; p < norms.size(); ++p) {
+        if (norms[p] > out.max) {
+            out.max = norms[p];
+            out.worst_point = p;
+        }
+        sum += norms[p] * norms[p];
+    }
+    out.rms = norms.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(norms.size()));
+    out.worst_y = norms.empty() ? 0.0 : where.y[out.worst_point];
     return out;
 }
 

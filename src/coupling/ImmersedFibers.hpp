@@ -123,8 +123,12 @@ class ImmersedFibers {
     struct Slip {
         double max = 0.0;
         double rms = 0.0;
+        std::size_t worst_point = 0; ///< the (first) point of the max, f * points_per_fiber + p
+        double worst_y = 0.0;        ///< where that point was (X^n in the implicit scheme), L
     };
     Slip slip(const VectorField& u) const;
+    /// The rms, the max and its point of per-point residuals `norms` at `where`.
+    static Slip slip_of(const std::vector<double>& norms, const PointArrays& where);
 
     /// Max relative segment-length error after the last step.
     double inextensibility_error() const {

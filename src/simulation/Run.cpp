@@ -665,7 +665,7 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
                             const ImmersedFibers::Slip slip =
                                 fibers->slip(model.partition().flow().velocity());
                             os << ", no-slip residual rms " << slip.rms << " max " << slip.max
-                               << " gamma_dot L";
+                               << " gamma_dot L" << fibers->where(slip);
                             log.line(os.str());
                         }
                     }});

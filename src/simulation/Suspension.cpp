@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -153,11 +154,24 @@ void Suspension::check_coupling(long step, double strain, const VectorField& u) 
         std::ostringstream os;
         os << "step " << step << ", strain " << strain
            << ": the coupling's no-slip residual |U - J u| has an rms of " << s.rms
-           << " gamma_dot L (max " << s.max
+           << " gamma_dot L (max " << s.max << where(s)
            << "), above limits.max_slip = " << m_params.limits.max_slip
            << ": the fibers no longer move with the fluid";
         throw InstabilityError(os.str());
     }
+}
+
+std::string Suspension::where(const ImmersedFibers::Slip& slip) const {
+    if (slip.max <= 0.0) {
+        return "";
+    }
+    const auto np = static_cast<std::size_t>(m_fibers.points_per_fiber());
+    const double ly = m_params.domain.size[1];
+    std::ostringstream os;
+    os << " at fiber " << slip.worst_point / np << " point " << slip.worst_point % np
+       << ", y = " << slip.worst_y << ", " << std::min(slip.worst_y, ly - slip.worst_y)
+       << " L from a wall";
+    return os.str();
 }
 
 std::vector<std::pair<std::string, double>> Suspension::timings() const {

@@ -57,6 +57,9 @@ class Suspension {
     /// The no-slip residual of the last step against the fluid velocity u = u^(n+1)
     /// (ImmersedFibers::slip).
     ImmersedFibers::Slip slip(const VectorField& u) const { return m_immersed.slip(u); }
+    /// " at fiber F point P, y = Y, D L from a wall": where the slip's max is (empty when
+    /// there is no slip), for the log and the instability's diagnosis.
+    std::string where(const ImmersedFibers::Slip& slip) const;
 
     /// The fiber stress of the current state (stresslet + pair virial), eta gamma_dot.
     BulkStress stress() const;

@@ -79,6 +79,9 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
     EXPECT_NE(log.find("strain 0.06: contacts per fiber"), std::string::npos);
     EXPECT_NE(log.find("inextensibility error"), std::string::npos);
     EXPECT_NE(log.find("no-slip residual rms"), std::string::npos);
+    // ... and where its largest value is: which point, how far from a wall.
+    EXPECT_NE(log.find(" gamma_dot L at fiber "), std::string::npos);
+    EXPECT_NE(log.find(" L from a wall"), std::string::npos);
     EXPECT_NE(log.find("fibers: interactions"), std::string::npos); // fiber part timings
     // The progress line shows eta_r of the fiber stress, not the wall's.
     EXPECT_NE(r.err.find("eta_r 1.00"), std::string::npos) << r.err;

@@ -31,6 +31,26 @@ Vec3 shear(const Vec3& x) {
 
 } // namespace
 
+TEST(ImmersedFibers, SlipNamesTheFirstPointOfItsLargestResidual) {
+    // Residuals 0.1, 3, 3, 0.2 at y = 0.5, 1.25, 2, 0.75: rms sqrt((0.01 + 9 + 9 + 0.04) / 4),
+    // max 3 at point 1 (the first of the two), which was at y = 1.25.
+    PointArrays where;
+    where.resize(4);
+    const double y[4] = {0.5, 1.25, 2.0, 0.75};
+    for (std::size_t p = 0; p < 4; ++p) {
+        where.set(p, {0.1 * static_cast<double>(p), y[p], 0.3});
+    }
+    const ImmersedFibers::Slip s = ImmersedFibers::slip_of({0.1, 3.0, 3.0, 0.2}, where);
+    EXPECT_DOUBLE_EQ(s.rms, std::sqrt((0.01 + 9.0 + 9.0 + 0.04) / 4.0));
+    EXPECT_EQ(s.max, 3.0);
+    EXPECT_EQ(s.worst_point, 1U);
+    EXPECT_EQ(s.worst_y, 1.25);
+    // No points: no slip.
+    const ImmersedFibers::Slip none = ImmersedFibers::slip_of({}, PointArrays{});
+    EXPECT_EQ(none.rms, 0.0);
+    EXPECT_EQ(none.max, 0.0);
+}
+
 TEST(ImmersedFibers, StraightFiberAtRestInFluidAtRestStaysAtRest) {
     FiberSet fibers(1, 17);
     test::place_arc(fibers, 0, {1.03, 0.97, 1.01}, {0.8, 0.0, 0.6}, {0.0, 1.0, 0.0}, 0.0);
