@@ -1037,28 +1037,53 @@ class Report:
             [g(paper[0]) if paper else "-", g(paper[1]) if paper else "-"]
 
     def volume_fraction(self):
-        points = self.study("prediction/volume_fraction")
+        """prediction/volume_fraction, and prediction/volume_fraction_substeps: the AR 12 and
+        10 points run with 2 fiber sub-steps per flow step (a point of both at the same AR and
+        phi: the sub-stepped one, since the other's contact step is not converged there). The
+        points that stopped on an instability are listed with their diagnosis."""
+        plain = self.study("prediction/volume_fraction")
+        stepped = self.study("prediction/volume_fraction_substeps")
         v = self.values
-        v["volume_fraction.points"] = str(len(points))
-        v["volume_fraction.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        v["volume_fraction.points"] = str(len(plain))
+        v["volume_fraction.substep_points"] = str(len(stepped))
+        v["volume_fraction.core_hours"] = g(sum(p["core_hours"] for p in plain + stepped), 2)
+
+        def key(p):
+            return (round(param(p, "fibers.aspect_ratio")),
+                    round(param(p, "fibers.volume_fraction"), 6))
+        by_case = {key(p): (p, 1) for p in plain}
+        for p in stepped:
+            by_case[key(p)] = (p, 2)
         groups = {}
-        for p in points:
-            groups.setdefault(round(param(p, "fibers.aspect_ratio")), []).append(
-                (param(p, "fibers.volume_fraction"), p))
+        substeps = {}
+        for (ar, phi), (p, m) in by_case.items():
+            groups.setdefault(ar, []).append((param(p, "fibers.volume_fraction"), p))
+            substeps[p["path"]] = m
         rows = []
         for ar in sorted(groups):
             groups[ar].sort(key=lambda r: r[0])
             for phi, p in groups[ar]:
-                rows.append([g(ar), g(phi), with_error(average(p, "eta_r")), contact_share(p),
+                rows.append([g(ar), g(phi), str(substeps[p["path"]]),
+                             with_error(average(p, "eta_r")), contact_share(p),
                              with_error(average(p, "mu_avg")),
                              with_error(average(p, "contacts_per_fiber")),
                              with_error(average(p, "orbit_constant")),
                              with_error(average(p, "N1")), with_error(average(p, "N2")),
                              wall_check(p), g(p["core_hours"], 2)])
         self.tables["volume_fraction"] = markdown_table(
-            ["AR", "phi", "eta_r", "contact share", "mu_avg", "contacts per fiber",
+            ["AR", "phi", "sub-steps", "eta_r", "contact share", "mu_avg", "contacts per fiber",
              "orbit constant", "N1", "N2", "wall check", "core-h"], rows) if rows else \
             "(no finished point yet)"
+        stopped = []
+        for name, m in (("prediction/volume_fraction", 1),
+                        ("prediction/volume_fraction_substeps", 2)):
+            for p, strain, diagnosis in self.stopped_points(name):
+                stopped.append("AR %s, phi %s, %d sub-step%s: stopped at strain %s (%s)." % (
+                    g(param(p, "fibers.aspect_ratio")), g(param(p, "fibers.volume_fraction")),
+                    m, "" if m == 1 else "s", g(strain), diagnosis))
+        v["volume_fraction.stopped"] = (
+            "Stopped on an instability, with the diagnosis of its log: " + " ".join(stopped)
+            if stopped else "No point stopped on an instability.")
         self.ar_groups = groups
         self.ar_fits = self.jamming_fits(groups, "fibers.volume_fraction")
         fit_rows = [self.jamming_row(ar, groups[ar], self.ar_fits, self.jamming_ar.get(ar))

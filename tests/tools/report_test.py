@@ -203,6 +203,31 @@ class Studies(unittest.TestCase):
             self.assertTrue(r.found_text("5").startswith("yes: the contact part is 60-60 %"))
             self.assertIn("within 0 %", r.found_text("14"))
 
+    def test_sub_stepped_points_join_the_volume_fraction_and_stopped_ones_are_named(self):
+        # AR 12: phi 0.10 run both ways, phi 0.15 stopped at dt 1e-4 alone and finished in 2
+        # sub-steps. The table shows each case once, the sub-stepped run where there are two.
+        with tempfile.TemporaryDirectory() as tmp:
+            plain = os.path.join(tmp, "results", "prediction", "volume_fraction")
+            stepped = os.path.join(tmp, "results", "prediction", "volume_fraction_substeps")
+            write_point(plain, 0, 10.0, 3.0, fibers={"aspect_ratio": 12.0, "volume_fraction": 0.1})
+            write_point(plain, 1, 10.0, 4.0, status="instability",
+                        fibers={"aspect_ratio": 12.0, "volume_fraction": 0.15})
+            write_point(stepped, 0, 10.0, 5.0,
+                        fibers={"aspect_ratio": 12.0, "volume_fraction": 0.15})
+            write_point(stepped, 1, 10.0, 3.1,
+                        fibers={"aspect_ratio": 12.0, "volume_fraction": 0.1})
+            r = new_report(tmp)
+            r.build()
+            table = r.tables["volume_fraction"]
+            self.assertIn("| 12 | 0.1 | 2 | 3.1 +- 0.01 |", table)
+            self.assertIn("| 12 | 0.15 | 2 | 5 +- 0.01 |", table)
+            self.assertNotIn("| 1 | 3 +- 0.01 |", table)
+            self.assertEqual(len(r.ar_groups[12]), 2)
+            self.assertEqual(r.values["volume_fraction.points"], "1")
+            self.assertEqual(r.values["volume_fraction.substep_points"], "2")
+            self.assertIn("AR 12, phi 0.15, 1 sub-step: stopped at strain 30",
+                          r.values["volume_fraction.stopped"])
+
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "prediction", "friction")
