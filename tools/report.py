@@ -446,6 +446,82 @@ def contact_share(point):
     return "%.0f %%" % (100 * contact[0] / (eta[0] - 1))
 
 
+# core_shear_rate below which the middle half of the gap counts as a plug: it moves as one body
+# and the walls shear only the layers beside them, so eta_r is the stress of those layers.
+PLUG_BELOW = 0.5
+
+
+def profile_slope(path):
+    """The least-squares slope du/dy of a profile.csv (y, u at the cell centres) over the
+    centres of the middle half of the gap, as the column core_shear_rate is computed."""
+    with open(path) as f:
+        rows = [(float(r["y"]), float(r["u"])) for r in csv.DictReader(f)]
+    if len(rows) < 2:
+        return None
+    dy = rows[1][0] - rows[0][0]
+    ly = len(rows) * dy
+    mid = [(y, u) for y, u in rows if 0.25 * ly - 1e-9 * dy <= y <= 0.75 * ly + 1e-9 * dy]
+    if len(mid) < 2:
+        return None
+    my = sum(y for y, _ in mid) / len(mid)
+    mu = sum(u for _, u in mid) / len(mid)
+    return (sum((y - my) * (u - mu) for y, u in mid) /
+            sum((y - my) ** 2 for y, _ in mid))
+
+
+def core_shear(point):
+    """(entry, source): the shear rate of the middle half of the gap in gamma_dot, as
+    (mean, stderr, drifting). source "window": the column core_shear_rate averaged over the
+    window; "end": a point run before that column, the slope of its final profile.csv (one
+    instant, no error bar). (None, None) without either."""
+    entry = average(point, "core_shear_rate")
+    if entry:
+        return entry, "window"
+    path = os.path.join(point["path"], "profile.csv")
+    if os.path.isfile(path):
+        slope = profile_slope(path)
+        if slope is not None:
+            return (slope, 0.0, False), "end"
+    return None, None
+
+
+def is_plug(point):
+    """True or False where the point's core shear rate is known, else None."""
+    entry, _ = core_shear(point)
+    return None if entry is None else entry[0] < PLUG_BELOW
+
+
+def case_label(point):
+    """A prediction point's case in words: AR, phi, Gamma, and what differs from the studies'
+    base (eps_r 0.05, B~ 0.07, load-dependent friction, 1 sub-step)."""
+    def get(dotted, default):
+        try:
+            return param(point, dotted)
+        except KeyError:
+            return default
+    text = "AR %s, phi %s, Gamma %s" % (g(get("fibers.aspect_ratio", None)),
+                                         g(get("fibers.volume_fraction", None)),
+                                         g(get("contact.shear_rate", None)))
+    if abs(get("contact.roughness", 0.05) - 0.05) > 1e-12:
+        text += ", eps_r %s" % g(param(point, "contact.roughness"))
+    if abs(get("fibers.bending_rigidity", 0.07) - 0.07) > 1e-12:
+        text += ", B~ %s" % g(param(point, "fibers.bending_rigidity"))
+    if get("contact.friction", "load-dependent") != "load-dependent":
+        text += ", constant mu %s" % g(get("contact.friction_coefficient", None))
+    if abs(get("contact.load_scale", 2380.0) - 2380.0) > 1e-9:
+        text += ", c %s" % g(param(point, "contact.load_scale"))
+    return text
+
+
+def core_text(point):
+    """The core shear rate for a table: "0.01 +- 0.002 plug", "0.98 (end)", or "-"."""
+    entry, source = core_shear(point)
+    if entry is None:
+        return "-"
+    text = with_error(entry, 2) if source == "window" else g(entry[0], 2) + " (end)"
+    return text + (" plug" if entry[0] < PLUG_BELOW else "")
+
+
 def window(point):
     s = point["summary"]
     return "%s (%s-%s)" % (g(s.get("strain")), g(s.get("averaging", {}).get("from")),
@@ -966,8 +1042,8 @@ class Report:
                              contact_share(p), with_error(average(p, "mu_avg")),
                              with_error(average(p, "contacts_per_fiber")),
                              with_error(average(p, "N1")), with_error(average(p, "N2")),
-                             with_error(average(p, "end_to_end"), 4), wall_check(p),
-                             src.split("/")[-1]])
+                             with_error(average(p, "end_to_end"), 4), core_text(p),
+                             wall_check(p), src.split("/")[-1]])
             fit = self.fit("power-law", "contact.shear_rate",
                            [(gamma, average(p, "eta_r")) for gamma, p, _ in groups[(c, phi)]])
             paper = self.power_law.get(phi, (None, None))
@@ -984,7 +1060,7 @@ class Report:
                                  g(paper[1])])
         self.tables["shear_rate"] = markdown_table(
             ["c", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber", "N1",
-             "N2", "end-to-end / L", "wall check", "from"], rows) if rows else \
+             "N2", "end-to-end / L", "core shear rate", "wall check", "from"], rows) if rows else \
             "(no finished point yet)"
         self.tables["shear_rate_fits"] = markdown_table(
             ["c", "phi", "points", "k", "m", "chi2 / dof", "paper k", "paper m"], fit_rows) \
@@ -1033,8 +1109,15 @@ class Report:
             cells.append("-")
         else:
             cells.append(with_fit_error(free, "beta"))
+        plugs = [is_plug(p) for _, p in rows]
+        if plugs.count(None) == len(plugs):
+            plug_cell = "unknown"
+        else:
+            plug_cell = "%d of %d%s" % (sum(1 for x in plugs if x), len(rows),
+                                        "" if None not in plugs else
+                                        ", %d unknown" % plugs.count(None))
         return [g(key), str(len(rows)), "%s-%s" % (g(rows[0][0]), g(rows[-1][0]))] + cells + \
-            [g(paper[0]) if paper else "-", g(paper[1]) if paper else "-"]
+            [plug_cell, g(paper[0]) if paper else "-", g(paper[1]) if paper else "-"]
 
     def volume_fraction(self):
         """prediction/volume_fraction, and prediction/volume_fraction_substeps: the AR 12 and
@@ -1069,11 +1152,11 @@ class Report:
                              with_error(average(p, "contacts_per_fiber")),
                              with_error(average(p, "orbit_constant")),
                              with_error(average(p, "N1")), with_error(average(p, "N2")),
-                             wall_check(p), g(p["core_hours"], 2)])
+                             core_text(p), wall_check(p), g(p["core_hours"], 2)])
         self.tables["volume_fraction"] = markdown_table(
             ["AR", "phi", "sub-steps", "eta_r", "contact share", "mu_avg", "contacts per fiber",
-             "orbit constant", "N1", "N2", "wall check", "core-h"], rows) if rows else \
-            "(no finished point yet)"
+             "orbit constant", "N1", "N2", "core shear rate", "wall check", "core-h"], rows) \
+            if rows else "(no finished point yet)"
         stopped = []
         for name, m in (("prediction/volume_fraction", 1),
                         ("prediction/volume_fraction_substeps", 2)):
@@ -1090,7 +1173,7 @@ class Report:
                     for ar in sorted(groups)]
         self.tables["volume_fraction_fits"] = markdown_table(
             ["AR", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
-             "beta (free)", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
+             "beta (free)", "plugs", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
             "(no fit yet)"
         v["volume_fraction.figure"] = ""
         if rows:
@@ -1128,10 +1211,11 @@ class Report:
                          with_error(average(p, "contacts_per_fiber")),
                          with_error(average(p, "N1")), with_error(average(p, "N2")),
                          g(average(p, "max_overlap")[0] if average(p, "max_overlap") else None),
-                         wall_check(p), g(p["core_hours"], 2)])
+                         core_text(p), wall_check(p), g(p["core_hours"], 2)])
         self.tables["roughness"] = markdown_table(
             ["eps_r", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber",
-             "N1", "N2", "max overlap / d", "wall check", "core-h"], rows) if rows else \
+             "N1", "N2", "max overlap / d", "core shear rate", "wall check", "core-h"], rows) \
+            if rows else \
             "(no finished point yet)"
         groups = {}
         for p in points:
@@ -1146,7 +1230,7 @@ class Report:
                                      self.jamming_roughness.get(eps)) for eps in sorted(groups)]
         self.tables["roughness_fits"] = markdown_table(
             ["eps_r", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
-             "beta (free)", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
+             "beta (free)", "plugs", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
             "(no fit yet)"
 
     def rigidity(self):
@@ -1161,11 +1245,11 @@ class Report:
             rows.append([g(gamma), g(b), with_error(average(p, "eta_r")), contact_share(p),
                          with_error(average(p, "N1")), with_error(average(p, "N2")),
                          with_error(average(p, "end_to_end"), 4),
-                         with_error(average(p, "orbit_constant")), wall_check(p),
-                         g(p["core_hours"], 2)])
+                         with_error(average(p, "orbit_constant")), core_text(p),
+                         wall_check(p), g(p["core_hours"], 2)])
         self.tables["rigidity"] = markdown_table(
             ["Gamma", "B~", "eta_r", "contact share", "N1", "N2", "end-to-end / L",
-             "orbit constant", "wall check", "core-h"], rows) if rows else \
+             "orbit constant", "core shear rate", "wall check", "core-h"], rows) if rows else \
             "(no finished point yet)"
         self.rigidity_points = points
 
@@ -1409,6 +1493,115 @@ class Report:
              "contacts per fiber", "eta_r paper", "core-h"],
             rows) if rows else "(no finished point yet)"
 
+    def gap(self):
+        """mechanism/gap: the shear-rate study's phi 0.15, Gamma 10 point in gaps of 2.5, 3.75
+        and 5 L. A plug sheared in wall layers of a fixed thickness gives an apparent eta_r in
+        proportion to the gap (the wall speed Ly/2 over the layers); a flowing suspension the
+        same eta_r in every gap. And the plugs among every prediction point whose core shear
+        rate is known."""
+        v = self.values
+        points = sorted(self.study("mechanism/gap"), key=lambda p: param(p, "domain.size")[1])
+        v["gap.points"] = str(len(points))
+        v["gap.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        rows = []
+        for p in points:
+            ly = param(p, "domain.size")[1]
+            eta = average(p, "eta_r")
+            rows.append([g(ly), "%d x %d x %d" % tuple(param(p, "domain.cells")),
+                         str(p["summary"]["fibers"]["count"]), with_error(eta),
+                         with_error(average(p, "eta_contact")), core_text(p),
+                         g(ly / (2 * eta[0])) if eta else "-",
+                         with_error(average(p, "mu_avg")),
+                         with_error(average(p, "contacts_per_fiber")), g(p["core_hours"], 2)])
+        self.tables["gap"] = markdown_table(
+            ["gap Ly / L", "cells", "fibers", "eta_r", "eta_contact", "core shear rate",
+             "layer Ly / (2 eta_r)", "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
+            "(no finished point yet)"
+        if len(points) < 2:
+            v["gap.verdict"] = ("Fewer than two gaps have finished: nothing to compare yet.")
+        else:
+            a, b = points[0], points[-1]
+            ea, eb = average(a, "eta_r"), average(b, "eta_r")
+            la, lb = param(a, "domain.size")[1], param(b, "domain.size")[1]
+            plugs = [is_plug(p) for p in points]
+            ratio = eb[0] / ea[0]
+            text = ("From a gap of %s L to %s L (x %s) eta_r goes from %s to %s (x %s)." % (
+                g(la), g(lb), g(lb / la), with_error(ea), with_error(eb), g(ratio)))
+            if all(x is True for x in plugs):
+                layers = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0])
+                          for p in points]
+                try:
+                    cutoff = g(param(points[0], "walls.cutoff"))
+                except KeyError:
+                    cutoff = "-"
+                text += (" The middle of the gap is a plug in every gap, and eta_r grows %s "
+                         "with the gap: the walls shear only the layers beside them, and eta_r "
+                         "here is their stress, a property of the gap and of the walls, not a "
+                         "viscosity of the suspension. With the core at rest a layer of fluid "
+                         "alone would carry that stress at a thickness of Ly / (2 eta_r) = %s L "
+                         "at each wall, against the %s L within which the wall force pushes the "
+                         "fiber points away (walls.cutoff)." % (
+                             "in proportion" if abs(ratio / (lb / la) - 1) < 0.25
+                             else "but not in proportion",
+                             "-".join(sorted({g(x, 2) for x in layers})), cutoff))
+            elif all(x is False for x in plugs):
+                text += (" The middle of the gap shears in every gap: the suspension flows, "
+                         "and eta_r %s with the gap." % (
+                             "does not change" if abs(eb[0] - ea[0]) <= 2 * math.hypot(ea[1], eb[1])
+                             or abs(ratio - 1) < 0.1 else "changes"))
+            else:
+                text += " The plug is in some gaps only (%s)." % ", ".join(
+                    "%s L: %s" % (g(param(p, "domain.size")[1]),
+                                  "plug" if x else ("flows" if x is False else "unknown"))
+                    for p, x in zip(points, plugs))
+            v["gap.verdict"] = text
+        # The velocity profiles: the gap points, and the finished prediction points with the
+        # lowest and the highest core shear rate, y / Ly against u / (Ly / 2).
+        shown = [(p, "gap %s L" % g(param(p, "domain.size")[1])) for p in points
+                 if os.path.isfile(os.path.join(p["path"], "profile.csv"))]
+        ranked = []
+        for root, dirs, files in sorted(os.walk(os.path.join(self.results, "prediction"))):
+            if "sweep.toml" in files:
+                for p in read_points(root):
+                    entry, _ = core_shear(p)
+                    if entry and os.path.isfile(os.path.join(p["path"], "profile.csv")):
+                        ranked.append((entry[0], os.path.relpath(root, self.results), p))
+        ranked.sort(key=lambda r: r[0])
+        for rate, study, p in ranked[:1] + ranked[-1:] if len(ranked) > 1 else ranked:
+            shown.append((p, "%s (core %s)" % (case_label(p), g(rate, 2))))
+        v["gap.figure"] = ""
+        if shown:
+            blocks, plots = [], []
+            for i, (p, title) in enumerate(shown):
+                with open(os.path.join(p["path"], "profile.csv")) as f:
+                    prof = [(float(r["y"]), float(r["u"])) for r in csv.DictReader(f)]
+                ly = len(prof) * (prof[1][0] - prof[0][0])
+                blocks.append("$p%d << EOD\n%s\nEOD\n" % (i, "\n".join(
+                    "%r %r" % (u / (0.5 * ly), y / ly) for y, u in prof)))
+                plots.append("$p%d using 1:2 with linespoints lw 2 title '%s'" % (i, title))
+            blocks.append("set parametric\n")
+            plots.append("t, (t + 1) / 2 with lines dt 2 lc 'black' title 'Couette'")
+            self.plots.append(gnuplot_figure(
+                "gap_profiles.png", "set termoption noenhanced\nset trange [-1:1]\n"
+                "set key bottom right\nset xlabel 'u / (Ly / 2)'\nset ylabel 'y / Ly'\n"
+                "set title 'The mean velocity across the gap at the end of a run'\n",
+                blocks, plots))
+            v["gap.figure"] = ("![the mean velocity profile across the gap]"
+                               "(figures/gap_profiles.png)")
+        cases = {}
+        for root, dirs, files in sorted(os.walk(os.path.join(self.results, "prediction"))):
+            if "sweep.toml" not in files:
+                continue
+            for p in read_points(root):
+                x = is_plug(p)
+                if x is not None:
+                    cases[case_label(p)] = x
+        plugs = [label for label, x in sorted(cases.items()) if x]
+        v["gap.plugs"] = (
+            "Of the %d prediction cases whose core shear rate is known (the column, or the final "
+            "profile.csv), %d are plugs (core shear rate below %s): %s." % (
+                len(cases), len(plugs), g(PLUG_BELOW), "; ".join(plugs) or "none"))
+
     # -----------------------------------------------------------------------------------------
     # The findings, computed
 
@@ -1477,9 +1670,21 @@ class Report:
         if len(fits) < 2:
             return None
         falls = trend([(ar, (f["phi_m"][0], f["phi_m"][1], False)) for ar, f in fits], -1)
-        return "%s: phi_m %s at AR %s" % (
+        return "%s: phi_m %s at AR %s%s" % (
             "yes" if falls else "no", ", ".join(g(f["phi_m"][0]) for _, f in fits),
-            ", ".join(str(ar) for ar, _ in fits))
+            ", ".join(str(ar) for ar, _ in fits), self.plug_note(self.ar_groups))
+
+    @staticmethod
+    def plug_note(groups):
+        """'; N of the M points fitted are plugs ...' where the groups {key: [(x, point)]}
+        hold points whose middle does not shear (is_plug), else ''."""
+        flags = [is_plug(p) for rows in groups.values() for _, p in rows]
+        plugs = sum(1 for x in flags if x)
+        if not plugs:
+            return ""
+        return ("; but %d of the %d points fitted are plugs (\"A plug in the gap\" above), "
+                "whose eta_r is the stress of the wall layers, not a viscosity" % (
+                    plugs, len(flags)))
 
     def finding_collapse(self):
         devs = []
@@ -1492,7 +1697,8 @@ class Report:
         if len(self.ar_fits) < 2 or not devs:
             return None
         return ("eta_r / alpha against phi / phi_m, with each AR's own fit: within %.0f %% of "
-                "1 / (1 - phi / phi_m) at every point" % (100 * max(devs)))
+                "1 / (1 - phi / phi_m) at every point%s" % (100 * max(devs),
+                                                            self.plug_note(self.ar_groups)))
 
     def finding_roughness(self):
         points = getattr(self, "roughness_points", [])
@@ -1679,6 +1885,7 @@ class Report:
         self.seeds()
         self.box_size()
         self.mechanism()
+        self.gap()
         self.findings()
         self.studies_status()
         self.windows()

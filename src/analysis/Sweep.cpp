@@ -433,6 +433,11 @@ void store_point(const fs::path& point_dir, const fs::path& store_point_dir) {
     if (ec) {
         throw IoError("cannot create " + store_point_dir.string() + ": " + ec.message());
     }
+    for (const std::string_view name : optional_point_files) {
+        if (const std::optional<std::string> text = read_whole_file(point_dir / name)) {
+            write_file_atomic(store_point_dir / name, *text);
+        }
+    }
     for (const std::string_view name : stored_point_files) {
         const std::optional<std::string> text = read_whole_file(point_dir / name);
         if (!text) {

@@ -98,9 +98,14 @@ std::optional<std::string> point_status(const std::filesystem::path& point_dir);
 inline constexpr std::array<std::string_view, 5> stored_point_files{
     "case.toml", "config.toml", "log.txt", "timeseries.csv", "summary.json"};
 
-/// Copies a finished point's stored_point_files from `point_dir` into `store_point_dir`
-/// (created), each atomically, summary.json last. IoError when a file is missing or cannot be
-/// written.
+/// Stored with them when the run wrote it: profile.csv, the final mean velocity profile, which
+/// shows whether the middle of the gap shears or moves as a plug (a run that stopped on an
+/// instability has none).
+inline constexpr std::array<std::string_view, 1> optional_point_files{"profile.csv"};
+
+/// Copies a finished point's stored_point_files and optional_point_files from `point_dir` into
+/// `store_point_dir` (created), each atomically, summary.json last. IoError when a required
+/// file is missing or a file cannot be written.
 void store_point(const std::filesystem::path& point_dir,
                  const std::filesystem::path& store_point_dir);
 

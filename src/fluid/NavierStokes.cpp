@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace fibershear {
@@ -85,12 +86,16 @@ double NavierStokes::wall_shear_stress() const {
 std::vector<double> NavierStokes::mean_profile() const {
     const FaceXField& u = m_velocity.x;
     std::vector<double> profile(static_cast<std::size_t>(m_grid.ny()), 0.0);
+    // Each z plane's row summed in x, the plane sums added in z order: the order of
+    // DistributedFlow::mean_profile, so that one rank and several give the same bits.
     for (int j = 0; j < m_grid.ny(); ++j) {
         double sum = 0.0;
         for (int k = 0; k < u.nk(); ++k) {
+            double row = 0.0;
             for (int i = 0; i < u.ni(); ++i) {
-                sum += u(i, j, k);
+                row += u(i, j, k);
             }
+            sum += row;
         }
         profile[static_cast<std::size_t>(j)] = sum / (static_cast<double>(u.ni()) * u.nk());
     }
@@ -113,6 +118,37 @@ double NavierStokes::reynolds_stress() const {
         }
     }
     return m_reynolds * sum / static_cast<double>(m_grid.cell_count());
+}
+
+double core_shear_rate(const std::vector<double>& profile, double dy) {
+    const double ly = static_cast<double>(profile.size()) * dy;
+    const double tolerance = 1e-9 * dy;
+    double sy = 0.0;
+    double su = 0.0;
+    int n = 0;
+    for (std::size_t j = 0; j < profile.size(); ++j) {
+        const double y = (static_cast<double>(j) + 0.5) * dy;
+        if (y >= 0.25 * ly - tolerance && y <= 0.75 * ly + tolerance) {
+            sy += y;
+            su += profile[j];
+            ++n;
+        }
+    }
+    if (n < 2) {
+        return std::numeric_limits<double>::quiet_NaN();
+    }
+    const double mean_y = sy / n;
+    const double mean_u = su / n;
+    double syy = 0.0;
+    double syu = 0.0;
+    for (std::size_t j = 0; j < profile.size(); ++j) {
+        const double y = (static_cast<double>(j) + 0.5) * dy;
+        if (y >= 0.25 * ly - tolerance && y <= 0.75 * ly + tolerance) {
+            syy += (y - mean_y) * (y - mean_y);
+            syu += (y - mean_y) * (profile[j] - mean_u);
+        }
+    }
+    return syu / syy;
 }
 
 double NavierStokes::max_stable_dt(const StaggeredGrid& grid, double cfl_limit) {

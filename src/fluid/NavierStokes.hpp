@@ -56,4 +56,11 @@ class NavierStokes final : public FractionalStep {
     SpectralSolver m_solver;
 };
 
+/// The mean shear rate du/dy of the middle half of the gap, in gamma_dot: the least-squares
+/// slope of `profile` (mean_profile: the x-z mean of u at the cell centres y = (j + 1/2) dy)
+/// over the centres with Ly/4 <= y <= 3 Ly/4. 1 for Couette flow; 0 for a plug that moves as
+/// one body while the shear is confined to layers at the walls. NaN with fewer than two centres
+/// there.
+double core_shear_rate(const std::vector<double>& profile, double dy);
+
 } // namespace fibershear

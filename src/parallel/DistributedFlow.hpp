@@ -66,8 +66,8 @@ class DistributedFlow final : public FractionalStep {
     double wall_shear_stress() const;
     /// As NavierStokes::mean_profile(), over the whole x-z planes, on every rank: each z
     /// plane's sums in x of every y row on its rank, gathered to every rank and added in z
-    /// order, so the result does not depend on the rank or thread count (it differs from the
-    /// serial one, which adds the plane in another order, by round-off). Collective.
+    /// order, as NavierStokes::mean_profile adds them, so the result does not depend on the
+    /// rank or thread count. Collective.
     std::vector<double> mean_profile() const;
     /// As NavierStokes::reynolds_stress(), over the whole volume, on every rank: with
     /// mean_profile(), each z plane's sum on its rank, the nz plane sums added in z order (so

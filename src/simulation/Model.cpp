@@ -1,6 +1,7 @@
 #include "simulation/Model.hpp"
 
 #include "core/Error.hpp"
+#include "fluid/NavierStokes.hpp"
 #include "io/Config.hpp"
 #include "simulation/CoupledStep.hpp"
 
@@ -260,6 +261,11 @@ Observables Model::observe() const {
     m_last_wall_stress = m_partition->wall_shear_stress();
     o.set(Column::wall_shear_stress, m_last_wall_stress);
     o.set(Column::max_divergence, m_flow.max_divergence());
+    // Whether the middle of the gap shears (1 in Couette flow) or moves as a plug (0).
+    const double core = core_shear_rate(m_partition->mean_profile(), m_grid.dx());
+    if (std::isfinite(core)) {
+        o.set(Column::core_shear_rate, core);
+    }
     if (m_suspension) {
         m_suspension->observe(o, 0.0 - m_partition->reynolds_stress());
     }

@@ -32,6 +32,7 @@ enum class Column : std::size_t {
     max_divergence,
     mu_load,
     sliding_fraction,
+    core_shear_rate,
     count
 };
 
@@ -64,6 +65,7 @@ inline constexpr std::array<ColumnName, column_count> column_table{{
     {Column::max_divergence, "max_divergence"},
     {Column::mu_load, "mu_load"},
     {Column::sliding_fraction, "sliding_fraction"},
+    {Column::core_shear_rate, "core_shear_rate"},
 }};
 
 /// Whether entry i of column_table is Column i with a name, for every i.

@@ -28,6 +28,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <string>
 #include <vector>
 
 namespace fibershear {
@@ -54,20 +55,36 @@ bool row_at_or_before(const std::string& row, double strain) {
 }
 
 /// Keeps the header and the rows of `path` at or before `strain` (a resumed run continues after
-/// its checkpoint); returns the kept data rows. IoError when the file cannot be read.
-std::vector<std::string> truncate_rows_after(const std::filesystem::path& path, double strain) {
+/// its checkpoint); returns the kept data rows. `header`, when given, is the header this build
+/// writes: a file written by an earlier build whose columns are its first ones gets it, and its
+/// rows get empty cells for the new columns (absent values); any other header is an IoError, as
+/// is a file that cannot be read.
+std::vector<std::string> truncate_rows_after(const std::filesystem::path& path, double strain,
+                                             const std::string& header = {}) {
     std::ifstream in(path);
     if (!in) {
         throw IoError("cannot read " + path.string() + " to resume");
     }
-    std::string header;
-    std::getline(in, header);
+    std::string found;
+    std::getline(in, found);
+    std::string padding;
+    if (!header.empty() && found != header) {
+        if (!header.starts_with(found + ",")) {
+            throw IoError(path.string() + " has the columns \"" + found +
+                          "\", which are not the first of this build's \"" + header +
+                          "\": it cannot be resumed");
+        }
+        padding.assign(static_cast<std::size_t>(std::count(header.begin(), header.end(), ',') -
+                                                std::count(found.begin(), found.end(), ',')),
+                       ',');
+        found = header;
+    }
     std::vector<std::string> kept;
-    std::string text = header + "\n";
+    std::string text = found + "\n";
     for (std::string row; std::getline(in, row);) {
         if (!row.empty() && row_at_or_before(row, strain)) {
-            kept.push_back(row);
-            text += row + "\n";
+            kept.push_back(row + padding);
+            text += kept.back() + "\n";
         }
     }
     write_file_atomic(path, text);
@@ -394,7 +411,14 @@ std::vector<Observables> keep_rows_until_checkpoint(const Parameters& params,
     }
     const std::filesystem::path& dir = options.directory;
     const double strain = output_strain(state.clock);
-    for (const std::string& row : truncate_rows_after(dir / "timeseries.csv", strain)) {
+    std::string header;
+    for (const std::string_view name : column_names) {
+        if (!header.empty()) {
+            header += ',';
+        }
+        header += name;
+    }
+    for (const std::string& row : truncate_rows_after(dir / "timeseries.csv", strain, header)) {
         rows.push_back(parse_row(row));
     }
     if (params.output.trajectories && std::filesystem::exists(dir / "trajectories.csv")) {

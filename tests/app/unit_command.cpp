@@ -160,7 +160,7 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     EXPECT_EQ(rows[0], "strain,eta_r,eta_hydro,eta_contact,N1,N2,N1_contact,N2_contact,"
                        "reynolds_stress,mu_avg,friction_ratio,contacts_per_fiber,end_to_end,"
                        "orbit_constant,wall_shear_stress,max_overlap,max_divergence,mu_load,"
-                       "sliding_fraction");
+                       "sliding_fraction,core_shear_rate");
     const auto header = split(rows[0]);
     const auto column = [&](const std::string& name) {
         return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
@@ -179,6 +179,10 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
     // t = 0.3, so the last row is the Couette value 1 to well within 1e-8.
     EXPECT_GT(std::stod(split(rows[1])[column("wall_shear_stress")]), 2.0);
     EXPECT_NEAR(std::stod(split(rows.back())[column("wall_shear_stress")]), 1.0, 1e-8);
+    // The middle half of the gap: at strain 0 the walls have not yet reached it (its slope is
+    // the start-up's, far below 1), at the end it shears at the Couette rate.
+    EXPECT_LT(std::stod(split(rows[1])[column("core_shear_rate")]), 0.5);
+    EXPECT_NEAR(std::stod(split(rows.back())[column("core_shear_rate")]), 1.0, 1e-8);
 
     // profile.csv: y at the 8 cell centres, u = y - Ly/2 (the same decay argument).
     const auto profile = lines_of(read_file(out / "profile.csv"));
@@ -229,7 +233,8 @@ TEST_F(Command, TinyFlowOnlyRunWritesEveryOutput) {
             EXPECT_TRUE(state == "steady" || state == "drifting" || state == "short") << text;
         }
     }
-    EXPECT_EQ(table_rows, 3) << r.out; // reynolds_stress, wall_shear_stress, max_divergence
+    EXPECT_EQ(table_rows, 4) << r.out; // reynolds_stress, wall_shear_stress, max_divergence,
+                                       // core_shear_rate
     EXPECT_NE(r.out.find("the averaging window holds 3 rows (fewer than 10): raise time.strain"),
               std::string::npos)
         << r.out;

@@ -103,6 +103,59 @@ TEST_F(Resume, FiberRunStoppedHalfWayGivesTheSameRowsAndTrajectories) {
     EXPECT_NE(pvd.find("fibers_000004.vtp"), std::string::npos) << pvd;
 }
 
+/// `text` with the last comma-separated field of every line removed.
+std::string without_last_column(const std::string& text) {
+    std::string out;
+    std::size_t begin = 0;
+    while (begin < text.size()) {
+        const std::size_t end = text.find('\n', begin);
+        const std::string line = text.substr(begin, end - begin);
+        out += line.substr(0, line.rfind(',')) + "\n";
+        begin = end + 1;
+    }
+    return out;
+}
+
+TEST_F(Resume, ATimeSeriesOfAnEarlierBuildGetsTheNewColumnsAndKeepsItsRows) {
+    // A run of a build whose time series ended one column earlier (core_shear_rate was added
+    // last): resumed by this build, the file gets this build's header, its old rows an empty
+    // cell for the new column, and the rows after the checkpoint are those of the full run.
+    run_both(k_flow, "0.14");
+    const std::string full = read_text(dir() / "full" / "timeseries.csv");
+    ASSERT_EQ(run("run case.toml --out old --set time.strain=0.14").status, 0);
+    write_text(dir() / "old" / "timeseries.csv",
+               without_last_column(read_text(dir() / "old" / "timeseries.csv")));
+    const CommandResult resumed = run("resume old --strain 0.3");
+    ASSERT_EQ(resumed.status, 0) << resumed.err;
+    const std::string text = read_text(dir() / "old" / "timeseries.csv");
+    const std::string stripped = without_last_column(full);
+    std::size_t a = 0;
+    std::size_t b = 0;
+    for (int line = 0; line < 17; ++line) {
+        const std::string got = text.substr(a, text.find('\n', a) - a);
+        const std::string want = full.substr(b, full.find('\n', b) - b);
+        if (line == 0 || line > 8) { // the header, and the rows after strain 0.14
+            EXPECT_EQ(got, want) << "line " << line;
+        } else {
+            EXPECT_EQ(got, want.substr(0, want.rfind(',') + 1)) << "line " << line;
+        }
+        a = text.find('\n', a) + 1;
+        b = full.find('\n', b) + 1;
+    }
+    EXPECT_EQ(a, text.size());
+    EXPECT_EQ(without_last_column(text), stripped);
+
+    // A time series whose columns are not this build's first ones is not resumed.
+    ASSERT_EQ(run("run case.toml --out other --set time.strain=0.14").status, 0);
+    std::string other = read_text(dir() / "other" / "timeseries.csv");
+    other.replace(0, other.find(','), "time");
+    write_text(dir() / "other" / "timeseries.csv", other);
+    const CommandResult refused = run("resume other --strain 0.3");
+    EXPECT_NE(refused.status, 0);
+    EXPECT_NE(refused.err.find("cannot be resumed"), std::string::npos) << refused.err;
+    EXPECT_EQ(read_text(dir() / "other" / "timeseries.csv"), other);
+}
+
 TEST_F(Resume, WithoutACheckpointIsAnInputError) {
     write_text(dir() / "case.toml", k_flow);
     fs::create_directories(dir() / "empty");

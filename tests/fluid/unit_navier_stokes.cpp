@@ -111,6 +111,32 @@ TEST(NavierStokes, DiagnosticsOfKnownFields) {
     EXPECT_NEAR(ns.wall_shear_stress(), 20.0, 1e-12);
 }
 
+TEST(NavierStokes, CoreShearRateOfKnownProfiles) {
+    // The Couette profile of the 20 centres of `grid` (Ly = 2): slope 1 everywhere.
+    NavierStokes ns(grid, 1.0, 1e-3);
+    ns.set_couette();
+    EXPECT_NEAR(core_shear_rate(ns.mean_profile(), grid.dx()), 1.0, 1e-12);
+    // A plug: the middle half (centres 0.55 to 1.45, j = 5..14) at one speed, the shear in
+    // the wall layers: 0 to round-off, whatever the layers do.
+    std::vector<double> plug(20, 0.3);
+    for (std::size_t j = 0; j < 5; ++j) {
+        plug[j] = -1.0 + 0.2 * static_cast<double>(j);
+        plug[19 - j] = 1.0 - 0.05 * static_cast<double>(j);
+    }
+    EXPECT_NEAR(core_shear_rate(plug, 0.1), 0.0, 1e-13);
+    // Slope 0.25 in the middle plus a part even about the centre, which has no slope, and
+    // wall layers that least squares over the middle half does not see.
+    std::vector<double> band(20, 0.0);
+    for (std::size_t j = 0; j < 20; ++j) {
+        const double y = (static_cast<double>(j) + 0.5) * 0.1;
+        band[j] = 0.25 * y + 0.3 * (y - 1.0) * (y - 1.0) + (j < 5 ? -2.0 : (j > 14 ? 3.0 : 0.0));
+    }
+    EXPECT_NEAR(core_shear_rate(band, 0.1), 0.25, 1e-13);
+    // Fewer than two centres in the middle half: no value.
+    // (3 centres, 1/6, 1/2 and 5/6 of Ly: one between Ly/4 and 3 Ly/4.)
+    EXPECT_TRUE(std::isnan(core_shear_rate({-0.3, 0.0, 0.3}, 1.0 / 3.0)));
+}
+
 TEST(NavierStokes, ReynoldsStressOfAShearWave) {
     // u' = a cos(2 pi z / Lz) with v = b cos(2 pi z / Lz) (uniform in x and y, u'v' averages to
     // a b / 2 over z). v is forced to 0 on the walls, so the first and last cell centres see

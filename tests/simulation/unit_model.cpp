@@ -39,6 +39,7 @@ TEST(Model, CouetteStartIsStable) {
     const Observables o = model.observe();
     EXPECT_NEAR(*o.get(Column::wall_shear_stress), 1.0, 1e-12);
     EXPECT_NEAR(*o.get(Column::reynolds_stress), 0.0, 1e-14);
+    EXPECT_NEAR(*o.get(Column::core_shear_rate), 1.0, 1e-12);
     EXPECT_FALSE(o.get(Column::eta_r).has_value());
 }
 

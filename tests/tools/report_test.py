@@ -228,6 +228,58 @@ class Studies(unittest.TestCase):
             self.assertIn("AR 12, phi 0.15, 1 sub-step: stopped at strain 30",
                           r.values["volume_fraction.stopped"])
 
+    def test_the_core_shear_rate_of_a_profile_and_of_the_column(self):
+        # profile.csv of 40 centres in Ly = 2.5: Couette flow gives 1, a plug 0 (its wall
+        # layers outside the middle half); the averaged column wins over the profile.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "volume_fraction")
+            write_point(study, 0, 10.0, 3.0)
+            write_point(study, 1, 10.0, 8.0, values={"core_shear_rate": 0.02})
+            points = report.read_points(study)
+            ys = [(j + 0.5) / 16 for j in range(40)]
+            for name, us in (("couette", [y - 1.25 for y in ys]),
+                             ("plug", [max(-1.25, min(1.25, 0.1 + 20 * (y - 1.25) *
+                                                      (abs(y - 1.25) > 0.7))) for y in ys])):
+                with open(os.path.join(points[0]["path"], "profile.csv"), "w") as f:
+                    f.write("y,u\n" + "".join("%r,%r\n" % (y, u) for y, u in zip(ys, us)))
+                entry, source = report.core_shear(points[0])
+                self.assertEqual(source, "end")
+                self.assertAlmostEqual(entry[0], 1.0 if name == "couette" else 0.0, places=12)
+                self.assertEqual(report.is_plug(points[0]), name == "plug")
+            self.assertEqual(report.core_text(points[0]), "0 (end) plug")
+            self.assertEqual(report.core_shear(points[1]), ((0.02, 0.01, False), "window"))
+            self.assertEqual(report.core_text(points[1]), "0.02 +- 0.01 plug")
+            os.remove(os.path.join(points[0]["path"], "profile.csv"))
+            self.assertIsNone(report.is_plug(points[0]))
+            self.assertEqual(report.core_text(points[0]), "-")
+
+    def test_a_plug_in_a_wider_gap_and_a_flowing_suspension(self):
+        # eta_r in proportion to Ly with the core at rest: a plug whose wall layers carry
+        # the shear. The same eta_r in every gap with the core sheared: a flow.
+        # (Ly / (2 eta_r) = 2.5 / (2 x 7) = 0.18 L in every gap.)
+        for core, etas, words in ((0.01, [7.0, 10.5, 14.0], ["plug in every gap",
+                                                              "in proportion", "= 0.18 L"]),
+                                  (0.95, [3.0, 3.01, 2.99], ["shears in every gap",
+                                                              "does not change"])):
+            with tempfile.TemporaryDirectory() as tmp:
+                study = os.path.join(tmp, "results", "mechanism", "gap")
+                for i, (ly, eta) in enumerate(zip([2.5, 3.75, 5.0], etas)):
+                    write_point(study, i, 10.0, eta, values={"core_shear_rate": core})
+                    path = report.read_points(study)[i]["path"]
+                    with open(os.path.join(path, "summary.json")) as f:
+                        summary = json.load(f)
+                    summary["parameters"]["domain"] = {"size": [2.0, ly, 2.0],
+                                                       "cells": [32, int(16 * ly), 32]}
+                    summary["fibers"] = {"count": int(200 * ly)}
+                    with open(os.path.join(path, "summary.json"), "w") as f:
+                        json.dump(summary, f)
+                r = new_report(tmp)
+                r.gap()
+                self.assertEqual(r.values["gap.points"], "3")
+                for word in words:
+                    self.assertIn(word, r.values["gap.verdict"])
+                self.assertIn("| 5 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
+
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "prediction", "friction")
