@@ -40,6 +40,19 @@ constexpr long k_min_averaging_rows = 10;
 const std::string few_rows_warning = "the averaging window holds fewer than 10 time-series "
                                      "rows: the error bars are not trustworthy";
 
+/// A core_shear_rate below this (in gamma_dot) makes the middle half of the gap a plug.
+constexpr double k_plug_core_shear_rate = 0.5;
+
+/// The warning of a run whose middle half of the gap does not shear.
+std::string plug_warning(double core) {
+    std::ostringstream os;
+    os << "the middle half of the gap moves as a plug (core_shear_rate " << core
+       << " gamma_dot, below " << k_plug_core_shear_rate
+       << "): the walls shear only the layers beside it, so eta_r is their stress, which grows "
+          "with the gap, and not a viscosity of the suspension (docs/rheology.md)";
+    return os.str();
+}
+
 /// The strain of a clock as written in the outputs: step dt rounded to 12 significant digits,
 /// so that 6 steps of 0.01 read "0.06" and not "0.060000000000000005" (step dt is exact to a
 /// few ulps, far below the 12 digits).
@@ -230,6 +243,19 @@ class TimeSeries {
                  {{"mean", number(wall->mean)}, {"stderr", number(wall->stderr_mean)}}},
                 {"difference", number(eta->mean - wall->mean)},
                 {"difference_stderr", number(std::hypot(eta->stderr_mean, wall->stderr_mean))}};
+    }
+
+    /// Whether the suspension shears across the gap: the window mean of core_shear_rate and
+    /// whether it lies below k_plug_core_shear_rate (a plug). Null without fibers (no eta_r).
+    nlohmann::json flow_check(double from) const {
+        const auto eta = average(from, static_cast<std::size_t>(Column::eta_r));
+        const auto core = average(from, static_cast<std::size_t>(Column::core_shear_rate));
+        if (!eta || !core) {
+            return nullptr;
+        }
+        return {{"core_shear_rate",
+                 {{"mean", number(core->mean)}, {"stderr", number(core->stderr_mean)}}},
+                {"plug", core->mean < k_plug_core_shear_rate}};
     }
 
   private:
@@ -586,6 +612,11 @@ nlohmann::json write_summary(const std::string& status, const Parameters& params
         warnings.insert(warnings.begin(), few_rows_warning);
     }
     summary["wall_stress_check"] = ts.wall_stress_check(from);
+    summary["flow_check"] = ts.flow_check(from);
+    if (summary["flow_check"].is_object() && summary["flow_check"]["plug"].get<bool>()) {
+        warnings.push_back(
+            plug_warning(summary["flow_check"]["core_shear_rate"]["mean"].get<double>()));
+    }
     summary["averaging"] = {
         {"from", from},
         {"samples", samples},
@@ -739,7 +770,8 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         // folded into the summary table's status column instead of crowding the terminal.
         for (const std::string& w : warnings) {
             log.warning(w);
-            if (options.progress != nullptr && w == few_rows_warning) {
+            if (options.progress != nullptr &&
+                (w == few_rows_warning || w.starts_with("the middle half of the gap"))) {
                 *options.progress << "warning: " << w << "\n";
             }
         }
@@ -836,6 +868,16 @@ std::string summary_text(const nlohmann::json& summary) {
                       check["eta_r"]["mean"].get<double>(),
                       check["wall_minus_reynolds"]["mean"].get<double>(),
                       check.value("difference", 0.0), check.value("difference_stderr", 0.0));
+        os << line;
+    }
+    const auto& flow = summary.value("flow_check", nlohmann::json());
+    if (flow.is_object() && flow["core_shear_rate"]["mean"].is_number()) {
+        std::snprintf(line, sizeof line,
+                      "flow check: the middle half of the gap shears at %.3g gamma_dot%s\n",
+                      flow["core_shear_rate"]["mean"].get<double>(),
+                      flow.value("plug", false)
+                          ? ": a plug, so eta_r is the wall layers' stress, not a viscosity"
+                          : "");
         os << line;
     }
     return os.str();

@@ -57,11 +57,12 @@ struct RunResult {
 /// diagnosis in log.txt, writing a last fiber and flow snapshot and summary.json with
 /// "status": "instability"; IoError. summary.json "averages" are block averages
 /// (rheology/Averaging) from time.average_from, with their warnings (also in log.txt and on
-/// `progress`), and "wall_stress_check" compares eta_r with wall_shear_stress - reynolds_stress
-/// (docs/design.md section 4 point 3). A checkpoint goes to RUN/checkpoint every
-/// output.checkpoint_every strain, every output.checkpoint_wall minutes and at the end.
-/// On several ranks (options.ranks) every error is thrown on every rank, and RunResult::summary
-/// is empty on the ranks other than 0.
+/// `progress`), "wall_stress_check" compares eta_r with wall_shear_stress - reynolds_stress
+/// (docs/design.md section 4 point 3), and "flow_check" says whether the middle half of the
+/// gap shears (core_shear_rate; a plug is a warning in log.txt and on `progress`). A checkpoint
+/// goes to RUN/checkpoint every output.checkpoint_every strain, every output.checkpoint_wall
+/// minutes and at the end. On several ranks (options.ranks) every error is thrown on every rank,
+/// and RunResult::summary is empty on the ranks other than 0.
 RunResult run_case(const Parameters& params, const RunOptions& options);
 
 /// The summary printed on stdout: steps, wall time, and every averaged quantity with its

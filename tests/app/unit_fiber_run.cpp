@@ -2,6 +2,7 @@
 // the realised fiber count and block averages, the log's per-output fiber lines, and the last
 // snapshot written when an instability stops the run.
 #include "../support/CommandRun.hpp"
+#include "simulation/Run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -73,6 +74,22 @@ TEST_F(FiberRun, WritesSnapshotsTrajectoriesAndTheFiberSummary) {
     const double fiber_part = check["eta_r"]["mean"].get<double>() - 1.0;
     EXPECT_GT(fiber_part, 1e-6);
     EXPECT_LT(std::abs(check["difference"].get<double>()), 0.25 * fiber_part) << check.dump();
+    // At phi = 0.01 the fibers barely change the Couette profile: the middle half of the gap
+    // shears at the nominal rate, no plug, and the summary on stdout says so.
+    const auto& flow = s["flow_check"];
+    ASSERT_TRUE(flow.is_object()) << s.dump(2);
+    EXPECT_NEAR(flow["core_shear_rate"]["mean"].get<double>(), 1.0, 0.05) << flow.dump();
+    EXPECT_FALSE(flow["plug"].get<bool>());
+    EXPECT_NE(r.out.find("flow check: the middle half of the gap shears at"), std::string::npos)
+        << r.out;
+    EXPECT_EQ(r.out.find("a plug"), std::string::npos) << r.out;
+    // The same summary with the middle of the gap at rest names the plug.
+    nlohmann::json plug = s;
+    plug["flow_check"]["core_shear_rate"]["mean"] = 0.01;
+    plug["flow_check"]["plug"] = true;
+    EXPECT_NE(summary_text(plug).find("at 0.01 gamma_dot: a plug, so eta_r is the wall layers'"),
+              std::string::npos)
+        << summary_text(plug);
 
     const std::string log = read_text(out / "log.txt");
     EXPECT_NE(log.find("fibers: 26 placed"), std::string::npos);
