@@ -301,6 +301,24 @@ std::vector<fs::path> plot_run(const fs::path& run_dir, const fs::path& out_dir_
     contacts.series.push_back(line_series(table, strain, "contacts_per_fiber", lines));
     figures.emplace_back(contacts, "contacts.png");
 
+    // The mean velocity across the gap at the end (profile.csv), beside the Couette line
+    // u = y - Ly/2 through the same cell centres: a plug is a vertical stretch.
+    if (fs::exists(run_dir / "profile.csv")) {
+        const CsvTable profile = CsvTable::read(run_dir / "profile.csv");
+        const std::vector<double> y = profile.numbers("y");
+        const std::vector<double> u = profile.numbers("u");
+        if (y.size() >= 2) {
+            const double ly = static_cast<double>(y.size()) * (y[1] - y[0]);
+            std::vector<double> couette(y.size());
+            std::transform(y.begin(), y.end(), couette.begin(),
+                           [ly](double yj) { return yj - 0.5 * ly; });
+            Figure flow{"u / (gamma_dot L)", "y / L", false, false, {}, {}};
+            flow.series.push_back({"mean velocity at the end", u, y, {}, "linespoints lw 2"});
+            flow.series.push_back({"Couette", couette, y, {}, dashed});
+            figures.emplace_back(flow, "profile.png");
+        }
+    }
+
     // Columns without a single number (a flow-only run has no N1 or mu_avg) would make
     // gnuplot fail on "all points undefined": leave such series out, and such figures.
     std::vector<fs::path> written;

@@ -31,8 +31,9 @@ std::string png_terminal(const PlotOptions& options = {});
 /// (RUN_DIR when empty) viscosity.png (eta_r, eta_hydro, eta_contact; wall_shear_stress too
 /// when present), normal_stress.png (N1, N2; their contact parts when present), friction.png
 /// (mu_avg; friction_ratio when present) and contacts.png (contacts_per_fiber), all against
-/// strain. A column with no number in it (a flow-only run's N1) is left out, and so is a
-/// figure left with no column. Returns the paths of the PNGs written.
+/// strain, and where RUN_DIR/profile.csv is, profile.png (the mean velocity across the gap at
+/// the end, beside Couette flow). A column with no number in it (a flow-only run's N1) is left
+/// out, and so is a figure left with no column. Returns the paths of the PNGs written.
 std::vector<std::filesystem::path> plot_run(const std::filesystem::path& run_dir,
                                             const std::filesystem::path& out_dir = {},
                                             const PlotOptions& options = {});

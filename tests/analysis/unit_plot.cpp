@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 using namespace fibershear;
@@ -28,6 +29,13 @@ fs::path fresh_directory(const std::string& name) {
 
 void write(const fs::path& path, const std::string& text) {
     std::ofstream(path) << text;
+}
+
+std::string read(const fs::path& path) {
+    std::ifstream in(path);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
 }
 
 bool is_png(const fs::path& path) {
@@ -84,6 +92,15 @@ TEST(Plot, RunDirectoryGivesFourPngFigures) {
         EXPECT_TRUE(fs::exists(dir / (std::string(name) + ".gp")));
     }
     EXPECT_EQ(leftover_temporaries(dir), 0u);
+    // With the run's profile.csv, a fifth figure: the velocity across the gap.
+    write(dir / "profile.csv", "y,u\n0.25,-0.9\n0.75,0\n1.25,0\n1.75,0.9\n");
+    const auto with_profile = plot_run(dir);
+    ASSERT_EQ(with_profile.size(), 5u);
+    EXPECT_TRUE(is_png(dir / "profile.png"));
+    // Its script holds the Couette line through the centres: u = y - Ly/2, Ly = 4 x 0.5.
+    const std::string script = read(dir / "profile.gp");
+    EXPECT_NE(script.find("-0.75 0.25"), std::string::npos) << script;
+    EXPECT_NE(script.find("0.75 1.75"), std::string::npos) << script;
     fs::remove_all(dir);
 }
 

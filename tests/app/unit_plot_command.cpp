@@ -54,9 +54,12 @@ TEST_F(PlotCommand, RunDirectoryGivesTimeSeriesFigures) {
     const CommandResult r = run("plot run");
     ASSERT_EQ(r.status, 0) << r.err;
     // Without fibers only the wall shear stress has numbers: the viscosity figure shows it,
-    // the figures of empty columns (N1, N2, mu_avg, contacts) are left out.
+    // the figures of empty columns (N1, N2, mu_avg, contacts) are left out; the run's
+    // profile.csv gives the velocity across the gap.
     EXPECT_TRUE(is_png(dir() / "run" / "viscosity.png"));
-    EXPECT_EQ(r.out, (fs::path("run") / "viscosity.png").string() + "\n");
+    EXPECT_TRUE(is_png(dir() / "run" / "profile.png"));
+    EXPECT_EQ(r.out, (fs::path("run") / "viscosity.png").string() + "\n" +
+                         (fs::path("run") / "profile.png").string() + "\n");
     EXPECT_NE(read_text(dir() / "run" / "viscosity.gp").find("wall_shear_stress"),
               std::string::npos);
     for (const char* name : {"normal_stress.png", "friction.png", "contacts.png"}) {
