@@ -2,15 +2,15 @@
 /// \file CostModel.hpp
 /// The estimated compute cost of a case, for planning runs and sweeps (`fibershear check`,
 /// log.txt, docs/performance.md "Cost model"): per step, a cost per grid cell (the flow
-/// solver, plus the spreading's clearing and folding of the force field), a cost per fiber
-/// point (fiber solve, interpolation, spreading) and a cost per segment that grows with the
-/// volume fraction (the pair interactions: the neighbours and contacts per segment grow with
-/// the number density). The constants were measured on the development machine (a 2-core VM,
-/// one thread per run and two runs at a time, as a sweep with --jobs 2 runs) from the part
-/// timings of log.txt, and set 20 % below the whole-run costs with contacts, so that short
-/// runs (fewer contacts) and long ones both fall within 30 %; a run alone on a quiet machine
-/// is some 20 % faster still. Threads: the measured speed-up of the whole step at the paper's
-/// size, 1.55 on 2 threads, extrapolated as T^0.63.
+/// solver), a cost per fiber point (fiber solve, interpolation, spreading twice), a cost per
+/// point for each fiber sub-step beyond the first, and a cost per segment that grows with the
+/// volume fraction, once per sub-step (the pair interactions: the neighbours and contacts per
+/// segment grow with the number density). The constants are the part timings (summary.json
+/// "timings") of whole study runs of 30 strain units on the development machine (a 2-core
+/// VM, the release build, one thread per run and two runs at a time, as a sweep with --jobs 2
+/// or two lanes run), which they match within 5 %; on a machine shared with builds and tests
+/// a run takes up to 1.5 times as long. Threads: the measured speed-up of the whole step at
+/// the paper's size, 1.50 on 2 threads, extrapolated as T^0.58.
 
 #include "core/Parameters.hpp"
 
@@ -18,14 +18,14 @@ namespace fibershear {
 
 /// The model's constants, seconds per step and per item on one thread.
 struct CostConstants {
-    double per_cell = 50e-9;            ///< flow step and the spreading's field passes
-    double per_point_implicit = 380e-9; ///< fiber solve, interpolation, spreading twice
-    double per_point_explicit = 424e-9; ///< interpolation with rotation, one spread with rotlets
+    double per_cell = 22e-9;            ///< the flow step
+    double per_point_implicit = 305e-9; ///< fiber solve, interpolation, spreading twice
+    double per_point_explicit = 350e-9; ///< interpolation with rotation, one spread with rotlets
     /// Each fiber sub-step beyond the first (coupling.substeps): a fiber solve and the
     /// sub-step's bookkeeping (its interactions are counted per segment as well).
-    double per_point_substep = 120e-9;
-    double per_segment_per_phi = 1.28e-6; ///< interactions: 128 ns per segment at phi = 0.10
-    double thread_exponent = 0.63;        ///< wall time / T^exponent on T threads
+    double per_point_substep = 86e-9;
+    double per_segment_per_phi = 0.55e-6; ///< interactions: 55 ns per segment at phi = 0.10
+    double thread_exponent = 0.58;        ///< wall time / T^exponent on T threads
 };
 
 /// A case's estimated cost.

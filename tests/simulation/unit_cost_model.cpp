@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace fibershear {
@@ -61,24 +62,29 @@ TEST(CostModel, ScalesWithStepsCellsAndFibers) {
     p = base;
     p.coupling.scheme = CouplingScheme::explicit_;
     EXPECT_GT(estimate_cost(p).seconds_per_step, e.seconds_per_step);
-    // Twice the threads: 2^0.63 = 1.55 times faster.
-    EXPECT_NEAR(e.wall_seconds(1) / e.wall_seconds(2), 1.5476, 1e-3);
+    // Twice the threads: 2^0.58 = 1.50 times faster (the paper's size, 85.0 / 56.7 ms).
+    EXPECT_NEAR(e.wall_seconds(1) / e.wall_seconds(2), 1.4948, 1e-3);
 }
 
 TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
-    // Measured on the development machine, one thread per run, two runs at a time
-    // (docs/performance.md, "Cost model"), in seconds per strain unit: the reduced base over
-    // strain 0-20 in the sensitivity sweep (1271 s in all), and over strain 0-1 beside the
-    // default case;
-    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 63.6, 1.0, 0.30);
-    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 44.4, 1.0, 0.30);
-    // the reduced base at phi 0.10 from a sheared steady state with high friction (3.6
-    // contacts per fiber, mu_avg 4; the dt study's warm start at dt = 1e-4, strain 0-10,
-    // 433 s, beside another study run), with this build's transfers and interactions;
-    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / 43.3, 1.0, 0.30);
-    // the built-in default case over strain 0-1 beside the reduced base;
-    EXPECT_NEAR(estimate_cost(parse_config(default_case_toml())).seconds_per_strain / 35.8, 1.0,
-                0.30);
+    // Measured on the development machine with the release build, one thread per run, two
+    // runs at a time (docs/performance.md, "Cost model"): whole study runs of 30 strain units
+    // from an isotropic start (results/prediction/, log.txt "s in all"), in seconds per strain
+    // unit. The reduced base at phi 0.10, AR 16 (constant mu 0.5, prediction/friction):
+    // 902 s;
+    EXPECT_NEAR(estimate_cost(reduced_base()).seconds_per_strain / (902.0 / 30.0), 1.0, 0.30);
+    // the volume-fraction study's AR 12 and 10 points in 2 fiber sub-steps
+    // (prediction/volume_fraction_substeps): AR 12 at phi 0.15 (1052 s) and 0.25 (1802 s),
+    // AR 10 at phi 0.24 (1273 s).
+    for (const auto& [ar, phi, seconds] :
+         {std::tuple{12, 0.15, 1052.0}, {12, 0.25, 1802.0}, {10, 0.24, 1273.0}}) {
+        const Parameters p = parse_config(default_case_toml(),
+                                          {"domain.size=[2.0,2.5,2.0]", "domain.cells=[32,40,32]",
+                                           "fibers.aspect_ratio=" + std::to_string(ar),
+                                           "fibers.volume_fraction=" + std::to_string(phi),
+                                           "coupling.substeps=2", "time.strain=30"});
+        EXPECT_NEAR(estimate_cost(p).core_seconds / seconds, 1.0, 0.30) << ar << " " << phi;
+    }
     // fiber sub-steps: the reduced base from its warm starts at phi 0.10 and 0.15, dt 3e-4 in
     // 3 sub-steps against dt 1e-4, a quiet machine, best of three interleaved runs of 0.3
     // strain units (docs/performance.md, "Time step"): 5.55 s against 9.87 s at phi 0.10,
@@ -95,9 +101,13 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
                     1.0, 0.15)
             << phi;
     }
-    // the paper's size, phi 0.15, implicit, lattice start: bench_step, 139 ms per step.
-    const Parameters paper = default_case_in("[5.0,8.0,5.0]", "[80,128,80]", 0.15, 1.0);
-    EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.139, 1.0, 0.30);
+    // the paper's size, phi 0.15, lattice start: bench_step's whole step on one thread,
+    // 85.0 ms implicit and 92.9 ms explicit (docs/performance.md, "The paper's size, native
+    // build").
+    Parameters paper = default_case_in("[5.0,8.0,5.0]", "[80,128,80]", 0.15, 1.0);
+    EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.0850, 1.0, 0.30);
+    paper.coupling.scheme = CouplingScheme::explicit_;
+    EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.0929, 1.0, 0.30);
 }
 
 } // namespace
