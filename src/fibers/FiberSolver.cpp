@@ -19,6 +19,20 @@ FiberSolver::Scratch::Scratch(int n)
       residual(static_cast<std::size_t>(n - 1)), inverse_diagonal(static_cast<std::size_t>(n - 1)) {
 }
 
+FiberSolver::BatchScratch::BatchScratch(int n) {
+    const std::size_t w = batch;
+    const std::size_t un = static_cast<std::size_t>(n);
+    const std::size_t um = static_cast<std::size_t>(n - 1);
+    for (std::vector<double>* a : {&star, &pred, &g, &t, &bend}) {
+        a->resize(3 * un * w);
+    }
+    seg.resize(3 * um * w);
+    schur.resize(um * um * w);
+    for (std::vector<double>* a : {&tension, &correction, &residual, &inverse_diagonal}) {
+        a->resize(um * w);
+    }
+}
+
 namespace {
 
 std::vector<double> trapezoidal_weights(int n) {
@@ -120,17 +134,38 @@ void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArra
     if (fibers.points_per_fiber() != m_points) {
         throw std::invalid_argument("FiberSolver::step: the FiberSet has another N_p");
     }
-    if (static_cast<int>(m_scratch.size()) < omp_get_max_threads()) {
+    const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+    if (m_scratch.size() < threads) {
         // Only when the thread count grew since construction; never in a steady run.
-        m_scratch.resize(static_cast<std::size_t>(omp_get_max_threads()), Scratch(m_points));
+        m_scratch.resize(threads, Scratch(m_points));
+    }
+    if (m_batch_scratch.size() < threads) {
+        // Once (the first step), and when the thread count grows.
+        m_batch_scratch.resize(threads, BatchScratch(m_points));
     }
     double max_error = 0.0;
     const int count = subset != nullptr ? static_cast<int>(subset->size()) : fibers.count();
+    const auto fiber_of = [&](int q) {
+        return subset != nullptr ? (*subset)[static_cast<std::size_t>(q)] : q;
+    };
+    // The fibers in batches of `batch`, the remainder one by one: every fiber's result is
+    // the same either way (step_batch), so neither the batching nor the thread count changes
+    // a bit.
+    const int batches = count / batch;
+    const int items = batches + (count - batches * batch);
 #pragma omp parallel for schedule(static) reduction(max : max_error)
-    for (int q = 0; q < count; ++q) {
-        const int fiber = subset != nullptr ? (*subset)[static_cast<std::size_t>(q)] : q;
-        step_fiber(fibers, fiber, m_scratch[static_cast<std::size_t>(omp_get_thread_num())],
-                   max_error, prediction, increment);
+    for (int q = 0; q < items; ++q) {
+        const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+        if (q < batches) {
+            int ids[batch];
+            for (int v = 0; v < batch; ++v) {
+                ids[v] = fiber_of(q * batch + v);
+            }
+            step_batch(fibers, ids, m_batch_scratch[thread], max_error, prediction, increment);
+        } else {
+            step_fiber(fibers, fiber_of(batches * batch + (q - batches)), m_scratch[thread],
+                       max_error, prediction, increment);
+        }
     }
     m_inextensibility_error = max_error;
 }
@@ -275,6 +310,346 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
         const Vec3 d = position.get(base + static_cast<std::size_t>(k) + 1) -
                        position.get(base + static_cast<std::size_t>(k));
         max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));
+    }
+}
+
+void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s, double& max_error,
+                             const PointArrays* prediction, PointArrays* increment) const {
+    // Every array holds entry e of lane v at e * W + v; each loop over v below is the scalar
+    // step_fiber's statement for one fiber, in its order (the compiler makes it a vector
+    // instruction over the lanes; with -ffp-contract=off no multiply-add is fused, so each
+    // lane rounds as the scalar code does).
+    constexpr int W = batch;
+    const int n = m_points;
+    const int m = n - 1;
+    const double ds = m_ds;
+    const double inv_dt = 1.0 / m_dt;
+    const double stiffness = m_bending / (ds * ds * ds * ds);
+    const std::size_t un = static_cast<std::size_t>(n);
+    const std::size_t um = static_cast<std::size_t>(m);
+    std::size_t base[W];
+    for (int v = 0; v < W; ++v) {
+        base[v] = fibers.index(fiber[v], 0);
+    }
+    const auto at = [](int entry) { return static_cast<std::size_t>(entry) * W; };
+    PointArrays& position = fibers.position;
+    PointArrays& previous = fibers.previous_position;
+    std::vector<double>* pos[3] = {&position.x, &position.y, &position.z};
+    std::vector<double>* prev[3] = {&previous.x, &previous.y, &previous.z};
+    std::vector<double>* vel[3] = {&fibers.velocity.x, &fibers.velocity.y, &fibers.velocity.z};
+    const std::vector<double>* coupling[3] = {&fibers.coupling_force.x, &fibers.coupling_force.y,
+                                              &fibers.coupling_force.z};
+    const std::vector<double>* interaction[3] = {
+        &fibers.interaction_force.x, &fibers.interaction_force.y, &fibers.interaction_force.z};
+    const std::vector<double>* rotation[3] = {&fibers.rotation_force.x, &fibers.rotation_force.y,
+                                              &fibers.rotation_force.z};
+    const std::vector<double>* ub[3] = {&fibers.fluid_velocity.x, &fibers.fluid_velocity.y,
+                                        &fibers.fluid_velocity.z};
+    const std::vector<double>* ub_prev[3] = {&fibers.previous_fluid_velocity.x,
+                                             &fibers.previous_fluid_velocity.y,
+                                             &fibers.previous_fluid_velocity.z};
+    const double* D = m_pivots.data();
+    const double* l1 = m_l1.data();
+    const double* l2 = m_l2.data();
+    // solve_pentadiagonal on every lane of x[n x W].
+    const auto solve_m0 = [&](double* x) {
+        for (int i = 1; i < n; ++i) {
+            for (int v = 0; v < W; ++v) {
+                x[at(i) + v] -= l1[i - 1] * x[at(i - 1) + v];
+            }
+            if (i >= 2) {
+                for (int v = 0; v < W; ++v) {
+                    x[at(i) + v] -= l2[i - 2] * x[at(i - 2) + v];
+                }
+            }
+        }
+        for (int i = 0; i < n; ++i) {
+            for (int v = 0; v < W; ++v) {
+                x[at(i) + v] /= D[i];
+            }
+        }
+        for (int i = n - 2; i >= 0; --i) {
+            for (int v = 0; v < W; ++v) {
+                x[at(i) + v] -= l1[i] * x[at(i + 1) + v];
+            }
+            if (i + 2 < n) {
+                for (int v = 0; v < W; ++v) {
+                    x[at(i) + v] -= l2[i] * x[at(i + 2) + v];
+                }
+            }
+        }
+    };
+
+    // 1-2. X*, G and the predictor increment (step_fiber).
+    for (int c = 0; c < 3; ++c) {
+        double* star = s.star.data() + c * un * W;
+        double* g = s.g.data() + c * un * W;
+        double* pred = s.pred.data() + c * un * W;
+        double* bend = s.bend.data() + c * un * W;
+        const double* p = pos[c]->data();
+        const double* f_int = interaction[c]->data();
+        const double* f_rot = rotation[c]->data();
+        const double* f_cpl = coupling[c]->data();
+        if (prediction == nullptr) {
+            const double* pp = prev[c]->data();
+            const double* u = ub[c]->data();
+            const double* up = ub_prev[c]->data();
+            for (int i = 0; i < n; ++i) {
+                for (int v = 0; v < W; ++v) {
+                    const std::size_t q = base[v] + static_cast<std::size_t>(i);
+                    star[at(i) + v] = 2.0 * p[q] - pp[q];
+                    g[at(i) + v] = (u[q] - up[q]) * inv_dt - f_cpl[q] + f_int[q] + f_rot[q];
+                }
+            }
+        } else {
+            const double* jx = c == 0 ? prediction->x.data()
+                                      : (c == 1 ? prediction->y.data() : prediction->z.data());
+            for (int i = 0; i < n; ++i) {
+                for (int v = 0; v < W; ++v) {
+                    const std::size_t q = base[v] + static_cast<std::size_t>(i);
+                    star[at(i) + v] = p[q] + m_dt * jx[q];
+                    g[at(i) + v] = f_int[q] + f_rot[q] - f_cpl[q];
+                }
+            }
+        }
+        // bending_times, lane by lane.
+        for (std::size_t e = 0; e < un * W; ++e) {
+            bend[e] = 0.0;
+        }
+        for (int k = 1; k < n - 1; ++k) {
+            for (int v = 0; v < W; ++v) {
+                const double kappa =
+                    stiffness * (star[at(k + 1) + v] - 2.0 * star[at(k) + v] + star[at(k - 1) + v]);
+                bend[at(k - 1) + v] += kappa;
+                bend[at(k) + v] -= 2.0 * kappa;
+                bend[at(k + 1) + v] += kappa;
+            }
+        }
+        for (int i = 0; i < n; ++i) {
+            const double w = point_weight(i, n);
+            for (int v = 0; v < W; ++v) {
+                pred[at(i) + v] = w * g[at(i) + v] - bend[at(i) + v];
+            }
+        }
+        solve_m0(pred);
+    }
+
+    // 3. Tension: P T = b, P = Gram(D*) o Q, factored lane by lane.
+    for (int c = 0; c < 3; ++c) {
+        const double* star = s.star.data() + c * un * W;
+        double* seg = s.seg.data() + c * um * W;
+        for (int k = 0; k < m; ++k) {
+            for (int v = 0; v < W; ++v) {
+                seg[at(k) + v] = (star[at(k + 1) + v] - star[at(k) + v]) / ds;
+            }
+        }
+    }
+    const double* sx = s.seg.data();
+    const double* sy = sx + um * W;
+    const double* sz = sy + um * W;
+    double* schur = s.schur.data();
+    const auto entry = [m](int k, int l) { return static_cast<std::size_t>(k * m + l) * W; };
+    for (int k = 0; k < m; ++k) {
+        for (int l = 0; l <= k; ++l) {
+            const double q = m_q[static_cast<std::size_t>(k) * um + static_cast<std::size_t>(l)];
+            double* out = schur + entry(k, l);
+            for (int v = 0; v < W; ++v) {
+                const double gram = sx[at(k) + v] * sx[at(l) + v] + sy[at(k) + v] * sy[at(l) + v] +
+                                    sz[at(k) + v] * sz[at(l) + v];
+                out[v] = gram * q;
+            }
+        }
+        double rhs[W];
+        for (int v = 0; v < W; ++v) {
+            rhs[v] = -0.5 * ds *
+                     (1.0 - (sx[at(k) + v] * sx[at(k) + v] + sy[at(k) + v] * sy[at(k) + v] +
+                             sz[at(k) + v] * sz[at(k) + v]));
+        }
+        for (int c = 0; c < 3; ++c) {
+            const double* pred = s.pred.data() + c * un * W;
+            const double* seg = s.seg.data() + c * um * W;
+            for (int v = 0; v < W; ++v) {
+                rhs[v] += seg[at(k) + v] * (pred[at(k + 1) + v] - pred[at(k) + v]);
+            }
+        }
+        for (int v = 0; v < W; ++v) {
+            s.tension[at(k) + v] = rhs[v];
+        }
+    }
+    // cholesky_factor, lane by lane (each entry's sum over k in increasing order).
+    double* inverse_diagonal = s.inverse_diagonal.data();
+    for (int j = 0; j < m; ++j) {
+        double diag[W];
+        for (int v = 0; v < W; ++v) {
+            diag[v] = schur[entry(j, j) + v];
+        }
+        for (int k = 0; k < j; ++k) {
+            const double* ajk = schur + entry(j, k);
+            for (int v = 0; v < W; ++v) {
+                diag[v] -= ajk[v] * ajk[v];
+            }
+        }
+        for (int v = 0; v < W; ++v) {
+            diag[v] = std::sqrt(diag[v]);
+            schur[entry(j, j) + v] = diag[v];
+            inverse_diagonal[at(j) + v] = 1.0 / diag[v];
+        }
+        for (int i = j + 1; i < m; ++i) {
+            double value[W];
+            double* aij = schur + entry(i, j);
+            for (int v = 0; v < W; ++v) {
+                value[v] = aij[v];
+            }
+            for (int k = 0; k < j; ++k) {
+                const double* aik = schur + entry(i, k);
+                const double* ajk = schur + entry(j, k);
+                for (int v = 0; v < W; ++v) {
+                    value[v] -= aik[v] * ajk[v];
+                }
+            }
+            for (int v = 0; v < W; ++v) {
+                aij[v] = value[v] / diag[v];
+            }
+        }
+    }
+    // cholesky_solve with the reciprocal diagonal, lane by lane.
+    const auto solve_p = [&](double* x) {
+        for (int k = 0; k < m; ++k) {
+            for (int v = 0; v < W; ++v) {
+                x[at(k) + v] *= inverse_diagonal[at(k) + v];
+            }
+            for (int i = k + 1; i < m; ++i) {
+                const double* lik = schur + entry(i, k);
+                for (int v = 0; v < W; ++v) {
+                    x[at(i) + v] -= lik[v] * x[at(k) + v];
+                }
+            }
+        }
+        for (int k = m - 1; k >= 0; --k) {
+            for (int v = 0; v < W; ++v) {
+                x[at(k) + v] *= inverse_diagonal[at(k) + v];
+            }
+            for (int i = 0; i < k; ++i) {
+                const double* lki = schur + entry(k, i);
+                for (int v = 0; v < W; ++v) {
+                    x[at(i) + v] -= lki[v] * x[at(k) + v];
+                }
+            }
+        }
+    };
+    solve_p(s.tension.data());
+
+    // 4. Position, and the Newton corrections of each lane until its residual is below the
+    //    tolerance (at most max_corrections): a lane that has stopped keeps its values.
+    bool active[W];
+    const auto add_tension = [&](const double* tension) {
+        for (int c = 0; c < 3; ++c) {
+            const double* seg = s.seg.data() + c * um * W;
+            double* t = s.t.data() + c * un * W;
+            for (int i = 0; i < n; ++i) {
+                for (int v = 0; v < W; ++v) {
+                    const double right = i < m ? tension[at(i) + v] * seg[at(i) + v] : 0.0;
+                    const double left = i > 0 ? tension[at(i - 1) + v] * seg[at(i - 1) + v] : 0.0;
+                    t[at(i) + v] = (right - left) / ds;
+                }
+            }
+            solve_m0(t);
+            double* pred = s.pred.data() + c * un * W;
+            for (int i = 0; i < n; ++i) {
+                for (int v = 0; v < W; ++v) {
+                    pred[at(i) + v] = active[v] ? pred[at(i) + v] + t[at(i) + v] : pred[at(i) + v];
+                }
+            }
+        }
+    };
+    const auto residual = [&](double* worst) {
+        for (int v = 0; v < W; ++v) {
+            worst[v] = 0.0;
+        }
+        for (int k = 0; k < m; ++k) {
+            double len2[W] = {};
+            for (int c = 0; c < 3; ++c) {
+                const double* star = s.star.data() + c * un * W;
+                const double* pred = s.pred.data() + c * un * W;
+                for (int v = 0; v < W; ++v) {
+                    const double d = ((star[at(k + 1) + v] - star[at(k) + v]) +
+                                      (pred[at(k + 1) + v] - pred[at(k) + v])) /
+                                     ds;
+                    len2[v] += d * d;
+                }
+            }
+            for (int v = 0; v < W; ++v) {
+                s.residual[at(k) + v] = 1.0 - len2[v];
+                worst[v] = std::max(worst[v], std::abs(1.0 - len2[v]));
+            }
+        }
+    };
+    for (int v = 0; v < W; ++v) {
+        active[v] = true;
+    }
+    add_tension(s.tension.data());
+    double worst[W];
+    residual(worst);
+    for (int iteration = 0; iteration < max_corrections; ++iteration) {
+        bool any = false;
+        for (int v = 0; v < W; ++v) {
+            active[v] = active[v] && worst[v] > tolerance;
+            any = any || active[v];
+        }
+        if (!any) {
+            break;
+        }
+        for (int k = 0; k < m; ++k) {
+            for (int v = 0; v < W; ++v) {
+                s.correction[at(k) + v] = -0.5 * ds * s.residual[at(k) + v];
+            }
+        }
+        solve_p(s.correction.data());
+        for (int k = 0; k < m; ++k) {
+            for (int v = 0; v < W; ++v) {
+                s.tension[at(k) + v] = active[v] ? s.tension[at(k) + v] + s.correction[at(k) + v]
+                                                 : s.tension[at(k) + v];
+            }
+        }
+        add_tension(s.correction.data());
+        residual(worst);
+    }
+
+    // 5. The state, fiber by fiber (step_fiber).
+    const double inv_dt2 = inv_dt * inv_dt;
+    for (int c = 0; c < 3; ++c) {
+        const double* star = s.star.data() + c * un * W;
+        const double* pred = s.pred.data() + c * un * W;
+        double* p = pos[c]->data();
+        double* pp = prev[c]->data();
+        double* u = vel[c]->data();
+        double* out = increment == nullptr
+                          ? nullptr
+                          : (c == 0 ? increment->x.data()
+                                    : (c == 1 ? increment->y.data() : increment->z.data()));
+        for (int i = 0; i < n; ++i) {
+            const double share = m_mass[static_cast<std::size_t>(i)] / point_weight(i, n);
+            for (int v = 0; v < W; ++v) {
+                const std::size_t q = base[v] + static_cast<std::size_t>(i);
+                if (out != nullptr) {
+                    out[q] = share * pred[at(i) + v] * inv_dt2;
+                }
+                const double now = p[q];
+                const double next = star[at(i) + v] + pred[at(i) + v];
+                pp[q] = now;
+                p[q] = next;
+                u[q] = (next - now) * inv_dt;
+            }
+        }
+    }
+    for (int v = 0; v < W; ++v) {
+        const std::size_t tbase = static_cast<std::size_t>(fiber[v]) * um;
+        for (int k = 0; k < m; ++k) {
+            fibers.tension[tbase + static_cast<std::size_t>(k)] = s.tension[at(k) + v];
+            const Vec3 d = position.get(base[v] + static_cast<std::size_t>(k) + 1) -
+                           position.get(base[v] + static_cast<std::size_t>(k));
+            max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));
+        }
     }
 }
 

@@ -76,6 +76,9 @@ class FiberSolver {
     double bending() const { return m_bending; }
     double dt() const { return m_dt; }
 
+    /// Fibers stepped together by step_batch: one per lane of the CPU's vector registers.
+    static constexpr int batch = 8;
+
   private:
     struct Scratch {
         std::vector<double> star, pred, g, t; ///< [3 x N]: X*, X^p - X*, G, tension force
@@ -89,6 +92,21 @@ class FiberSolver {
     void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment,
              const std::vector<int>* subset = nullptr);
     void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
+                    const PointArrays* prediction, PointArrays* increment) const;
+    /// The scratch of step_batch: every array of Scratch with `batch` lanes per entry,
+    /// entry-major (the lanes of one entry contiguous).
+    struct BatchScratch {
+        std::vector<double> star, pred, g, t, bend; ///< [3 x N x batch]
+        std::vector<double> seg;                    ///< [3 x (N-1) x batch]
+        std::vector<double> schur;                  ///< [(N-1) x (N-1) x batch]
+        std::vector<double> tension, correction, residual, inverse_diagonal; ///< [(N-1) x batch]
+        explicit BatchScratch(int n);
+    };
+    /// step_fiber for the `batch` fibers fiber[0..batch), lane by lane: every lane does the
+    /// operations of step_fiber in its order, so each fiber's result is bitwise step_fiber's,
+    /// but the lanes go through the vector units together where step_fiber's recurrences wait
+    /// on each other.
+    void step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s, double& max_error,
                     const PointArrays* prediction, PointArrays* increment) const;
     /// pred += M0^-1 t(tension) with the tension forces along D*.
     void add_tension_increment(Scratch& s, const double* tension) const;
@@ -108,6 +126,7 @@ class FiberSolver {
     std::vector<double> m_pivots, m_l1, m_l2; ///< LDL^T factors of M0 (per ds)
     std::vector<double> m_q;                  ///< Q = E M0^-1 E^T / ds, [(N-1) x (N-1)]
     std::vector<Scratch> m_scratch;
+    std::vector<BatchScratch> m_batch_scratch;
     double m_inextensibility_error = 0.0;
 };
 

@@ -300,3 +300,134 @@ TEST(FiberSolver, MasslessFiberMovesWithTheFluidAndResistsItsExtension) {
     }
     EXPECT_LT(norm(net), 1e-6);
 }
+
+// The solver steps fibers in batches of FiberSolver::batch, lane by lane in the operations of
+// the single fiber's step: 11 fibers (a batch and 3 single ones), stepped together and each
+// alone in a FiberSet of its own, must agree bit for bit, in both forms of the step, over
+// steps in which some fibers need Newton corrections of their lengths and others none.
+TEST(FiberSolver, BatchedFibersAreEachTheSingleFiberBitForBit) {
+    const int n = 17;
+    const int count = 11;
+    const double dt = 1e-4;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> r(-1.0, 1.0);
+    const auto unit = [](const Vec3& v) { return v / norm(v); };
+    FiberSet all(count, n);
+    for (int f = 0; f < count; ++f) {
+        const Vec3 centre{0.5 + 0.3 * r(rng), 0.5 + 0.3 * r(rng), 0.5 + 0.3 * r(rng)};
+        const Vec3 axis = unit(Vec3{r(rng), r(rng), r(rng)} + Vec3{2.0, 0.0, 0.0});
+        const Vec3 bend = unit(cross(axis, Vec3{0.0, 0.0, 1.0}));
+        test::place_arc(all, f, centre, axis, bend, 0.2 * f);
+        // Relative motions of the points from none to 30 L per unit time (up to 3e-3 L a
+        // step against ds = 0.0625): the fast ones need corrections of their lengths, the
+        // slow ones none.
+        const double speed = f % 3 == 0 ? 0.0 : 3.0 * f;
+        for (int p = 0; p < n; ++p) {
+            const std::size_t q = all.index(f, p);
+            all.previous_position.set(q, all.position.get(q) -
+                                             dt * speed * Vec3{r(rng), r(rng), r(rng)});
+        }
+    }
+    const auto forces = [&](FiberSet& fibers, std::mt19937& g) {
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        for (std::size_t q = 0; q < fibers.total_points(); ++q) {
+            fibers.coupling_force.set(q, 50.0 * Vec3{u(g), u(g), u(g)});
+            fibers.interaction_force.set(q, 20.0 * Vec3{u(g), u(g), u(g)});
+            fibers.rotation_force.set(q, 5.0 * Vec3{u(g), u(g), u(g)});
+            fibers.fluid_velocity.set(q, Vec3{u(g), u(g), u(g)});
+            fibers.previous_fluid_velocity.set(q, Vec3{u(g), u(g), u(g)});
+        }
+    };
+    // One FiberSet per fiber, with that fiber's state.
+    const auto split = [&](const FiberSet& source) {
+        std::vector<FiberSet> single(static_cast<std::size_t>(count), FiberSet(1, n));
+        for (int f = 0; f < count; ++f) {
+            for (int p = 0; p < n; ++p) {
+                const std::size_t q = source.index(f, p);
+                const auto to = static_cast<std::size_t>(p);
+                FiberSet& s = single[static_cast<std::size_t>(f)];
+                s.position.set(to, source.position.get(q));
+                s.previous_position.set(to, source.previous_position.get(q));
+                s.coupling_force.set(to, source.coupling_force.get(q));
+                s.interaction_force.set(to, source.interaction_force.get(q));
+                s.rotation_force.set(to, source.rotation_force.get(q));
+                s.fluid_velocity.set(to, source.fluid_velocity.get(q));
+                s.previous_fluid_velocity.set(to, source.previous_fluid_velocity.get(q));
+            }
+        }
+        return single;
+    };
+    const auto expect_same = [&](const FiberSet& together, const std::vector<FiberSet>& single,
+                                 int step) {
+        for (int f = 0; f < count; ++f) {
+            const FiberSet& s = single[static_cast<std::size_t>(f)];
+            for (int p = 0; p < n; ++p) {
+                const std::size_t q = together.index(f, p);
+                const auto at = static_cast<std::size_t>(p);
+                ASSERT_EQ(together.position.x[q], s.position.x[at]) << f << " " << p << " " << step;
+                ASSERT_EQ(together.position.y[q], s.position.y[at]) << f << " " << p << " " << step;
+                ASSERT_EQ(together.position.z[q], s.position.z[at]) << f << " " << p << " " << step;
+                ASSERT_EQ(together.velocity.z[q], s.velocity.z[at]) << f << " " << p << " " << step;
+            }
+            for (int k = 0; k + 1 < n; ++k) {
+                ASSERT_EQ(together.tension[static_cast<std::size_t>(f * (n - 1) + k)],
+                          s.tension[static_cast<std::size_t>(k)])
+                    << f << " " << k << " " << step;
+            }
+        }
+    };
+
+    // The fiber's own mass (step).
+    {
+        FiberSet fibers = all;
+        std::mt19937 g(11);
+        forces(fibers, g);
+        std::vector<FiberSet> single = split(fibers);
+        FiberSolver solver(n, bending_coefficient(0.07, 1.0 / 16.0, 0.1), dt);
+        std::vector<FiberSolver> alone(static_cast<std::size_t>(count), solver);
+        double corrected = 0.0;
+        for (int step = 0; step < 10; ++step) {
+            solver.step(fibers);
+            for (int f = 0; f < count; ++f) {
+                alone[static_cast<std::size_t>(f)].step(single[static_cast<std::size_t>(f)]);
+            }
+            expect_same(fibers, single, step);
+            corrected = std::max(corrected, solver.inextensibility_error());
+        }
+        EXPECT_LT(corrected, 1e-6);
+    }
+    // Massless, with a predicted fluid velocity (step_massless), and its force increment.
+    {
+        FiberSet fibers = all;
+        std::mt19937 g(13);
+        forces(fibers, g);
+        std::vector<FiberSet> single = split(fibers);
+        const std::vector<double> mass(static_cast<std::size_t>(n), 2.5);
+        FiberSolver solver(n, 228.0, dt, mass);
+        std::vector<FiberSolver> alone(static_cast<std::size_t>(count), solver);
+        PointArrays prediction, increment, one_prediction, one_increment;
+        prediction.resize(fibers.total_points());
+        one_prediction.resize(static_cast<std::size_t>(n));
+        for (int step = 0; step < 10; ++step) {
+            for (std::size_t q = 0; q < fibers.total_points(); ++q) {
+                const double scale = 3.0 * static_cast<double>(q / static_cast<std::size_t>(n));
+                prediction.set(q, scale * Vec3{r(rng), r(rng), r(rng)});
+            }
+            solver.step_massless(fibers, prediction, increment);
+            for (int f = 0; f < count; ++f) {
+                for (int p = 0; p < n; ++p) {
+                    one_prediction.set(static_cast<std::size_t>(p),
+                                       prediction.get(fibers.index(f, p)));
+                }
+                alone[static_cast<std::size_t>(f)].step_massless(
+                    single[static_cast<std::size_t>(f)], one_prediction, one_increment);
+                for (int p = 0; p < n; ++p) {
+                    const std::size_t q = fibers.index(f, p);
+                    ASSERT_EQ(increment.x[q], one_increment.x[static_cast<std::size_t>(p)])
+                        << f << " " << p << " " << step;
+                }
+            }
+            expect_same(fibers, single, step);
+        }
+    }
+}

@@ -85,13 +85,13 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
                                            "coupling.substeps=2", "time.strain=30"});
         EXPECT_NEAR(estimate_cost(p).core_seconds / seconds, 1.0, 0.30) << ar << " " << phi;
     }
-    // fiber sub-steps: the reduced base from its warm starts at phi 0.10 and 0.15, dt 3e-4 in
-    // 3 sub-steps against dt 1e-4, a quiet machine, best of three interleaved runs of 0.3
-    // strain units (docs/performance.md, "Time step"): 5.55 s against 9.87 s at phi 0.10,
-    // 8.68 s against 14.30 s at phi 0.15. The model's share of the flow and the transfers
-    // against the fiber solve and the interactions gives the ratio within 15 %.
+    // fiber sub-steps: the reduced base from its start at phi 0.10 and 0.15, dt 3e-4 in 3
+    // sub-steps against dt 1e-4, 0.3 strain units on a quiet machine with this build (the
+    // batched fiber solve; docs/performance.md, "Cost model"): 3.33 s against 7.07 s at
+    // phi 0.10, 5.69 s against 10.61 s at phi 0.15. The model's share of the flow and the
+    // transfers against the fiber solve and the interactions gives the ratio within 15 %.
     for (const auto& [phi, measured] :
-         {std::pair{0.10, 5.55 / 9.87}, std::pair{0.15, 8.68 / 14.30}}) {
+         {std::pair{0.10, 3.33 / 7.07}, std::pair{0.15, 5.69 / 10.61}}) {
         Parameters one = default_case_in("[2.0,2.5,2.0]", "[32,40,32]", phi, 10.0);
         Parameters three = one;
         three.time.dt = 3e-4;
