@@ -1588,6 +1588,61 @@ class Report:
                 blocks, plots))
             v["gap.figure"] = ("![the mean velocity profile across the gap]"
                                "(figures/gap_profiles.png)")
+        # The prediction points run again for their core shear rate (mechanism/core, and the
+        # gap study's 2.5 L point), beside the first run of the same case.
+        originals = [p for name in ("prediction/shear_rate", "prediction/volume_fraction")
+                     for p in self.study(name)]
+
+        def same_case(a, b):
+            keys = ("fibers.aspect_ratio", "fibers.volume_fraction", "contact.shear_rate",
+                    "contact.load_scale", "contact.friction", "coupling.substeps")
+            return all(param(a, k) == param(b, k) for k in keys) and \
+                param(a, "domain.cells") == param(b, "domain.cells")
+        reruns = self.study("mechanism/core") + [
+            p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
+        rerun_rows = []
+        for p in sorted(reruns, key=lambda p: (param(p, "fibers.volume_fraction"),
+                                                param(p, "contact.shear_rate"))):
+            first = next((o for o in originals if same_case(o, p)), None)
+            e1 = average(first, "eta_r") if first else None
+            e2 = average(p, "eta_r")
+            if e1 and e2:
+                err = math.hypot(e1[1], e2[1])
+                same = "%s standard errors" % g(abs(e1[0] - e2[0]) / err, 2) if err > 0 else \
+                    ("identical" if e1[0] == e2[0] else "-")
+            else:
+                same = "-"
+            rerun_rows.append([g(param(p, "fibers.volume_fraction")),
+                               g(param(p, "contact.shear_rate")), with_error(e1),
+                               with_error(e2), same, core_text(p),
+                               with_error(average(p, "mu_avg")),
+                               with_error(average(p, "sliding_fraction")),
+                               g(p["core_hours"], 2)])
+        self.tables["core_reruns"] = markdown_table(
+            ["phi", "Gamma", "eta_r, first run", "eta_r, run again", "apart", "core shear rate",
+             "mu_avg", "sliding contacts", "core-h"], rerun_rows) if rerun_rows else \
+            "(no finished point yet)"
+        v["gap.reruns"] = str(len(rerun_rows))
+        reduced = [p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
+        if not reduced or core_shear(reduced[0])[0] is None:
+            v["gap.phi015"] = ("Whether the middle of the gap shears at phi 0.15 is measured in "
+                               "\"A plug in the gap\" below (not yet finished).")
+        else:
+            entry = core_shear(reduced[0])[0]
+            if entry[0] < PLUG_BELOW:
+                v["gap.phi015"] = (
+                    "The phi 0.15, Gamma 10 point run again with the column core_shear_rate "
+                    "(\"A plug in the gap\" below) is a plug: the middle half of its gap shears "
+                    "at %s gamma_dot. So the plateau is also a plug's: its sticking contacts hold "
+                    "the middle of the gap rigid, the walls shear only the layers beside it, and "
+                    "no friction coefficient above the one that locks the network changes "
+                    "that stress." % with_error(entry, 2))
+            else:
+                v["gap.phi015"] = (
+                    "The phi 0.15, Gamma 10 point run again with the column core_shear_rate "
+                    "(\"A plug in the gap\" below) shears across its gap (%s gamma_dot in the "
+                    "middle half): the plateau is the contacts', not a plug's." %
+                    with_error(entry, 2))
         cases = {}
         for root, dirs, files in sorted(os.walk(os.path.join(self.results, "prediction"))):
             if "sweep.toml" not in files:
