@@ -1590,7 +1590,8 @@ class Report:
                                "(figures/gap_profiles.png)")
         # The prediction points run again for their core shear rate (mechanism/core, and the
         # gap study's 2.5 L point), beside the first run of the same case.
-        originals = [p for name in ("prediction/shear_rate", "prediction/volume_fraction")
+        originals = [p for name in ("prediction/shear_rate", "prediction/volume_fraction",
+                                    "calibration/phi010")
                      for p in self.study(name)]
 
         def same_case(a, b):
@@ -1598,11 +1599,12 @@ class Report:
                     "contact.load_scale", "contact.friction", "coupling.substeps")
             return all(param(a, k) == param(b, k) for k in keys) and \
                 param(a, "domain.cells") == param(b, "domain.cells")
-        reruns = self.study("mechanism/core") + [
+        reruns = self.study("mechanism/core") + self.study("mechanism/core_calibration") + [
             p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
         rerun_rows = []
         for p in sorted(reruns, key=lambda p: (param(p, "fibers.volume_fraction"),
-                                                param(p, "contact.shear_rate"))):
+                                                param(p, "contact.shear_rate") /
+                                                param(p, "contact.load_scale"))):
             first = next((o for o in originals if same_case(o, p)), None)
             e1 = average(first, "eta_r") if first else None
             e2 = average(p, "eta_r")
@@ -1613,13 +1615,17 @@ class Report:
             else:
                 same = "-"
             rerun_rows.append([g(param(p, "fibers.volume_fraction")),
-                               g(param(p, "contact.shear_rate")), with_error(e1),
+                               g(param(p, "contact.load_scale")),
+                               g(param(p, "contact.shear_rate")),
+                               g(param(p, "contact.shear_rate") / param(p, "contact.load_scale")),
+                               with_error(e1),
                                with_error(e2), same, core_text(p),
                                with_error(average(p, "mu_avg")),
                                with_error(average(p, "sliding_fraction")),
                                g(p["core_hours"], 2)])
         self.tables["core_reruns"] = markdown_table(
-            ["phi", "Gamma", "eta_r, first run", "eta_r, run again", "apart", "core shear rate",
+            ["phi", "c", "Gamma", "Gamma / c", "eta_r, first run", "eta_r, run again", "apart",
+             "core shear rate",
              "mu_avg", "sliding contacts", "core-h"], rerun_rows) if rerun_rows else \
             "(no finished point yet)"
         v["gap.reruns"] = str(len(rerun_rows))
