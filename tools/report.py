@@ -1595,10 +1595,15 @@ class Report:
                      for p in self.study(name)]
 
         def same_case(a, b):
+            def get(p, key):
+                try:
+                    return param(p, key)
+                except KeyError:
+                    return None
             keys = ("fibers.aspect_ratio", "fibers.volume_fraction", "contact.shear_rate",
-                    "contact.load_scale", "contact.friction", "coupling.substeps")
-            return all(param(a, k) == param(b, k) for k in keys) and \
-                param(a, "domain.cells") == param(b, "domain.cells")
+                    "contact.load_scale", "contact.friction", "coupling.substeps",
+                    "domain.cells")
+            return all(get(a, k) == get(b, k) for k in keys)
         reruns = self.study("mechanism/core") + self.study("mechanism/core_calibration") + [
             p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
         rerun_rows = []

@@ -273,9 +273,22 @@ class Studies(unittest.TestCase):
                     summary["fibers"] = {"count": int(200 * ly)}
                     with open(os.path.join(path, "summary.json"), "w") as f:
                         json.dump(summary, f)
+                # The first run of the 2.5 L case, in the shear-rate study: set beside it.
+                first = os.path.join(tmp, "results", "prediction", "shear_rate")
+                write_point(first, 0, 10.0, etas[0] + 0.02)
+                path = report.read_points(first)[0]["path"]
+                with open(os.path.join(path, "summary.json")) as f:
+                    summary = json.load(f)
+                summary["parameters"]["domain"] = {"size": [2.0, 2.5, 2.0], "cells": [32, 40, 32]}
+                with open(os.path.join(path, "summary.json"), "w") as f:
+                    json.dump(summary, f)
                 r = new_report(tmp)
                 r.gap()
                 self.assertEqual(r.values["gap.points"], "3")
+                self.assertEqual(r.values["gap.reruns"], "1")
+                # 0.02 apart, errors 0.01 each: 1.4 standard errors.
+                self.assertIn("| %s +- 0.01 | %s +- 0.01 | 1.4 standard errors |" % (
+                    report.g(etas[0] + 0.02), report.g(etas[0])), r.tables["core_reruns"])
                 for word in words:
                     self.assertIn(word, r.values["gap.verdict"])
                 self.assertIn("| 5 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
