@@ -20,16 +20,15 @@ FiberSolver::Scratch::Scratch(int n)
 }
 
 FiberSolver::BatchScratch::BatchScratch(int n) {
-    const std::size_t w = batch;
     const std::size_t un = static_cast<std::size_t>(n);
     const std::size_t um = static_cast<std::size_t>(n - 1);
-    for (std::vector<double>* a : {&star, &pred, &g, &t, &bend}) {
-        a->resize(3 * un * w);
+    for (std::vector<Lanes>* a : {&star, &pred, &g, &t, &bend}) {
+        a->resize(3 * un);
     }
-    seg.resize(3 * um * w);
-    schur.resize(um * um * w);
-    for (std::vector<double>* a : {&tension, &correction, &residual, &inverse_diagonal}) {
-        a->resize(um * w);
+    seg.resize(3 * um);
+    schur.resize(um * um);
+    for (std::vector<Lanes>* a : {&tension, &correction, &residual, &inverse_diagonal}) {
+        a->resize(um);
     }
 }
 
@@ -315,10 +314,10 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
 
 void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s, double& max_error,
                              const PointArrays* prediction, PointArrays* increment) const {
-    // Every array holds entry e of lane v at e * W + v; each loop over v below is the scalar
-    // step_fiber's statement for one fiber, in its order (the compiler makes it a vector
-    // instruction over the lanes; with -ffp-contract=off no multiply-add is fused, so each
-    // lane rounds as the scalar code does).
+    // Each Lanes value holds the `batch` fibers' values of one entry; each statement below is
+    // the scalar step_fiber's for one fiber, in its order, made one vector instruction over
+    // the fibers (each lane rounds as the scalar code does: bitwise step_fiber's results).
+    using V = Lanes;
     constexpr int W = batch;
     const int n = m_points;
     const int m = n - 1;
@@ -331,7 +330,6 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
     for (int v = 0; v < W; ++v) {
         base[v] = fibers.index(fiber[v], 0);
     }
-    const auto at = [](int entry) { return static_cast<std::size_t>(entry) * W; };
     PointArrays& position = fibers.position;
     PointArrays& previous = fibers.previous_position;
     std::vector<double>* pos[3] = {&position.x, &position.y, &position.z};
@@ -348,192 +346,134 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
     const std::vector<double>* ub_prev[3] = {&fibers.previous_fluid_velocity.x,
                                              &fibers.previous_fluid_velocity.y,
                                              &fibers.previous_fluid_velocity.z};
+    // The values of the batch's fibers at point i of an array.
+    const auto gather = [&](const double* a, int i) {
+        V out;
+        for (int v = 0; v < W; ++v) {
+            out[v] = a[base[v] + static_cast<std::size_t>(i)];
+        }
+        return out;
+    };
     const double* D = m_pivots.data();
     const double* l1 = m_l1.data();
     const double* l2 = m_l2.data();
-    // solve_pentadiagonal on every lane of x[n x W].
-    const auto solve_m0 = [&](double* x) {
+    // solve_pentadiagonal on every lane of x[n].
+    const auto solve_m0 = [&](V* x) {
         for (int i = 1; i < n; ++i) {
-            for (int v = 0; v < W; ++v) {
-                x[at(i) + v] -= l1[i - 1] * x[at(i - 1) + v];
-            }
+            x[i] -= l1[i - 1] * x[i - 1];
             if (i >= 2) {
-                for (int v = 0; v < W; ++v) {
-                    x[at(i) + v] -= l2[i - 2] * x[at(i - 2) + v];
-                }
+                x[i] -= l2[i - 2] * x[i - 2];
             }
         }
         for (int i = 0; i < n; ++i) {
-            for (int v = 0; v < W; ++v) {
-                x[at(i) + v] /= D[i];
-            }
+            x[i] /= D[i];
         }
         for (int i = n - 2; i >= 0; --i) {
-            for (int v = 0; v < W; ++v) {
-                x[at(i) + v] -= l1[i] * x[at(i + 1) + v];
-            }
+            x[i] -= l1[i] * x[i + 1];
             if (i + 2 < n) {
-                for (int v = 0; v < W; ++v) {
-                    x[at(i) + v] -= l2[i] * x[at(i + 2) + v];
-                }
+                x[i] -= l2[i] * x[i + 2];
             }
         }
     };
 
     // 1-2. X*, G and the predictor increment (step_fiber).
     for (int c = 0; c < 3; ++c) {
-        double* star = s.star.data() + c * un * W;
-        double* g = s.g.data() + c * un * W;
-        double* pred = s.pred.data() + c * un * W;
-        double* bend = s.bend.data() + c * un * W;
-        const double* p = pos[c]->data();
+        V* star = s.star.data() + c * un;
+        V* g = s.g.data() + c * un;
+        V* pred = s.pred.data() + c * un;
+        V* bend = s.bend.data() + c * un;
         const double* f_int = interaction[c]->data();
         const double* f_rot = rotation[c]->data();
         const double* f_cpl = coupling[c]->data();
         if (prediction == nullptr) {
-            const double* pp = prev[c]->data();
-            const double* u = ub[c]->data();
-            const double* up = ub_prev[c]->data();
             for (int i = 0; i < n; ++i) {
-                for (int v = 0; v < W; ++v) {
-                    const std::size_t q = base[v] + static_cast<std::size_t>(i);
-                    star[at(i) + v] = 2.0 * p[q] - pp[q];
-                    g[at(i) + v] = (u[q] - up[q]) * inv_dt - f_cpl[q] + f_int[q] + f_rot[q];
-                }
+                star[i] = 2.0 * gather(pos[c]->data(), i) - gather(prev[c]->data(), i);
+                g[i] = (gather(ub[c]->data(), i) - gather(ub_prev[c]->data(), i)) * inv_dt -
+                       gather(f_cpl, i) + gather(f_int, i) + gather(f_rot, i);
             }
         } else {
             const double* jx = c == 0 ? prediction->x.data()
                                       : (c == 1 ? prediction->y.data() : prediction->z.data());
             for (int i = 0; i < n; ++i) {
-                for (int v = 0; v < W; ++v) {
-                    const std::size_t q = base[v] + static_cast<std::size_t>(i);
-                    star[at(i) + v] = p[q] + m_dt * jx[q];
-                    g[at(i) + v] = f_int[q] + f_rot[q] - f_cpl[q];
-                }
+                star[i] = gather(pos[c]->data(), i) + m_dt * gather(jx, i);
+                g[i] = gather(f_int, i) + gather(f_rot, i) - gather(f_cpl, i);
             }
         }
         // bending_times, lane by lane.
-        for (std::size_t e = 0; e < un * W; ++e) {
-            bend[e] = 0.0;
+        for (int i = 0; i < n; ++i) {
+            bend[i] = V{} + 0.0;
         }
         for (int k = 1; k < n - 1; ++k) {
-            for (int v = 0; v < W; ++v) {
-                const double kappa =
-                    stiffness * (star[at(k + 1) + v] - 2.0 * star[at(k) + v] + star[at(k - 1) + v]);
-                bend[at(k - 1) + v] += kappa;
-                bend[at(k) + v] -= 2.0 * kappa;
-                bend[at(k + 1) + v] += kappa;
-            }
+            const V kappa = stiffness * (star[k + 1] - 2.0 * star[k] + star[k - 1]);
+            bend[k - 1] += kappa;
+            bend[k] -= 2.0 * kappa;
+            bend[k + 1] += kappa;
         }
         for (int i = 0; i < n; ++i) {
-            const double w = point_weight(i, n);
-            for (int v = 0; v < W; ++v) {
-                pred[at(i) + v] = w * g[at(i) + v] - bend[at(i) + v];
-            }
+            pred[i] = point_weight(i, n) * g[i] - bend[i];
         }
         solve_m0(pred);
     }
 
     // 3. Tension: P T = b, P = Gram(D*) o Q, factored lane by lane.
     for (int c = 0; c < 3; ++c) {
-        const double* star = s.star.data() + c * un * W;
-        double* seg = s.seg.data() + c * um * W;
+        const V* star = s.star.data() + c * un;
+        V* seg = s.seg.data() + c * um;
         for (int k = 0; k < m; ++k) {
-            for (int v = 0; v < W; ++v) {
-                seg[at(k) + v] = (star[at(k + 1) + v] - star[at(k) + v]) / ds;
-            }
+            seg[k] = (star[k + 1] - star[k]) / ds;
         }
     }
-    const double* sx = s.seg.data();
-    const double* sy = sx + um * W;
-    const double* sz = sy + um * W;
-    double* schur = s.schur.data();
-    const auto entry = [m](int k, int l) { return static_cast<std::size_t>(k * m + l) * W; };
+    const V* sx = s.seg.data();
+    const V* sy = sx + um;
+    const V* sz = sy + um;
+    V* schur = s.schur.data();
+    const auto entry = [um](int k, int l) {
+        return static_cast<std::size_t>(k) * um + static_cast<std::size_t>(l);
+    };
     for (int k = 0; k < m; ++k) {
         for (int l = 0; l <= k; ++l) {
-            const double q = m_q[static_cast<std::size_t>(k) * um + static_cast<std::size_t>(l)];
-            double* out = schur + entry(k, l);
-            for (int v = 0; v < W; ++v) {
-                const double gram = sx[at(k) + v] * sx[at(l) + v] + sy[at(k) + v] * sy[at(l) + v] +
-                                    sz[at(k) + v] * sz[at(l) + v];
-                out[v] = gram * q;
-            }
+            const V gram = sx[k] * sx[l] + sy[k] * sy[l] + sz[k] * sz[l];
+            schur[entry(k, l)] = gram * m_q[entry(k, l)];
         }
-        double rhs[W];
-        for (int v = 0; v < W; ++v) {
-            rhs[v] = -0.5 * ds *
-                     (1.0 - (sx[at(k) + v] * sx[at(k) + v] + sy[at(k) + v] * sy[at(k) + v] +
-                             sz[at(k) + v] * sz[at(k) + v]));
-        }
+        V rhs = -0.5 * ds * (1.0 - (sx[k] * sx[k] + sy[k] * sy[k] + sz[k] * sz[k]));
         for (int c = 0; c < 3; ++c) {
-            const double* pred = s.pred.data() + c * un * W;
-            const double* seg = s.seg.data() + c * um * W;
-            for (int v = 0; v < W; ++v) {
-                rhs[v] += seg[at(k) + v] * (pred[at(k + 1) + v] - pred[at(k) + v]);
-            }
+            const V* pred = s.pred.data() + c * un;
+            rhs += s.seg[c * um + static_cast<std::size_t>(k)] * (pred[k + 1] - pred[k]);
         }
-        for (int v = 0; v < W; ++v) {
-            s.tension[at(k) + v] = rhs[v];
-        }
+        s.tension[static_cast<std::size_t>(k)] = rhs;
     }
     // cholesky_factor, lane by lane (each entry's sum over k in increasing order).
-    double* inverse_diagonal = s.inverse_diagonal.data();
+    V* inverse_diagonal = s.inverse_diagonal.data();
     for (int j = 0; j < m; ++j) {
-        double diag[W];
-        for (int v = 0; v < W; ++v) {
-            diag[v] = schur[entry(j, j) + v];
-        }
+        V diag = schur[entry(j, j)];
         for (int k = 0; k < j; ++k) {
-            const double* ajk = schur + entry(j, k);
-            for (int v = 0; v < W; ++v) {
-                diag[v] -= ajk[v] * ajk[v];
-            }
+            diag -= schur[entry(j, k)] * schur[entry(j, k)];
         }
         for (int v = 0; v < W; ++v) {
             diag[v] = std::sqrt(diag[v]);
-            schur[entry(j, j) + v] = diag[v];
-            inverse_diagonal[at(j) + v] = 1.0 / diag[v];
         }
+        schur[entry(j, j)] = diag;
+        inverse_diagonal[j] = 1.0 / diag;
         for (int i = j + 1; i < m; ++i) {
-            double value[W];
-            double* aij = schur + entry(i, j);
-            for (int v = 0; v < W; ++v) {
-                value[v] = aij[v];
-            }
+            V value = schur[entry(i, j)];
             for (int k = 0; k < j; ++k) {
-                const double* aik = schur + entry(i, k);
-                const double* ajk = schur + entry(j, k);
-                for (int v = 0; v < W; ++v) {
-                    value[v] -= aik[v] * ajk[v];
-                }
+                value -= schur[entry(i, k)] * schur[entry(j, k)];
             }
-            for (int v = 0; v < W; ++v) {
-                aij[v] = value[v] / diag[v];
-            }
+            schur[entry(i, j)] = value / diag;
         }
     }
     // cholesky_solve with the reciprocal diagonal, lane by lane.
-    const auto solve_p = [&](double* x) {
+    const auto solve_p = [&](V* x) {
         for (int k = 0; k < m; ++k) {
-            for (int v = 0; v < W; ++v) {
-                x[at(k) + v] *= inverse_diagonal[at(k) + v];
-            }
+            x[k] *= inverse_diagonal[k];
             for (int i = k + 1; i < m; ++i) {
-                const double* lik = schur + entry(i, k);
-                for (int v = 0; v < W; ++v) {
-                    x[at(i) + v] -= lik[v] * x[at(k) + v];
-                }
+                x[i] -= schur[entry(i, k)] * x[k];
             }
         }
         for (int k = m - 1; k >= 0; --k) {
-            for (int v = 0; v < W; ++v) {
-                x[at(k) + v] *= inverse_diagonal[at(k) + v];
-            }
+            x[k] *= inverse_diagonal[k];
             for (int i = 0; i < k; ++i) {
-                const double* lki = schur + entry(k, i);
-                for (int v = 0; v < W; ++v) {
-                    x[at(i) + v] -= lki[v] * x[at(k) + v];
-                }
+                x[i] -= schur[entry(k, i)] * x[k];
             }
         }
     };
@@ -541,85 +481,71 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
 
     // 4. Position, and the Newton corrections of each lane until its residual is below the
     //    tolerance (at most max_corrections): a lane that has stopped keeps its values.
-    bool active[W];
-    const auto add_tension = [&](const double* tension) {
+    using Mask = long __attribute__((vector_size(batch * sizeof(long))));
+    Mask active = Mask{} == 0; // every lane
+    const auto add_tension = [&](const V* tension) {
         for (int c = 0; c < 3; ++c) {
-            const double* seg = s.seg.data() + c * um * W;
-            double* t = s.t.data() + c * un * W;
+            const V* seg = s.seg.data() + c * um;
+            V* t = s.t.data() + c * un;
             for (int i = 0; i < n; ++i) {
-                for (int v = 0; v < W; ++v) {
-                    const double right = i < m ? tension[at(i) + v] * seg[at(i) + v] : 0.0;
-                    const double left = i > 0 ? tension[at(i - 1) + v] * seg[at(i - 1) + v] : 0.0;
-                    t[at(i) + v] = (right - left) / ds;
-                }
+                const V right = i < m ? tension[i] * seg[i] : V{} + 0.0;
+                const V left = i > 0 ? tension[i - 1] * seg[i - 1] : V{} + 0.0;
+                t[i] = (right - left) / ds;
             }
             solve_m0(t);
-            double* pred = s.pred.data() + c * un * W;
+            V* pred = s.pred.data() + c * un;
             for (int i = 0; i < n; ++i) {
-                for (int v = 0; v < W; ++v) {
-                    pred[at(i) + v] = active[v] ? pred[at(i) + v] + t[at(i) + v] : pred[at(i) + v];
-                }
+                pred[i] = active ? pred[i] + t[i] : pred[i];
             }
         }
     };
-    const auto residual = [&](double* worst) {
-        for (int v = 0; v < W; ++v) {
-            worst[v] = 0.0;
-        }
+    const auto residual = [&]() {
+        V worst = V{} + 0.0;
         for (int k = 0; k < m; ++k) {
-            double len2[W] = {};
+            V len2 = V{} + 0.0;
             for (int c = 0; c < 3; ++c) {
-                const double* star = s.star.data() + c * un * W;
-                const double* pred = s.pred.data() + c * un * W;
-                for (int v = 0; v < W; ++v) {
-                    const double d = ((star[at(k + 1) + v] - star[at(k) + v]) +
-                                      (pred[at(k + 1) + v] - pred[at(k) + v])) /
-                                     ds;
-                    len2[v] += d * d;
-                }
+                const V* star = s.star.data() + c * un;
+                const V* pred = s.pred.data() + c * un;
+                const V d = ((star[k + 1] - star[k]) + (pred[k + 1] - pred[k])) / ds;
+                len2 += d * d;
             }
-            for (int v = 0; v < W; ++v) {
-                s.residual[at(k) + v] = 1.0 - len2[v];
-                worst[v] = std::max(worst[v], std::abs(1.0 - len2[v]));
-            }
+            const V r = 1.0 - len2;
+            s.residual[static_cast<std::size_t>(k)] = r;
+            // std::max(worst, std::abs(r)), lane by lane (a NaN keeps worst, as there).
+            const V magnitude = r < 0.0 ? -r : r;
+            worst = worst < magnitude ? magnitude : worst;
         }
+        return worst;
     };
-    for (int v = 0; v < W; ++v) {
-        active[v] = true;
-    }
     add_tension(s.tension.data());
-    double worst[W];
-    residual(worst);
+    V worst = residual();
     for (int iteration = 0; iteration < max_corrections; ++iteration) {
+        active = active && (worst > tolerance);
         bool any = false;
         for (int v = 0; v < W; ++v) {
-            active[v] = active[v] && worst[v] > tolerance;
-            any = any || active[v];
+            any = any || active[v] != 0;
         }
         if (!any) {
             break;
         }
         for (int k = 0; k < m; ++k) {
-            for (int v = 0; v < W; ++v) {
-                s.correction[at(k) + v] = -0.5 * ds * s.residual[at(k) + v];
-            }
+            s.correction[static_cast<std::size_t>(k)] =
+                -0.5 * ds * s.residual[static_cast<std::size_t>(k)];
         }
         solve_p(s.correction.data());
         for (int k = 0; k < m; ++k) {
-            for (int v = 0; v < W; ++v) {
-                s.tension[at(k) + v] = active[v] ? s.tension[at(k) + v] + s.correction[at(k) + v]
-                                                 : s.tension[at(k) + v];
-            }
+            const auto q = static_cast<std::size_t>(k);
+            s.tension[q] = active ? s.tension[q] + s.correction[q] : s.tension[q];
         }
         add_tension(s.correction.data());
-        residual(worst);
+        worst = residual();
     }
 
     // 5. The state, fiber by fiber (step_fiber).
     const double inv_dt2 = inv_dt * inv_dt;
     for (int c = 0; c < 3; ++c) {
-        const double* star = s.star.data() + c * un * W;
-        const double* pred = s.pred.data() + c * un * W;
+        const V* star = s.star.data() + c * un;
+        const V* pred = s.pred.data() + c * un;
         double* p = pos[c]->data();
         double* pp = prev[c]->data();
         double* u = vel[c]->data();
@@ -629,23 +555,25 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
                                     : (c == 1 ? increment->y.data() : increment->z.data()));
         for (int i = 0; i < n; ++i) {
             const double share = m_mass[static_cast<std::size_t>(i)] / point_weight(i, n);
+            const V dF = share * pred[i] * inv_dt2;
+            const V next = star[i] + pred[i];
             for (int v = 0; v < W; ++v) {
                 const std::size_t q = base[v] + static_cast<std::size_t>(i);
                 if (out != nullptr) {
-                    out[q] = share * pred[at(i) + v] * inv_dt2;
+                    out[q] = dF[v];
                 }
                 const double now = p[q];
-                const double next = star[at(i) + v] + pred[at(i) + v];
                 pp[q] = now;
-                p[q] = next;
-                u[q] = (next - now) * inv_dt;
+                p[q] = next[v];
+                u[q] = (next[v] - now) * inv_dt;
             }
         }
     }
     for (int v = 0; v < W; ++v) {
         const std::size_t tbase = static_cast<std::size_t>(fiber[v]) * um;
         for (int k = 0; k < m; ++k) {
-            fibers.tension[tbase + static_cast<std::size_t>(k)] = s.tension[at(k) + v];
+            fibers.tension[tbase + static_cast<std::size_t>(k)] =
+                s.tension[static_cast<std::size_t>(k)][v];
             const Vec3 d = position.get(base[v] + static_cast<std::size_t>(k) + 1) -
                            position.get(base[v] + static_cast<std::size_t>(k));
             max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));

@@ -93,13 +93,16 @@ class FiberSolver {
              const std::vector<int>* subset = nullptr);
     void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
                     const PointArrays* prediction, PointArrays* increment) const;
-    /// The scratch of step_batch: every array of Scratch with `batch` lanes per entry,
-    /// entry-major (the lanes of one entry contiguous).
+    /// One value of each of the `batch` fibers of a step_batch: a vector of the compiler's
+    /// (GCC and Clang vector extensions), whose arithmetic is the scalar arithmetic lane by
+    /// lane (IEEE rounding of each; with -ffp-contract=off nothing is fused).
+    using Lanes = double __attribute__((vector_size(batch * sizeof(double))));
+    /// The scratch of step_batch: every array of Scratch with Lanes for doubles.
     struct BatchScratch {
-        std::vector<double> star, pred, g, t, bend; ///< [3 x N x batch]
-        std::vector<double> seg;                    ///< [3 x (N-1) x batch]
-        std::vector<double> schur;                  ///< [(N-1) x (N-1) x batch]
-        std::vector<double> tension, correction, residual, inverse_diagonal; ///< [(N-1) x batch]
+        std::vector<Lanes> star, pred, g, t, bend;                          ///< [3 x N]
+        std::vector<Lanes> seg;                                             ///< [3 x (N-1)]
+        std::vector<Lanes> schur;                                           ///< [(N-1) x (N-1)]
+        std::vector<Lanes> tension, correction, residual, inverse_diagonal; ///< [N-1]
         explicit BatchScratch(int n);
     };
     /// step_fiber for the `batch` fibers fiber[0..batch), lane by lane: every lane does the

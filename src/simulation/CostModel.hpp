@@ -8,7 +8,7 @@
 /// segment grow with the number density). The constants are the part timings (summary.json
 /// "timings") of whole study runs of 30 strain units on the development machine (a 2-core
 /// VM, the release build, one thread per run and two runs at a time, as a sweep with --jobs 2
-/// or two lanes run), which they matched within 5 %, less the 35 ns per point and sub-step
+/// or two lanes run), which they matched within 5 %, less the 56 ns per point and sub-step
 /// that the batched fiber solve took off since; on a machine shared with builds and tests a
 /// run takes up to 1.5 times as long. Threads: the measured speed-up of the whole step at
 /// the paper's size, 1.50 on 2 threads, extrapolated as T^0.58.
@@ -20,11 +20,11 @@ namespace fibershear {
 /// The model's constants, seconds per step and per item on one thread.
 struct CostConstants {
     double per_cell = 22e-9;            ///< the flow step
-    double per_point_implicit = 270e-9; ///< fiber solve, interpolation, spreading twice
-    double per_point_explicit = 315e-9; ///< interpolation with rotation, one spread with rotlets
+    double per_point_implicit = 250e-9; ///< fiber solve, interpolation, spreading twice
+    double per_point_explicit = 295e-9; ///< interpolation with rotation, one spread with rotlets
     /// Each fiber sub-step beyond the first (coupling.substeps): a fiber solve and the
     /// sub-step's bookkeeping (its interactions are counted per segment as well).
-    double per_point_substep = 51e-9;
+    double per_point_substep = 30e-9;
     double per_segment_per_phi = 0.55e-6; ///< interactions: 55 ns per segment at phi = 0.10
     double thread_exponent = 0.58;        ///< wall time / T^exponent on T threads
 };

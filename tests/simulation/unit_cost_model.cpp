@@ -87,11 +87,11 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
     }
     // fiber sub-steps: the reduced base from its start at phi 0.10 and 0.15, dt 3e-4 in 3
     // sub-steps against dt 1e-4, 0.3 strain units on a quiet machine with this build (the
-    // batched fiber solve; docs/performance.md, "Cost model"): 3.33 s against 7.07 s at
-    // phi 0.10, 5.69 s against 10.61 s at phi 0.15. The model's share of the flow and the
+    // batched fiber solve; docs/performance.md, "Cost model"): 2.97 s against 6.70 s at
+    // phi 0.10, 5.06 s against 9.97 s at phi 0.15. The model's share of the flow and the
     // transfers against the fiber solve and the interactions gives the ratio within 15 %.
     for (const auto& [phi, measured] :
-         {std::pair{0.10, 3.33 / 7.07}, std::pair{0.15, 5.69 / 10.61}}) {
+         {std::pair{0.10, 2.97 / 6.70}, std::pair{0.15, 5.06 / 9.97}}) {
         Parameters one = default_case_in("[2.0,2.5,2.0]", "[32,40,32]", phi, 10.0);
         Parameters three = one;
         three.time.dt = 3e-4;
