@@ -123,13 +123,16 @@ double NavierStokes::reynolds_stress() const {
 double core_shear_rate(const std::vector<double>& profile, double dy) {
     const double ly = static_cast<double>(profile.size()) * dy;
     const double tolerance = 1e-9 * dy;
+    const auto centre = [dy](std::size_t j) { return (static_cast<double>(j) + 0.5) * dy; };
+    const auto inside = [&](std::size_t j) {
+        return centre(j) >= 0.25 * ly - tolerance && centre(j) <= 0.75 * ly + tolerance;
+    };
     double sy = 0.0;
     double su = 0.0;
     int n = 0;
     for (std::size_t j = 0; j < profile.size(); ++j) {
-        const double y = (static_cast<double>(j) + 0.5) * dy;
-        if (y >= 0.25 * ly - tolerance && y <= 0.75 * ly + tolerance) {
-            sy += y;
+        if (inside(j)) {
+            sy += centre(j);
             su += profile[j];
             ++n;
         }
@@ -142,10 +145,9 @@ double core_shear_rate(const std::vector<double>& profile, double dy) {
     double syy = 0.0;
     double syu = 0.0;
     for (std::size_t j = 0; j < profile.size(); ++j) {
-        const double y = (static_cast<double>(j) + 0.5) * dy;
-        if (y >= 0.25 * ly - tolerance && y <= 0.75 * ly + tolerance) {
-            syy += (y - mean_y) * (y - mean_y);
-            syu += (y - mean_y) * (profile[j] - mean_u);
+        if (inside(j)) {
+            syy += (centre(j) - mean_y) * (centre(j) - mean_y);
+            syu += (centre(j) - mean_y) * (profile[j] - mean_u);
         }
     }
     return syu / syy;

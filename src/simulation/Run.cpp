@@ -29,6 +29,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fibershear {
@@ -43,11 +44,14 @@ const std::string few_rows_warning = "the averaging window holds fewer than 10 t
 /// A core_shear_rate below this (in gamma_dot) makes the middle half of the gap a plug.
 constexpr double k_plug_core_shear_rate = 0.5;
 
+/// The start of plug_warning's text.
+constexpr std::string_view plug_warning_start = "the middle half of the gap moves as a plug";
+
 /// The warning of a run whose middle half of the gap does not shear.
 std::string plug_warning(double core) {
     std::ostringstream os;
-    os << "the middle half of the gap moves as a plug (core_shear_rate " << core
-       << " gamma_dot, below " << k_plug_core_shear_rate
+    os << plug_warning_start << " (core_shear_rate " << core << " gamma_dot, below "
+       << k_plug_core_shear_rate
        << "): the walls shear only the layers beside it, so eta_r is their stress, which grows "
           "with the gap, and not a viscosity of the suspension (docs/rheology.md)";
     return os.str();
@@ -771,7 +775,7 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
         for (const std::string& w : warnings) {
             log.warning(w);
             if (options.progress != nullptr &&
-                (w == few_rows_warning || w.starts_with("the middle half of the gap"))) {
+                (w == few_rows_warning || w.starts_with(plug_warning_start))) {
                 *options.progress << "warning: " << w << "\n";
             }
         }
