@@ -1500,21 +1500,34 @@ class Report:
         same eta_r in every gap. And the plugs among every prediction point whose core shear
         rate is known."""
         v = self.values
-        points = sorted(self.study("mechanism/gap"), key=lambda p: param(p, "domain.size")[1])
-        v["gap.points"] = str(len(points))
-        v["gap.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        gap = lambda p: param(p, "domain.size")[1]
+        plain = sorted(self.study("mechanism/gap"), key=gap)
+        stepped = sorted(self.study("mechanism/gap_substeps"), key=gap)
+        # The verdict compares the gaps of one kind: the sub-stepped runs once two of them
+        # have finished (at dt 1e-4 alone the widest gap stops), else the plain ones.
+        points = stepped if len(stepped) >= 2 else plain
+        v["gap.points"] = str(len(plain) + len(stepped))
+        v["gap.core_hours"] = g(sum(p["core_hours"] for p in plain + stepped), 2)
+        stopped = ["%s L gap, %d sub-step%s: stopped at strain %s (%s)." % (
+            g(gap(p)), m, "" if m == 1 else "s", g(strain), diagnosis)
+            for name, m in (("mechanism/gap", 1), ("mechanism/gap_substeps", 2))
+            for p, strain, diagnosis in self.stopped_points(name)]
+        v["gap.stopped"] = ("Stopped on an instability: " + " ".join(stopped)) if stopped else ""
         rows = []
-        for p in points:
+        for p in plain + stepped:
             ly = param(p, "domain.size")[1]
             eta = average(p, "eta_r")
-            rows.append([g(ly), "%d x %d x %d" % tuple(param(p, "domain.cells")),
+            rows.append([g(ly), str(param(p, "coupling.substeps")),
+                         "%s-%s" % (g(param(p, "time.average_from")), g(param(p, "time.strain"))),
+                         "%d x %d x %d" % tuple(param(p, "domain.cells")),
                          str(p["summary"]["fibers"]["count"]), with_error(eta),
                          with_error(average(p, "eta_contact")), core_text(p),
                          g(ly / (2 * eta[0])) if eta else "-",
                          with_error(average(p, "mu_avg")),
                          with_error(average(p, "contacts_per_fiber")), g(p["core_hours"], 2)])
         self.tables["gap"] = markdown_table(
-            ["gap Ly / L", "cells", "fibers", "eta_r", "eta_contact", "core shear rate",
+            ["gap Ly / L", "sub-steps", "window", "cells", "fibers", "eta_r", "eta_contact",
+             "core shear rate",
              "layer Ly / (2 eta_r)", "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
             "(no finished point yet)"
         if len(points) < 2:
@@ -1525,8 +1538,10 @@ class Report:
             la, lb = param(a, "domain.size")[1], param(b, "domain.size")[1]
             plugs = [is_plug(p) for p in points]
             ratio = eb[0] / ea[0]
-            text = ("From a gap of %s L to %s L (x %s) eta_r goes from %s to %s (x %s)." % (
-                g(la), g(lb), g(lb / la), with_error(ea), with_error(eb), g(ratio)))
+            m = param(a, "coupling.substeps")
+            text = ("In %d sub-step%s, from a gap of %s L to %s L (x %s) eta_r goes from %s to %s "
+                    "(x %s)." % (m, "" if m == 1 else "s", g(la), g(lb), g(lb / la),
+                                 with_error(ea), with_error(eb), g(ratio)))
             if all(x is True for x in plugs):
                 layers = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0])
                           for p in points]
@@ -1557,7 +1572,8 @@ class Report:
             v["gap.verdict"] = text
         # The velocity profiles: the gap points, and the finished prediction points with the
         # lowest and the highest core shear rate, y / Ly against u / (Ly / 2).
-        shown = [(p, "gap %s L" % g(param(p, "domain.size")[1])) for p in points
+        shown = [(p, "gap %s L, %d sub-step(s)" % (g(gap(p)), param(p, "coupling.substeps")))
+                 for p in plain + stepped
                  if os.path.isfile(os.path.join(p["path"], "profile.csv"))]
         ranked = []
         for root, dirs, files in sorted(os.walk(os.path.join(self.results, "prediction"))):
@@ -1605,7 +1621,7 @@ class Report:
                     "domain.cells")
             return all(get(a, k) == get(b, k) for k in keys)
         reruns = self.study("mechanism/core") + self.study("mechanism/core_calibration") + [
-            p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
+            p for p in plain if abs(gap(p) - 2.5) < 1e-9]
         rerun_rows = []
         for p in sorted(reruns, key=lambda p: (param(p, "fibers.volume_fraction"),
                                                 param(p, "contact.shear_rate") /
@@ -1634,7 +1650,7 @@ class Report:
              "mu_avg", "sliding contacts", "core-h"], rerun_rows) if rerun_rows else \
             "(no finished point yet)"
         v["gap.reruns"] = str(len(rerun_rows))
-        reduced = [p for p in points if abs(param(p, "domain.size")[1] - 2.5) < 1e-9]
+        reduced = [p for p in plain + stepped if abs(gap(p) - 2.5) < 1e-9]
         if not reduced or core_shear(reduced[0])[0] is None:
             v["gap.phi015"] = ("Whether the middle of the gap shears at phi 0.15 is measured in "
                                "\"A plug in the gap\" below (not yet finished).")
