@@ -1518,7 +1518,8 @@ class Report:
             ly = param(p, "domain.size")[1]
             eta = average(p, "eta_r")
             rows.append([g(ly), str(param(p, "coupling.substeps")),
-                         "%s-%s" % (g(param(p, "time.average_from")), g(param(p, "time.strain"))),
+                         "%s-%s" % (g(p["summary"].get("averaging", {}).get("from")),
+                                    g(p["summary"].get("strain"))),
                          "%d x %d x %d" % tuple(param(p, "domain.cells")),
                          str(p["summary"]["fibers"]["count"]), with_error(eta),
                          with_error(average(p, "eta_contact")), core_text(p),
