@@ -291,7 +291,26 @@ class Studies(unittest.TestCase):
                     report.g(etas[0] + 0.02), report.g(etas[0])), r.tables["core_reruns"])
                 for word in words:
                     self.assertIn(word, r.values["gap.verdict"])
-                self.assertIn("| 5 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
+                self.assertIn("| 5 | 1 | 15-30 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
+                self.assertIn("In 1 sub-step,", r.values["gap.verdict"])
+                # Two gaps in 2 fiber sub-steps: the verdict compares those.
+                stepped = os.path.join(tmp, "results", "mechanism", "gap_substeps")
+                for i, ly in enumerate([2.5, 5.0]):
+                    write_point(stepped, i, 10.0, etas[0] * ly / 2.5,
+                                values={"core_shear_rate": core})
+                    path = report.read_points(stepped)[i]["path"]
+                    with open(os.path.join(path, "summary.json")) as f:
+                        summary = json.load(f)
+                    summary["parameters"]["domain"] = {"size": [2.0, ly, 2.0],
+                                                       "cells": [32, int(16 * ly), 32]}
+                    summary["parameters"]["coupling"] = {"substeps": 2}
+                    summary["fibers"] = {"count": int(200 * ly)}
+                    with open(os.path.join(path, "summary.json"), "w") as f:
+                        json.dump(summary, f)
+                r = new_report(tmp)
+                r.gap()
+                self.assertIn("In 2 sub-steps, from a gap of 2.5 L to 5 L", r.values["gap.verdict"])
+                self.assertEqual(r.values["gap.points"], "5")
 
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
