@@ -107,8 +107,10 @@ inline void factor_pentadiagonal(int n, const double* d, const double* e, const 
 }
 
 /// Solves L D L^T x = b in place (x[n] holds b on entry), factors from factor_pentadiagonal.
-inline void solve_pentadiagonal(int n, const double* D, const double* l1, const double* l2,
-                                double* x) {
+/// T: double, or a vector of the compiler's holding several right-hand sides, each solved with
+/// the same operations in the same order (FiberSolver::Lanes).
+template <class T>
+inline void solve_pentadiagonal(int n, const double* D, const double* l1, const double* l2, T* x) {
     for (int i = 1; i < n; ++i) {
         x[i] -= l1[i - 1] * x[i - 1];
         if (i >= 2) {

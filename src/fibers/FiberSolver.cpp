@@ -42,6 +42,30 @@ std::vector<double> trapezoidal_weights(int n) {
     return w;
 }
 
+/// The per-point arrays a step reads and writes, by component.
+struct StepArrays {
+    std::vector<double>* pos[3];
+    std::vector<double>* prev[3];
+    std::vector<double>* vel[3];
+    const std::vector<double>* coupling[3];
+    const std::vector<double>* interaction[3];
+    const std::vector<double>* rotation[3];
+    const std::vector<double>* ub[3];
+    const std::vector<double>* ub_prev[3];
+    explicit StepArrays(FiberSet& f)
+        : pos{&f.position.x, &f.position.y, &f.position.z}, prev{&f.previous_position.x,
+                                                                 &f.previous_position.y,
+                                                                 &f.previous_position.z},
+          vel{&f.velocity.x, &f.velocity.y, &f.velocity.z}, coupling{&f.coupling_force.x,
+                                                                     &f.coupling_force.y,
+                                                                     &f.coupling_force.z},
+          interaction{&f.interaction_force.x, &f.interaction_force.y, &f.interaction_force.z},
+          rotation{&f.rotation_force.x, &f.rotation_force.y, &f.rotation_force.z},
+          ub{&f.fluid_velocity.x, &f.fluid_velocity.y, &f.fluid_velocity.z},
+          ub_prev{&f.previous_fluid_velocity.x, &f.previous_fluid_velocity.y,
+                  &f.previous_fluid_velocity.z} {}
+};
+
 } // namespace
 
 FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt)
@@ -180,21 +204,15 @@ void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& ma
     const std::size_t un = static_cast<std::size_t>(n);
     const std::size_t um = static_cast<std::size_t>(m);
     PointArrays& position = fibers.position;
-    PointArrays& previous = fibers.previous_position;
-    std::vector<double>* pos[3] = {&position.x, &position.y, &position.z};
-    std::vector<double>* prev[3] = {&previous.x, &previous.y, &previous.z};
-    std::vector<double>* vel[3] = {&fibers.velocity.x, &fibers.velocity.y, &fibers.velocity.z};
-    const std::vector<double>* coupling[3] = {&fibers.coupling_force.x, &fibers.coupling_force.y,
-                                              &fibers.coupling_force.z};
-    const std::vector<double>* interaction[3] = {
-        &fibers.interaction_force.x, &fibers.interaction_force.y, &fibers.interaction_force.z};
-    const std::vector<double>* rotation[3] = {&fibers.rotation_force.x, &fibers.rotation_force.y,
-                                              &fibers.rotation_force.z};
-    const std::vector<double>* ub[3] = {&fibers.fluid_velocity.x, &fibers.fluid_velocity.y,
-                                        &fibers.fluid_velocity.z};
-    const std::vector<double>* ub_prev[3] = {&fibers.previous_fluid_velocity.x,
-                                             &fibers.previous_fluid_velocity.y,
-                                             &fibers.previous_fluid_velocity.z};
+    const StepArrays arrays(fibers);
+    std::vector<double>* const* pos = arrays.pos;
+    std::vector<double>* const* prev = arrays.prev;
+    std::vector<double>* const* vel = arrays.vel;
+    const std::vector<double>* const* coupling = arrays.coupling;
+    const std::vector<double>* const* interaction = arrays.interaction;
+    const std::vector<double>* const* rotation = arrays.rotation;
+    const std::vector<double>* const* ub = arrays.ub;
+    const std::vector<double>* const* ub_prev = arrays.ub_prev;
 
     const std::vector<double>* predicted[3] = {nullptr, nullptr, nullptr};
     if (prediction != nullptr) {
@@ -331,21 +349,15 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
         base[v] = fibers.index(fiber[v], 0);
     }
     PointArrays& position = fibers.position;
-    PointArrays& previous = fibers.previous_position;
-    std::vector<double>* pos[3] = {&position.x, &position.y, &position.z};
-    std::vector<double>* prev[3] = {&previous.x, &previous.y, &previous.z};
-    std::vector<double>* vel[3] = {&fibers.velocity.x, &fibers.velocity.y, &fibers.velocity.z};
-    const std::vector<double>* coupling[3] = {&fibers.coupling_force.x, &fibers.coupling_force.y,
-                                              &fibers.coupling_force.z};
-    const std::vector<double>* interaction[3] = {
-        &fibers.interaction_force.x, &fibers.interaction_force.y, &fibers.interaction_force.z};
-    const std::vector<double>* rotation[3] = {&fibers.rotation_force.x, &fibers.rotation_force.y,
-                                              &fibers.rotation_force.z};
-    const std::vector<double>* ub[3] = {&fibers.fluid_velocity.x, &fibers.fluid_velocity.y,
-                                        &fibers.fluid_velocity.z};
-    const std::vector<double>* ub_prev[3] = {&fibers.previous_fluid_velocity.x,
-                                             &fibers.previous_fluid_velocity.y,
-                                             &fibers.previous_fluid_velocity.z};
+    const StepArrays arrays(fibers);
+    std::vector<double>* const* pos = arrays.pos;
+    std::vector<double>* const* prev = arrays.prev;
+    std::vector<double>* const* vel = arrays.vel;
+    const std::vector<double>* const* coupling = arrays.coupling;
+    const std::vector<double>* const* interaction = arrays.interaction;
+    const std::vector<double>* const* rotation = arrays.rotation;
+    const std::vector<double>* const* ub = arrays.ub;
+    const std::vector<double>* const* ub_prev = arrays.ub_prev;
     // The values of the batch's fibers at point i of an array.
     const auto gather = [&](const double* a, int i) {
         V out;
@@ -358,23 +370,7 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
     const double* l1 = m_l1.data();
     const double* l2 = m_l2.data();
     // solve_pentadiagonal on every lane of x[n].
-    const auto solve_m0 = [&](V* x) {
-        for (int i = 1; i < n; ++i) {
-            x[i] -= l1[i - 1] * x[i - 1];
-            if (i >= 2) {
-                x[i] -= l2[i - 2] * x[i - 2];
-            }
-        }
-        for (int i = 0; i < n; ++i) {
-            x[i] /= D[i];
-        }
-        for (int i = n - 2; i >= 0; --i) {
-            x[i] -= l1[i] * x[i + 1];
-            if (i + 2 < n) {
-                x[i] -= l2[i] * x[i + 2];
-            }
-        }
-    };
+    const auto solve_m0 = [&](V* x) { solve_pentadiagonal(n, D, l1, l2, x); };
 
     // 1-2. X*, G and the predictor increment (step_fiber).
     for (int c = 0; c < 3; ++c) {
