@@ -1550,15 +1550,17 @@ class Report:
                     cutoff = g(param(points[0], "walls.cutoff"))
                 except KeyError:
                     cutoff = "-"
-                text += (" The middle of the gap is a plug in every gap, and eta_r grows %s "
-                         "with the gap: the walls shear only the layers beside them, and eta_r "
-                         "here is their stress, a property of the gap and of the walls, not a "
-                         "viscosity of the suspension. With the core at rest a layer of fluid "
-                         "alone would carry that stress at a thickness of Ly / (2 eta_r) = %s L "
-                         "at each wall, against the %s L within which the wall force pushes the "
-                         "fiber points away (walls.cutoff)." % (
-                             "in proportion" if abs(ratio / (lb / la) - 1) < 0.25
-                             else "but not in proportion",
+                share = ratio / (lb / la)
+                text += (" The middle of the gap is a plug in every gap, and eta_r grows with "
+                         "the gap, %s: the walls shear only the layers beside the plug, and "
+                         "eta_r here is their stress, a property of the gap and of the walls, "
+                         "not a viscosity of the suspension. With the core at rest a layer of "
+                         "fluid alone would carry that stress at a thickness of Ly / (2 eta_r) = "
+                         "%s L at each wall, against the %s L within which the wall force pushes "
+                         "the fiber points away (walls.cutoff)." % (
+                             "in proportion" if abs(share - 1) < 0.1 else
+                             ("less than in proportion" if share < 1 else
+                              "more than in proportion"),
                              "-".join(sorted({g(x, 2) for x in layers})), cutoff))
             elif all(x is False for x in plugs):
                 text += (" The middle of the gap shears in every gap: the suspension flows, "
