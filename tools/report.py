@@ -1653,6 +1653,24 @@ class Report:
              "mu_avg", "sliding contacts", "core-h"], rerun_rows) if rerun_rows else \
             "(no finished point yet)"
         v["gap.reruns"] = str(len(rerun_rows))
+        # The calibration curve's points run again: which of them are plugs.
+        cal = sorted(self.study("mechanism/core_calibration"),
+                     key=lambda p: param(p, "contact.shear_rate") / param(p, "contact.load_scale"))
+        if cal:
+            v["gap.calibration"] = (
+                "Run again with the column core_shear_rate (\"A plug in the gap\" below), the "
+                "curve at phi 0.10 is %s: so the ceiling of the curve, and with it the fitted c, "
+                "is in part the stress of a plug's wall layers, not of a flowing suspension." % (
+                    "; ".join("at Gamma / c = %s a %s (core shear rate %s)" % (
+                        g(param(p, "contact.shear_rate") / param(p, "contact.load_scale")),
+                        "plug" if is_plug(p) else "flow", with_error(core_shear(p)[0], 2))
+                        for p in cal)))
+            if not any(is_plug(p) for p in cal):
+                v["gap.calibration"] = (
+                    "Run again with the column core_shear_rate, the curve at phi 0.10 shears "
+                    "across its gap at the Gamma / c tested (\"A plug in the gap\" below).")
+        else:
+            v["gap.calibration"] = ""
         reduced = [p for p in plain + stepped if abs(gap(p) - 2.5) < 1e-9]
         if not reduced or core_shear(reduced[0])[0] is None:
             v["gap.phi015"] = ("Whether the middle of the gap shears at phi 0.15 is measured in "
