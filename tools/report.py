@@ -100,6 +100,14 @@ def param(point, dotted):
     return node
 
 
+def param_or(point, dotted, default=None):
+    """param, or `default` where the point's summary lacks the key."""
+    try:
+        return param(point, dotted)
+    except KeyError:
+        return default
+
+
 def average(point, name):
     """(mean, stderr, drifting) of an averaged column, or None."""
     entry = point["summary"].get("averages", {}).get(name)
@@ -495,10 +503,7 @@ def case_label(point):
     """A prediction point's case in words: AR, phi, Gamma, and what differs from the studies'
     base (eps_r 0.05, B~ 0.07, load-dependent friction, 1 sub-step)."""
     def get(dotted, default):
-        try:
-            return param(point, dotted)
-        except KeyError:
-            return default
+        return param_or(point, dotted, default)
     text = "AR %s, phi %s, Gamma %s" % (g(get("fibers.aspect_ratio", None)),
                                          g(get("fibers.volume_fraction", None)),
                                          g(get("contact.shear_rate", None)))
@@ -1614,15 +1619,10 @@ class Report:
                      for p in self.study(name)]
 
         def same_case(a, b):
-            def get(p, key):
-                try:
-                    return param(p, key)
-                except KeyError:
-                    return None
             keys = ("fibers.aspect_ratio", "fibers.volume_fraction", "contact.shear_rate",
                     "contact.load_scale", "contact.friction", "coupling.substeps",
                     "domain.cells")
-            return all(get(a, k) == get(b, k) for k in keys)
+            return all(param_or(a, k) == param_or(b, k) for k in keys)
         reruns = self.study("mechanism/core") + self.study("mechanism/core_calibration") + [
             p for p in plain if abs(gap(p) - 2.5) < 1e-9]
         rerun_rows = []
