@@ -1705,6 +1705,88 @@ class Report:
             "profile.csv), %d are plugs (core shear rate below %s): %s." % (
                 len(cases), len(plugs), g(PLUG_BELOW), "; ".join(plugs) or "none"))
 
+    def box(self):
+        """mechanism/box: the plug's cases in a box twice as wide in x and z (the gap kept),
+        beside the same case in the reduced box's width. A plug that a few fibers hold through
+        the periodic images of a narrow box goes in a wide one; a plug of the gap and the walls
+        stays, with the same eta_r."""
+        v = self.values
+        wide = sorted(self.study("mechanism/box"),
+                      key=lambda p: param(p, "fibers.volume_fraction"))
+        v["box.points"] = str(len(wide))
+        v["box.core_hours"] = g(sum(p["core_hours"] for p in wide), 2)
+        # The narrow box's point of each case: the same case run with the core shear rate
+        # column (mechanism/gap_substeps' 2.5 L gap, mechanism/core), sub-stepped where it can.
+        narrow_pool = self.study("mechanism/gap_substeps") + self.study("mechanism/core")
+
+        def narrow_of(p):
+            def same(o):
+                return (param(o, "domain.size")[0] == 2.0 and param(o, "domain.size")[1] ==
+                        param(p, "domain.size")[1] and
+                        all(param_or(o, k) == param_or(p, k) for k in (
+                            "fibers.aspect_ratio", "fibers.volume_fraction",
+                            "contact.shear_rate", "contact.load_scale", "contact.friction")))
+            found = sorted((o for o in narrow_pool if same(o)),
+                           key=lambda o: -param(o, "coupling.substeps"))
+            return found[0] if found else None
+        rows, verdicts = [], []
+        for p in wide:
+            for o, label in ((narrow_of(p), "narrow"), (p, "wide")):
+                if o is None:
+                    continue
+                size = param(o, "domain.size")
+                rows.append([g(param(o, "fibers.volume_fraction")),
+                             "%s x %s x %s" % tuple(g(x) for x in size),
+                             str(o["summary"]["fibers"]["count"]),
+                             str(param(o, "coupling.substeps")),
+                             with_error(average(o, "eta_r")),
+                             with_error(average(o, "eta_contact")), core_text(o),
+                             with_error(average(o, "mu_avg")),
+                             with_error(average(o, "contacts_per_fiber")),
+                             g(o["core_hours"], 2)])
+            o = narrow_of(p)
+            if o is None or is_plug(p) is None or is_plug(o) is None:
+                continue
+            phi = g(param(p, "fibers.volume_fraction"))
+            e_w, e_n = average(p, "eta_r"), average(o, "eta_r")
+            if is_plug(o) and not is_plug(p):
+                verdicts.append("At phi %s the narrow box's plug flows in the wide one (core "
+                                "shear rate %s against %s): the plug was held through the "
+                                "periodic images of the 2 L box, and the wide box's eta_r, %s "
+                                "against %s, is the suspension's." % (
+                                    phi, with_error(core_shear(p)[0], 2),
+                                    with_error(core_shear(o)[0], 2), with_error(e_w),
+                                    with_error(e_n)))
+            elif is_plug(o) and is_plug(p):
+                apart = abs(e_w[0] - e_n[0]) / math.hypot(e_w[1], e_n[1]) \
+                    if math.hypot(e_w[1], e_n[1]) > 0 else float("inf")
+                verdicts.append("At phi %s the middle of the gap is a plug in both widths "
+                                "(core shear rate %s wide, %s narrow), and eta_r is %s wide "
+                                "against %s narrow (%s standard errors apart, %s): the plug "
+                                "belongs to the gap and the walls, not to the box's width." % (
+                                    phi, with_error(core_shear(p)[0], 2),
+                                    with_error(core_shear(o)[0], 2), with_error(e_w),
+                                    with_error(e_n), g(apart, 2),
+                                    "%+.0f %%" % (100 * (e_w[0] / e_n[0] - 1))))
+            elif not is_plug(o) and not is_plug(p):
+                verdicts.append("At phi %s the middle of the gap shears in both widths (core "
+                                "shear rate %s wide, %s narrow); eta_r %s wide against %s "
+                                "narrow." % (phi, with_error(core_shear(p)[0], 2),
+                                             with_error(core_shear(o)[0], 2), with_error(e_w),
+                                             with_error(e_n)))
+            else:
+                verdicts.append("At phi %s the wide box is a plug where the narrow one shears "
+                                "(core shear rate %s wide, %s narrow): eta_r %s against %s." % (
+                                    phi, with_error(core_shear(p)[0], 2),
+                                    with_error(core_shear(o)[0], 2), with_error(e_w),
+                                    with_error(e_n)))
+        self.tables["box"] = markdown_table(
+            ["phi", "box / L", "fibers", "sub-steps", "eta_r", "eta_contact", "core shear rate",
+             "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
+            "(no finished point yet)"
+        v["box.verdict"] = " ".join(verdicts) if verdicts else (
+            "No case has finished in both widths yet: nothing to compare.")
+
     # -----------------------------------------------------------------------------------------
     # The findings, computed
 
@@ -1989,6 +2071,7 @@ class Report:
         self.box_size()
         self.mechanism()
         self.gap()
+        self.box()
         self.findings()
         self.studies_status()
         self.windows()

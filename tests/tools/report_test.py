@@ -312,6 +312,59 @@ class Studies(unittest.TestCase):
                 self.assertIn("In 2 sub-steps, from a gap of 2.5 L to 5 L", r.values["gap.verdict"])
                 self.assertEqual(r.values["gap.points"], "5")
 
+    def test_a_plug_that_the_wide_box_keeps_and_one_it_lets_flow(self):
+        # phi 0.15: a plug in 2 and in 4 L of width with eta_r 0.06 apart (errors 0.01 each:
+        # 4.2 standard errors, +1 %): the gap's plug. phi 0.10: the narrow box's plug (core
+        # 0.45) flows in the wide box (core 0.8): the periodic images' plug.
+        def shape(study, i, size, substeps, count):
+            path = report.read_points(study)[i]["path"]
+            with open(os.path.join(path, "summary.json")) as f:
+                summary = json.load(f)
+            summary["parameters"]["domain"] = {"size": size,
+                                               "cells": [int(16 * x) for x in size]}
+            summary["parameters"]["coupling"] = {"substeps": substeps}
+            summary["fibers"] = {"count": count}
+            with open(os.path.join(path, "summary.json"), "w") as f:
+                json.dump(summary, f)
+        with tempfile.TemporaryDirectory() as tmp:
+            results = os.path.join(tmp, "results", "mechanism")
+            narrow15 = os.path.join(results, "gap_substeps")
+            write_point(narrow15, 0, 10.0, 7.94, load_scale=2380.0,
+                        fibers={"volume_fraction": 0.15}, values={"core_shear_rate": 0.003})
+            shape(narrow15, 0, [2.0, 2.5, 2.0], 2, 489)
+            narrow10 = os.path.join(results, "core")
+            write_point(narrow10, 0, 10.0, 4.25, load_scale=2380.0,
+                        values={"core_shear_rate": 0.45})
+            shape(narrow10, 0, [2.0, 2.5, 2.0], 1, 326)
+            wide = os.path.join(results, "box")
+            write_point(wide, 0, 10.0, 3.5, load_scale=2380.0, values={"core_shear_rate": 0.8})
+            shape(wide, 0, [4.0, 2.5, 4.0], 2, 1304)
+            write_point(wide, 1, 10.0, 8.0, load_scale=2380.0,
+                        fibers={"volume_fraction": 0.15}, values={"core_shear_rate": 0.01})
+            shape(wide, 1, [4.0, 2.5, 4.0], 2, 1956)
+            r = new_report(tmp)
+            r.box()
+            self.assertEqual(r.values["box.points"], "2")
+            table = r.tables["box"]
+            self.assertIn("| 0.15 | 2 x 2.5 x 2 | 489 | 2 | 7.94 +- 0.01 |", table)
+            self.assertIn("| 0.15 | 4 x 2.5 x 4 | 1956 | 2 | 8 +- 0.01 |", table)
+            self.assertIn("| 0.1 | 2 x 2.5 x 2 | 326 | 1 | 4.25 +- 0.01 |", table)
+            verdict = r.values["box.verdict"]
+            self.assertIn("At phi 0.1 the narrow box's plug flows in the wide one", verdict)
+            self.assertIn("At phi 0.15 the middle of the gap is a plug in both widths", verdict)
+            self.assertIn("(4.2 standard errors apart, +1 %)", verdict)
+            # Without the narrow runs there is nothing to compare.
+            r = report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs",
+                                                                         "reference"),
+                              os.path.join(tmp, "figures"))
+            for name in ("gap_substeps", "core"):
+                for root, dirs, files in os.walk(os.path.join(results, name), topdown=False):
+                    for f in files:
+                        os.remove(os.path.join(root, f))
+                    os.rmdir(root)
+            r.box()
+            self.assertIn("No case has finished in both widths", r.values["box.verdict"])
+
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "prediction", "friction")
