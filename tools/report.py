@@ -1508,21 +1508,23 @@ class Report:
         gap = lambda p: param(p, "domain.size")[1]
         plain = sorted(self.study("mechanism/gap"), key=gap)
         stepped = sorted(self.study("mechanism/gap_substeps"), key=gap)
-        # The verdict compares the gaps of one kind: the sub-stepped runs once two of them
-        # have finished (at dt 1e-4 alone the widest gap stops), else the plain ones.
-        points = stepped if len(stepped) >= 2 else plain
-        v["gap.points"] = str(len(plain) + len(stepped))
-        v["gap.core_hours"] = g(sum(p["core_hours"] for p in plain + stepped), 2)
-        stopped = ["%s L gap, %d sub-step%s: stopped at strain %s (%s)." % (
-            g(gap(p)), m, "" if m == 1 else "s", g(strain), diagnosis)
-            for name, m in (("mechanism/gap", 1), ("mechanism/gap_substeps", 2))
+        # The calibration's volume fraction in the reduced and the paper's gap.
+        lean = sorted(self.study("mechanism/gap_phi010"), key=gap)
+        v["gap.points"] = str(len(plain) + len(stepped) + len(lean))
+        v["gap.core_hours"] = g(sum(p["core_hours"] for p in plain + stepped + lean), 2)
+        stopped = ["%s L gap, phi %s, %d sub-step%s: stopped at strain %s (%s)." % (
+            g(gap(p)), g(param(p, "fibers.volume_fraction")), m, "" if m == 1 else "s",
+            g(strain), diagnosis)
+            for name, m in (("mechanism/gap", 1), ("mechanism/gap_substeps", 2),
+                            ("mechanism/gap_phi010", 2))
             for p, strain, diagnosis in self.stopped_points(name)]
         v["gap.stopped"] = ("Stopped on an instability: " + " ".join(stopped)) if stopped else ""
         rows = []
-        for p in plain + stepped:
+        for p in plain + stepped + lean:
             ly = param(p, "domain.size")[1]
             eta = average(p, "eta_r")
-            rows.append([g(ly), str(param(p, "coupling.substeps")),
+            rows.append([g(param(p, "fibers.volume_fraction")), g(ly),
+                         str(param(p, "coupling.substeps")),
                          "%s-%s" % (g(p["summary"].get("averaging", {}).get("from")),
                                     g(p["summary"].get("strain"))),
                          "%d x %d x %d" % tuple(param(p, "domain.cells")),
@@ -1532,56 +1534,23 @@ class Report:
                          with_error(average(p, "mu_avg")),
                          with_error(average(p, "contacts_per_fiber")), g(p["core_hours"], 2)])
         self.tables["gap"] = markdown_table(
-            ["gap Ly / L", "sub-steps", "window", "cells", "fibers", "eta_r", "eta_contact",
-             "core shear rate",
+            ["phi", "gap Ly / L", "sub-steps", "window", "cells", "fibers", "eta_r",
+             "eta_contact", "core shear rate",
              "layer Ly / (2 eta_r)", "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
             "(no finished point yet)"
-        if len(points) < 2:
-            v["gap.verdict"] = ("Fewer than two gaps have finished: nothing to compare yet.")
-        else:
-            a, b = points[0], points[-1]
-            ea, eb = average(a, "eta_r"), average(b, "eta_r")
-            la, lb = param(a, "domain.size")[1], param(b, "domain.size")[1]
-            plugs = [is_plug(p) for p in points]
-            ratio = eb[0] / ea[0]
-            m = param(a, "coupling.substeps")
-            text = ("In %d sub-step%s, from a gap of %s L to %s L (x %s) eta_r goes from %s to %s "
-                    "(x %s)." % (m, "" if m == 1 else "s", g(la), g(lb), g(lb / la),
-                                 with_error(ea), with_error(eb), g(ratio)))
-            if all(x is True for x in plugs):
-                layers = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0])
-                          for p in points]
-                try:
-                    cutoff = g(param(points[0], "walls.cutoff"))
-                except KeyError:
-                    cutoff = "-"
-                share = ratio / (lb / la)
-                text += (" The middle of the gap is a plug in every gap, and eta_r grows with "
-                         "the gap, %s: the walls shear only the layers beside the plug, and "
-                         "eta_r here is their stress, a property of the gap and of the walls, "
-                         "not a viscosity of the suspension. With the core at rest a layer of "
-                         "fluid alone would carry that stress at a thickness of Ly / (2 eta_r) = "
-                         "%s L at each wall, against the %s L within which the wall force pushes "
-                         "the fiber points away (walls.cutoff)." % (
-                             "in proportion" if abs(share - 1) < 0.1 else
-                             ("less than in proportion" if share < 1 else
-                              "more than in proportion"),
-                             "-".join(sorted({g(x, 2) for x in layers})), cutoff))
-            elif all(x is False for x in plugs):
-                text += (" The middle of the gap shears in every gap: the suspension flows, "
-                         "and eta_r %s with the gap." % (
-                             "does not change" if abs(eb[0] - ea[0]) <= 2 * math.hypot(ea[1], eb[1])
-                             or abs(ratio - 1) < 0.1 else "changes"))
-            else:
-                text += " The plug is in some gaps only (%s)." % ", ".join(
-                    "%s L: %s" % (g(param(p, "domain.size")[1]),
-                                  "plug" if x else ("flows" if x is False else "unknown"))
-                    for p, x in zip(points, plugs))
-            v["gap.verdict"] = text
+        # One verdict per volume fraction, over the gaps of one kind: the sub-stepped runs
+        # once two of them have finished (at dt 1e-4 alone the 5 L gap stops), else the
+        # plain ones.
+        verdicts = []
+        for phi_points in ((stepped if len(stepped) >= 2 else plain), lean):
+            if len(phi_points) >= 2:
+                verdicts.append(self.gap_verdict(phi_points))
+        v["gap.verdict"] = " ".join(verdicts) if verdicts else (
+            "Fewer than two gaps have finished: nothing to compare yet.")
         # The velocity profiles: the gap points, and the finished prediction points with the
         # lowest and the highest core shear rate, y / Ly against u / (Ly / 2).
-        shown = [(p, "gap %s L, %d sub-step(s)" % (g(gap(p)), param(p, "coupling.substeps")))
-                 for p in plain + stepped
+        shown = [(p, "phi %s, gap %s L" % (g(param(p, "fibers.volume_fraction")), g(gap(p))))
+                 for p in stepped + lean
                  if os.path.isfile(os.path.join(p["path"], "profile.csv"))]
         ranked = []
         for root, dirs, files in sorted(os.walk(os.path.join(self.results, "prediction"))):
@@ -1704,6 +1673,49 @@ class Report:
             "Of the %d prediction cases whose core shear rate is known (the column, or the final "
             "profile.csv), %d are plugs (core shear rate below %s): %s." % (
                 len(cases), len(plugs), g(PLUG_BELOW), "; ".join(plugs) or "none"))
+
+    def gap_verdict(self, points):
+        """What the gaps of one case (one volume fraction, one sub-step count, sorted by the
+        gap) say: the eta_r of the narrowest and the widest gap, and whether the middle of the
+        gap is a plug in each."""
+        a, b = points[0], points[-1]
+        ea, eb = average(a, "eta_r"), average(b, "eta_r")
+        la, lb = param(a, "domain.size")[1], param(b, "domain.size")[1]
+        plugs = [is_plug(p) for p in points]
+        ratio = eb[0] / ea[0]
+        m = param(a, "coupling.substeps")
+        text = ("At phi %s in %d sub-step%s, from a gap of %s L to %s L (x %s) eta_r goes from "
+                "%s to %s (x %s)." % (g(param(a, "fibers.volume_fraction")), m,
+                                      "" if m == 1 else "s", g(la), g(lb), g(lb / la),
+                                      with_error(ea), with_error(eb), g(ratio)))
+        if all(x is True for x in plugs):
+            layers = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0]) for p in points]
+            try:
+                cutoff = g(param(points[0], "walls.cutoff"))
+            except KeyError:
+                cutoff = "-"
+            share = ratio / (lb / la)
+            text += (" The middle of the gap is a plug in every gap, and eta_r grows with "
+                     "the gap, %s: the walls shear only the layers beside the plug, and "
+                     "eta_r here is their stress, a property of the gap and of the walls, "
+                     "not a viscosity of the suspension. With the core at rest a layer of "
+                     "fluid alone would carry that stress at a thickness of Ly / (2 eta_r) = "
+                     "%s L at each wall, against the %s L within which the wall force pushes "
+                     "the fiber points away (walls.cutoff)." % (
+                         "in proportion" if abs(share - 1) < 0.1 else
+                         ("less than in proportion" if share < 1 else "more than in proportion"),
+                         "-".join(dict.fromkeys(g(x, 2) for x in layers)), cutoff))
+        elif all(x is False for x in plugs):
+            text += (" The middle of the gap shears in every gap: the suspension flows, "
+                     "and eta_r %s with the gap." % (
+                         "does not change" if abs(eb[0] - ea[0]) <= 2 * math.hypot(ea[1], eb[1])
+                         or abs(ratio - 1) < 0.1 else "changes"))
+        else:
+            text += " The plug is in some gaps only (%s)." % ", ".join(
+                "%s L: %s" % (g(param(p, "domain.size")[1]),
+                              "plug" if x else ("flows" if x is False else "unknown"))
+                for p, x in zip(points, plugs))
+        return text
 
     def box(self):
         """mechanism/box: the plug's cases in a box twice as wide in x and z (the gap kept),

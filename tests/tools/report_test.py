@@ -291,8 +291,8 @@ class Studies(unittest.TestCase):
                     report.g(etas[0] + 0.02), report.g(etas[0])), r.tables["core_reruns"])
                 for word in words:
                     self.assertIn(word, r.values["gap.verdict"])
-                self.assertIn("| 5 | 1 | 15-30 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
-                self.assertIn("In 1 sub-step,", r.values["gap.verdict"])
+                self.assertIn("| 0.1 | 5 | 1 | 15-30 | 32 x 80 x 32 | 1000 |", r.tables["gap"])
+                self.assertIn("At phi 0.1 in 1 sub-step,", r.values["gap.verdict"])
                 # Two gaps in 2 fiber sub-steps: the verdict compares those.
                 stepped = os.path.join(tmp, "results", "mechanism", "gap_substeps")
                 for i, ly in enumerate([2.5, 5.0]):
@@ -309,7 +309,7 @@ class Studies(unittest.TestCase):
                         json.dump(summary, f)
                 r = new_report(tmp)
                 r.gap()
-                self.assertIn("In 2 sub-steps, from a gap of 2.5 L to 5 L", r.values["gap.verdict"])
+                self.assertIn("At phi 0.1 in 2 sub-steps, from a gap of 2.5 L to 5 L", r.values["gap.verdict"])
                 self.assertEqual(r.values["gap.points"], "5")
 
     def test_a_plug_that_the_wide_box_keeps_and_one_it_lets_flow(self):
