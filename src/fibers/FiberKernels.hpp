@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <numbers>
 #include <string>
+#include <type_traits>
 
 namespace fibershear {
 
@@ -67,15 +68,29 @@ inline void add_bending_matrix(int n, double coefficient, double* d, double* e, 
 }
 
 /// out[n] = coefficient * (A^T A x) (the bending stiffness times x, see add_bending_matrix).
-inline void bending_times(int n, double coefficient, const double* x, double* out) {
+/// T: double, or a vector of the compiler's (below, solve_pentadiagonal).
+template <class T> inline void bending_times(int n, double coefficient, const T* x, T* out) {
     for (int i = 0; i < n; ++i) {
-        out[i] = 0.0;
+        out[i] = T{};
     }
     for (int k = 1; k < n - 1; ++k) {
-        const double kappa = coefficient * (x[k + 1] - 2.0 * x[k] + x[k - 1]);
+        const T kappa = coefficient * (x[k + 1] - 2.0 * x[k] + x[k - 1]);
         out[k - 1] += kappa;
         out[k] -= 2.0 * kappa;
         out[k + 1] += kappa;
+    }
+}
+
+/// The square root of a double, or of every lane of a vector of the compiler's.
+template <class T> inline T lane_sqrt(T x) {
+    if constexpr (std::is_floating_point_v<T>) {
+        return std::sqrt(x);
+    } else {
+        constexpr int lanes = static_cast<int>(sizeof(T) / sizeof(double));
+        for (int v = 0; v < lanes; ++v) {
+            x[v] = std::sqrt(x[v]);
+        }
+        return x;
     }
 }
 
@@ -108,7 +123,7 @@ inline void factor_pentadiagonal(int n, const double* d, const double* e, const 
 
 /// Solves L D L^T x = b in place (x[n] holds b on entry), factors from factor_pentadiagonal.
 /// T: double, or a vector of the compiler's holding several right-hand sides, each solved with
-/// the same operations in the same order (FiberSolver::Lanes).
+/// the same operations in the same order (FiberSolver::LaneTypes).
 template <class T>
 inline void solve_pentadiagonal(int n, const double* D, const double* l1, const double* l2, T* x) {
     for (int i = 1; i < n; ++i) {
@@ -128,66 +143,34 @@ inline void solve_pentadiagonal(int n, const double* D, const double* l1, const 
     }
 }
 
-/// solve_pentadiagonal for three right-hand sides at once (the x, y and z components of a
-/// fiber): the same operations on each in the same order, so bitwise the three single
-/// solves, but three independent recurrences in flight instead of one (each step of a
-/// recurrence waits for the last: the single solve runs at the latency of a multiply-subtract
-/// per entry).
-inline void solve_pentadiagonal3(int n, const double* D, const double* l1, const double* l2,
-                                 double* x, double* y, double* z) {
-    for (int i = 1; i < n; ++i) {
-        x[i] -= l1[i - 1] * x[i - 1];
-        y[i] -= l1[i - 1] * y[i - 1];
-        z[i] -= l1[i - 1] * z[i - 1];
-        if (i >= 2) {
-            x[i] -= l2[i - 2] * x[i - 2];
-            y[i] -= l2[i - 2] * y[i - 2];
-            z[i] -= l2[i - 2] * z[i - 2];
-        }
-    }
-    for (int i = 0; i < n; ++i) {
-        x[i] /= D[i];
-        y[i] /= D[i];
-        z[i] /= D[i];
-    }
-    for (int i = n - 2; i >= 0; --i) {
-        x[i] -= l1[i] * x[i + 1];
-        y[i] -= l1[i] * y[i + 1];
-        z[i] -= l1[i] * z[i + 1];
-        if (i + 2 < n) {
-            x[i] -= l2[i] * x[i + 2];
-            y[i] -= l2[i] * y[i + 2];
-            z[i] -= l2[i] * z[i + 2];
-        }
-    }
-}
-
 /// In-place Cholesky factorisation of a dense symmetric positive definite n x n matrix a
 /// (row-major; the lower triangle is read and overwritten by L, a = L L^T). Each entry's sum
 /// runs over k in increasing order as in the textbook loop (so the factor is bitwise that
 /// loop's), four rows of a column at a time: four independent sums in flight.
 /// `inverse_diagonal` (n values, optional) receives 1 / L_jj for cholesky_solve.
-inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr) {
+/// T: double, or a vector of the compiler's holding several matrices, each factored with
+/// the same operations in the same order.
+template <class T> inline void cholesky_factor(int n, T* a, T* inverse_diagonal = nullptr) {
     for (int j = 0; j < n; ++j) {
-        const double* row_j = a + static_cast<std::ptrdiff_t>(j) * n;
-        double diag = row_j[j];
+        const T* row_j = a + static_cast<std::ptrdiff_t>(j) * n;
+        T diag = row_j[j];
         for (int k = 0; k < j; ++k) {
             diag -= row_j[k] * row_j[k];
         }
-        diag = std::sqrt(diag);
+        diag = lane_sqrt(diag);
         a[j * n + j] = diag;
         if (inverse_diagonal != nullptr) {
             inverse_diagonal[j] = 1.0 / diag;
         }
         int i = j + 1;
         for (; i + 3 < n; i += 4) {
-            double* r0 = a + static_cast<std::ptrdiff_t>(i) * n;
-            double* r1 = r0 + n;
-            double* r2 = r1 + n;
-            double* r3 = r2 + n;
-            double v0 = r0[j], v1 = r1[j], v2 = r2[j], v3 = r3[j];
+            T* r0 = a + static_cast<std::ptrdiff_t>(i) * n;
+            T* r1 = r0 + n;
+            T* r2 = r1 + n;
+            T* r3 = r2 + n;
+            T v0 = r0[j], v1 = r1[j], v2 = r2[j], v3 = r3[j];
             for (int k = 0; k < j; ++k) {
-                const double ajk = row_j[k];
+                const T ajk = row_j[k];
                 v0 -= r0[k] * ajk;
                 v1 -= r1[k] * ajk;
                 v2 -= r2[k] * ajk;
@@ -199,8 +182,8 @@ inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr
             r3[j] = v3 / diag;
         }
         for (; i < n; ++i) {
-            double* r = a + static_cast<std::ptrdiff_t>(i) * n;
-            double v = r[j];
+            T* r = a + static_cast<std::ptrdiff_t>(i) * n;
+            T v = r[j];
             for (int k = 0; k < j; ++k) {
                 v -= r[k] * row_j[k];
             }
@@ -215,8 +198,9 @@ inline void cholesky_factor(int n, double* a, double* inverse_diagonal = nullptr
 /// recurrence between rows.
 /// With `inverse_diagonal` (from cholesky_factor) the divisions by L_kk, whose latency the
 /// sweeps wait for at every k, become multiplications (a round-off difference).
-inline void cholesky_solve(int n, const double* l, double* x,
-                           const double* inverse_diagonal = nullptr) {
+/// T: as cholesky_factor's.
+template <class T>
+inline void cholesky_solve(int n, const T* l, T* x, const T* inverse_diagonal = nullptr) {
     const auto divide = [&](int k) {
         if (inverse_diagonal != nullptr) {
             x[k] *= inverse_diagonal[k];
@@ -226,7 +210,7 @@ inline void cholesky_solve(int n, const double* l, double* x,
     };
     for (int k = 0; k < n; ++k) {
         divide(k);
-        const double xk = x[k];
+        const T xk = x[k];
         for (int i = k + 1; i < n; ++i) {
             x[i] -= l[i * n + k] * xk;
         }
@@ -236,8 +220,8 @@ inline void cholesky_solve(int n, const double* l, double* x,
     // round-off only, and the rows' updates are independent.
     for (int k = n - 1; k >= 0; --k) {
         divide(k);
-        const double xk = x[k];
-        const double* row = l + static_cast<std::ptrdiff_t>(k) * n;
+        const T xk = x[k];
+        const T* row = l + static_cast<std::ptrdiff_t>(k) * n;
         for (int i = 0; i < k; ++i) {
             x[i] -= row[i] * xk;
         }

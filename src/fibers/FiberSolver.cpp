@@ -10,24 +10,15 @@
 
 namespace fibershear {
 
-FiberSolver::Scratch::Scratch(int n)
-    : star(3 * static_cast<std::size_t>(n)), pred(3 * static_cast<std::size_t>(n)),
-      g(3 * static_cast<std::size_t>(n)), t(3 * static_cast<std::size_t>(n)),
-      seg(3 * static_cast<std::size_t>(n - 1)),
-      schur(static_cast<std::size_t>(n - 1) * static_cast<std::size_t>(n - 1)),
-      tension(static_cast<std::size_t>(n - 1)), correction(static_cast<std::size_t>(n - 1)),
-      residual(static_cast<std::size_t>(n - 1)), inverse_diagonal(static_cast<std::size_t>(n - 1)) {
-}
-
-FiberSolver::BatchScratch::BatchScratch(int n) {
+template <int W> FiberSolver::LaneScratch<W>::LaneScratch(int n) {
     const std::size_t un = static_cast<std::size_t>(n);
     const std::size_t um = static_cast<std::size_t>(n - 1);
-    for (std::vector<Lanes>* a : {&star, &pred, &g, &t, &bend}) {
+    for (std::vector<V>* a : {&star, &pred, &g, &t, &bend}) {
         a->resize(3 * un);
     }
     seg.resize(3 * um);
     schur.resize(um * um);
-    for (std::vector<Lanes>* a : {&tension, &correction, &residual, &inverse_diagonal}) {
+    for (std::vector<V>* a : {&tension, &correction, &residual, &inverse_diagonal}) {
         a->resize(um);
     }
 }
@@ -120,7 +111,7 @@ FiberSolver::FiberSolver(int points_per_fiber, double bending, double dt, std::v
                 (inv(k + 1, l + 1) - inv(k + 1, l) - inv(k, l + 1) + inv(k, l)) / m_ds;
         }
     }
-    m_scratch.assign(static_cast<std::size_t>(omp_get_max_threads()), Scratch(n));
+    m_scratch.assign(static_cast<std::size_t>(omp_get_max_threads()), LaneScratch<1>(n));
 }
 
 void FiberSolver::step(FiberSet& fibers) {
@@ -160,11 +151,11 @@ void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArra
     const auto threads = static_cast<std::size_t>(omp_get_max_threads());
     if (m_scratch.size() < threads) {
         // Only when the thread count grew since construction; never in a steady run.
-        m_scratch.resize(threads, Scratch(m_points));
+        m_scratch.resize(threads, LaneScratch<1>(m_points));
     }
     if (m_batch_scratch.size() < threads) {
         // Once (the first step), and when the thread count grows.
-        m_batch_scratch.resize(threads, BatchScratch(m_points));
+        m_batch_scratch.resize(threads, LaneScratch<batch>(m_points));
     }
     double max_error = 0.0;
     const int count = subset != nullptr ? static_cast<int>(subset->size()) : fibers.count();
@@ -172,7 +163,7 @@ void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArra
         return subset != nullptr ? (*subset)[static_cast<std::size_t>(q)] : q;
     };
     // The fibers in batches of `batch`, the remainder one by one: every fiber's result is
-    // the same either way (step_batch), so neither the batching nor the thread count changes
+    // the same either way (step_lanes), so neither the batching nor the thread count changes
     // a bit.
     const int batches = count / batch;
     const int items = batches + (count - batches * batch);
@@ -184,159 +175,25 @@ void FiberSolver::run(FiberSet& fibers, const PointArrays* prediction, PointArra
             for (int v = 0; v < batch; ++v) {
                 ids[v] = fiber_of(q * batch + v);
             }
-            step_batch(fibers, ids, m_batch_scratch[thread], max_error, prediction, increment);
+            step_lanes<batch>(fibers, ids, m_batch_scratch[thread], max_error, prediction,
+                              increment);
         } else {
-            step_fiber(fibers, fiber_of(batches * batch + (q - batches)), m_scratch[thread],
-                       max_error, prediction, increment);
+            const int id = fiber_of(batches * batch + (q - batches));
+            step_lanes<1>(fibers, &id, m_scratch[thread], max_error, prediction, increment);
         }
     }
     m_inextensibility_error = max_error;
 }
 
-void FiberSolver::step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
-                             const PointArrays* prediction, PointArrays* increment) const {
-    const int n = m_points;
-    const int m = n - 1;
-    const double ds = m_ds;
-    const double inv_dt = 1.0 / m_dt;
-    const double stiffness = m_bending / (ds * ds * ds * ds);
-    const std::size_t base = fibers.index(fiber, 0);
-    const std::size_t un = static_cast<std::size_t>(n);
-    const std::size_t um = static_cast<std::size_t>(m);
-    PointArrays& position = fibers.position;
-    const StepArrays arrays(fibers);
-    std::vector<double>* const* pos = arrays.pos;
-    std::vector<double>* const* prev = arrays.prev;
-    std::vector<double>* const* vel = arrays.vel;
-    const std::vector<double>* const* coupling = arrays.coupling;
-    const std::vector<double>* const* interaction = arrays.interaction;
-    const std::vector<double>* const* rotation = arrays.rotation;
-    const std::vector<double>* const* ub = arrays.ub;
-    const std::vector<double>* const* ub_prev = arrays.ub_prev;
-
-    const std::vector<double>* predicted[3] = {nullptr, nullptr, nullptr};
-    if (prediction != nullptr) {
-        predicted[0] = &prediction->x;
-        predicted[1] = &prediction->y;
-        predicted[2] = &prediction->z;
-    }
-    // 1-2. X*, G = F^a - F + F^f (eq. pinal), predictor increment pred = X^p - X*. Massless:
-    //      X* = X^n + dt J u* (where the fluid would carry the points) and G = F^f - F^(n-1),
-    //      the forces the coupling has not yet given the fluid (docs/fibers.md).
-    for (int c = 0; c < 3; ++c) {
-        double* star = s.star.data() + c * un;
-        double* g = s.g.data() + c * un;
-        double* pred = s.pred.data() + c * un;
-        if (prediction == nullptr) {
-            for (int i = 0; i < n; ++i) {
-                const std::size_t q = base + static_cast<std::size_t>(i);
-                star[i] = 2.0 * (*pos[c])[q] - (*prev[c])[q];
-                g[i] = ((*ub[c])[q] - (*ub_prev[c])[q]) * inv_dt - (*coupling[c])[q] +
-                       (*interaction[c])[q] + (*rotation[c])[q];
-            }
-        } else {
-            for (int i = 0; i < n; ++i) {
-                const std::size_t q = base + static_cast<std::size_t>(i);
-                star[i] = (*pos[c])[q] + m_dt * (*predicted[c])[q];
-                g[i] = (*interaction[c])[q] + (*rotation[c])[q] - (*coupling[c])[q];
-            }
-        }
-        bending_times(n, stiffness, star, pred);
-        for (int i = 0; i < n; ++i) {
-            pred[i] = point_weight(i, n) * g[i] - pred[i];
-        }
-    }
-    solve_pentadiagonal3(n, m_pivots.data(), m_l1.data(), m_l2.data(), s.pred.data(),
-                         s.pred.data() + un, s.pred.data() + 2 * un);
-
-    // 3. Tension: P T = D*_k . (pred_{k+1} - pred_k) - ds (1 - |D*_k|^2) / 2.
-    for (int c = 0; c < 3; ++c) {
-        const double* star = s.star.data() + c * un;
-        double* seg = s.seg.data() + c * um;
-        for (int k = 0; k < m; ++k) {
-            seg[k] = (star[k + 1] - star[k]) / ds;
-        }
-    }
-    const double* sx = s.seg.data();
-    const double* sy = sx + um;
-    const double* sz = sy + um;
-    for (int k = 0; k < m; ++k) {
-        for (int l = 0; l <= k; ++l) {
-            const double gram = sx[k] * sx[l] + sy[k] * sy[l] + sz[k] * sz[l];
-            s.schur[(static_cast<std::size_t>(k) * static_cast<std::size_t>(m) +
-                     static_cast<std::size_t>(l))] =
-                gram * m_q[(static_cast<std::size_t>(k) * static_cast<std::size_t>(m) +
-                            static_cast<std::size_t>(l))];
-        }
-        double rhs = -0.5 * ds * (1.0 - (sx[k] * sx[k] + sy[k] * sy[k] + sz[k] * sz[k]));
-        for (int c = 0; c < 3; ++c) {
-            const double* pred = s.pred.data() + c * un;
-            rhs += s.seg[c * um + static_cast<std::size_t>(k)] * (pred[k + 1] - pred[k]);
-        }
-        s.tension[static_cast<std::size_t>(k)] = rhs;
-    }
-    cholesky_factor(m, s.schur.data(), s.inverse_diagonal.data());
-    cholesky_solve(m, s.schur.data(), s.tension.data(), s.inverse_diagonal.data());
-
-    // 4. X^(n+1) - X* = pred + M0^-1 t(T), then Newton corrections of the dropped quadratic
-    // term |D^(n+1) - D*|^2 (of order (motion per step / ds)^2: 2e-3 for a strongly bent
-    // fiber at B~ = 0.2) with the same factored P as approximate Jacobian; each correction
-    // gains a factor |D - D*| ~ 0.05, so well-resolved steps need none.
-    add_tension_increment(s, s.tension.data());
-    double residual = length_residual(s);
-    for (int iteration = 0; iteration < max_corrections && residual > tolerance; ++iteration) {
-        for (int k = 0; k < m; ++k) {
-            s.correction[static_cast<std::size_t>(k)] =
-                -0.5 * ds * s.residual[static_cast<std::size_t>(k)];
-        }
-        cholesky_solve(m, s.schur.data(), s.correction.data(), s.inverse_diagonal.data());
-        for (int k = 0; k < m; ++k) {
-            s.tension[static_cast<std::size_t>(k)] += s.correction[static_cast<std::size_t>(k)];
-        }
-        add_tension_increment(s, s.correction.data());
-        residual = length_residual(s);
-    }
-
-    // 5. Update the state. Massless: the force increment the local fluid mass took up,
-    //    dF = (m_i / w_i) (X^(n+1) - X*) / dt^2 per unit fiber mass.
-    const std::size_t tbase = static_cast<std::size_t>(fiber) * um;
-    for (int c = 0; c < 3; ++c) {
-        const double* star = s.star.data() + c * un;
-        const double* pred = s.pred.data() + c * un;
-        if (increment != nullptr) {
-            std::vector<double>& out =
-                c == 0 ? increment->x : (c == 1 ? increment->y : increment->z);
-            const double inv_dt2 = inv_dt * inv_dt;
-            for (int i = 0; i < n; ++i) {
-                out[base + static_cast<std::size_t>(i)] =
-                    m_mass[static_cast<std::size_t>(i)] / point_weight(i, n) * pred[i] * inv_dt2;
-            }
-        }
-        for (int i = 0; i < n; ++i) {
-            const std::size_t q = base + static_cast<std::size_t>(i);
-            const double now = (*pos[c])[q];
-            const double next = star[i] + pred[i];
-            (*prev[c])[q] = now;
-            (*pos[c])[q] = next;
-            (*vel[c])[q] = (next - now) * inv_dt;
-        }
-    }
-    for (int k = 0; k < m; ++k) {
-        fibers.tension[tbase + static_cast<std::size_t>(k)] =
-            s.tension[static_cast<std::size_t>(k)];
-        const Vec3 d = position.get(base + static_cast<std::size_t>(k) + 1) -
-                       position.get(base + static_cast<std::size_t>(k));
-        max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));
-    }
-}
-
-void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s, double& max_error,
-                             const PointArrays* prediction, PointArrays* increment) const {
-    // Each Lanes value holds the `batch` fibers' values of one entry; each statement below is
-    // the scalar step_fiber's for one fiber, in its order, made one vector instruction over
-    // the fibers (each lane rounds as the scalar code does: bitwise step_fiber's results).
-    using V = Lanes;
-    constexpr int W = batch;
+template <int W>
+void FiberSolver::step_lanes(FiberSet& fibers, const int* fiber, LaneScratch<W>& s,
+                             double& max_error, const PointArrays* prediction,
+                             PointArrays* increment) const {
+    // Each V holds the W fibers' values of one entry; each statement below is one fiber's
+    // operation made one vector instruction over the fibers (each lane rounds as scalar code
+    // would, so a fiber's result does not depend on W).
+    using V = typename LaneTypes<W>::Value;
+    using Mask = typename LaneTypes<W>::Mask;
     const int n = m_points;
     const int m = n - 1;
     const double ds = m_ds;
@@ -372,7 +229,9 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
     // solve_pentadiagonal on every lane of x[n].
     const auto solve_m0 = [&](V* x) { solve_pentadiagonal(n, D, l1, l2, x); };
 
-    // 1-2. X*, G and the predictor increment (step_fiber).
+    // 1-2. X*, G = F^a - F + F^f (eq. pinal), predictor increment pred = X^p - X*. Massless:
+    //      X* = X^n + dt J u* (where the fluid would carry the points) and G = F^f - F^(n-1),
+    //      the forces the coupling has not yet given the fluid (docs/fibers.md).
     for (int c = 0; c < 3; ++c) {
         V* star = s.star.data() + c * un;
         V* g = s.g.data() + c * un;
@@ -395,23 +254,15 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
                 g[i] = gather(f_int, i) + gather(f_rot, i) - gather(f_cpl, i);
             }
         }
-        // bending_times, lane by lane.
-        for (int i = 0; i < n; ++i) {
-            bend[i] = V{} + 0.0;
-        }
-        for (int k = 1; k < n - 1; ++k) {
-            const V kappa = stiffness * (star[k + 1] - 2.0 * star[k] + star[k - 1]);
-            bend[k - 1] += kappa;
-            bend[k] -= 2.0 * kappa;
-            bend[k + 1] += kappa;
-        }
+        bending_times(n, stiffness, star, bend);
         for (int i = 0; i < n; ++i) {
             pred[i] = point_weight(i, n) * g[i] - bend[i];
         }
         solve_m0(pred);
     }
 
-    // 3. Tension: P T = b, P = Gram(D*) o Q, factored lane by lane.
+    // 3. Tension: P T = D*_k . (pred_{k+1} - pred_k) - ds (1 - |D*_k|^2) / 2, with
+    //    P = Gram(D*) o Q, factored lane by lane.
     for (int c = 0; c < 3; ++c) {
         const V* star = s.star.data() + c * un;
         V* seg = s.seg.data() + c * um;
@@ -438,46 +289,17 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
         }
         s.tension[static_cast<std::size_t>(k)] = rhs;
     }
-    // cholesky_factor, lane by lane (each entry's sum over k in increasing order).
     V* inverse_diagonal = s.inverse_diagonal.data();
-    for (int j = 0; j < m; ++j) {
-        V diag = schur[entry(j, j)];
-        for (int k = 0; k < j; ++k) {
-            diag -= schur[entry(j, k)] * schur[entry(j, k)];
-        }
-        for (int v = 0; v < W; ++v) {
-            diag[v] = std::sqrt(diag[v]);
-        }
-        schur[entry(j, j)] = diag;
-        inverse_diagonal[j] = 1.0 / diag;
-        for (int i = j + 1; i < m; ++i) {
-            V value = schur[entry(i, j)];
-            for (int k = 0; k < j; ++k) {
-                value -= schur[entry(i, k)] * schur[entry(j, k)];
-            }
-            schur[entry(i, j)] = value / diag;
-        }
-    }
-    // cholesky_solve with the reciprocal diagonal, lane by lane.
-    const auto solve_p = [&](V* x) {
-        for (int k = 0; k < m; ++k) {
-            x[k] *= inverse_diagonal[k];
-            for (int i = k + 1; i < m; ++i) {
-                x[i] -= schur[entry(i, k)] * x[k];
-            }
-        }
-        for (int k = m - 1; k >= 0; --k) {
-            x[k] *= inverse_diagonal[k];
-            for (int i = 0; i < k; ++i) {
-                x[i] -= schur[entry(k, i)] * x[k];
-            }
-        }
-    };
+    cholesky_factor(m, schur, inverse_diagonal);
+    const auto solve_p = [&](V* x) { cholesky_solve(m, schur, x, inverse_diagonal); };
     solve_p(s.tension.data());
 
-    // 4. Position, and the Newton corrections of each lane until its residual is below the
-    //    tolerance (at most max_corrections): a lane that has stopped keeps its values.
-    using Mask = long __attribute__((vector_size(batch * sizeof(long))));
+    // 4. X^(n+1) - X* = pred + M0^-1 t(T), then Newton corrections of the dropped quadratic
+    //    term |D^(n+1) - D*|^2 (of order (motion per step / ds)^2: 2e-3 for a strongly bent
+    //    fiber at B~ = 0.2) with the same factored P as approximate Jacobian; each correction
+    //    gains a factor |D - D*| ~ 0.05, so well-resolved steps need none. Each lane corrects
+    //    until its residual is below the tolerance (at most max_corrections); a lane that has
+    //    stopped keeps its values.
     Mask active = Mask{} == 0; // every lane
     const auto add_tension = [&](const V* tension) {
         for (int c = 0; c < 3; ++c) {
@@ -537,7 +359,8 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
         worst = residual();
     }
 
-    // 5. The state, fiber by fiber (step_fiber).
+    // 5. Update the state, fiber by fiber. Massless: the force increment the local fluid mass
+    //    took up, dF = (m_i / w_i) (X^(n+1) - X*) / dt^2 per unit fiber mass.
     const double inv_dt2 = inv_dt * inv_dt;
     for (int c = 0; c < 3; ++c) {
         const V* star = s.star.data() + c * un;
@@ -575,49 +398,6 @@ void FiberSolver::step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s
             max_error = std::max(max_error, std::abs(norm(d) / ds - 1.0));
         }
     }
-}
-
-void FiberSolver::add_tension_increment(Scratch& s, const double* tension) const {
-    const int n = m_points;
-    const int m = n - 1;
-    const std::size_t un = static_cast<std::size_t>(n);
-    const std::size_t um = static_cast<std::size_t>(m);
-    for (int c = 0; c < 3; ++c) {
-        const double* seg = s.seg.data() + c * um;
-        double* t = s.t.data() + c * un;
-        for (int i = 0; i < n; ++i) {
-            const double right = i < m ? tension[i] * seg[i] : 0.0;
-            const double left = i > 0 ? tension[i - 1] * seg[i - 1] : 0.0;
-            t[i] = (right - left) / m_ds;
-        }
-    }
-    solve_pentadiagonal3(n, m_pivots.data(), m_l1.data(), m_l2.data(), s.t.data(), s.t.data() + un,
-                         s.t.data() + 2 * un);
-    for (int c = 0; c < 3; ++c) {
-        const double* t = s.t.data() + c * un;
-        double* pred = s.pred.data() + c * un;
-        for (int i = 0; i < n; ++i) {
-            pred[i] += t[i];
-        }
-    }
-}
-
-double FiberSolver::length_residual(Scratch& s) const {
-    const int m = m_points - 1;
-    const std::size_t un = static_cast<std::size_t>(m_points);
-    double worst = 0.0;
-    for (int k = 0; k < m; ++k) {
-        double len2 = 0.0;
-        for (int c = 0; c < 3; ++c) {
-            const double* star = s.star.data() + c * un;
-            const double* pred = s.pred.data() + c * un;
-            const double d = ((star[k + 1] - star[k]) + (pred[k + 1] - pred[k])) / m_ds;
-            len2 += d * d;
-        }
-        s.residual[static_cast<std::size_t>(k)] = 1.0 - len2;
-        worst = std::max(worst, std::abs(1.0 - len2));
-    }
-    return worst;
 }
 
 double inextensibility_error(const FiberSet& fibers) {

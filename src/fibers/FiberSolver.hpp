@@ -76,45 +76,38 @@ class FiberSolver {
     double bending() const { return m_bending; }
     double dt() const { return m_dt; }
 
-    /// Fibers stepped together by step_batch: one per lane of the CPU's vector registers.
+    /// Fibers stepped together by step_lanes: one per lane of the CPU's vector registers.
     static constexpr int batch = 8;
 
   private:
-    struct Scratch {
-        std::vector<double> star, pred, g, t; ///< [3 x N]: X*, X^p - X*, G, tension force
-        std::vector<double> seg;              ///< [3 x (N-1)] D* on the half-points
-        std::vector<double> schur;            ///< [(N-1) x (N-1)] P, then its Cholesky factor
-        std::vector<double> tension, correction, residual; ///< [N-1]
-        std::vector<double> inverse_diagonal;              ///< [N-1] 1 / diag of P's factor
-        explicit Scratch(int n);
-    };
     /// Every fiber, or those of `subset` when it is not nullptr.
     void run(FiberSet& fibers, const PointArrays* prediction, PointArrays* increment,
              const std::vector<int>* subset = nullptr);
-    void step_fiber(FiberSet& fibers, int fiber, Scratch& s, double& max_error,
-                    const PointArrays* prediction, PointArrays* increment) const;
-    /// One value of each of the `batch` fibers of a step_batch: a vector of the compiler's
+    /// The values of W fibers at one entry, one fiber per lane: a vector of the compiler's
     /// (GCC and Clang vector extensions), whose arithmetic is the scalar arithmetic lane by
-    /// lane (IEEE rounding of each; with -ffp-contract=off nothing is fused).
-    using Lanes = double __attribute__((vector_size(batch * sizeof(double))));
-    /// The scratch of step_batch: every array of Scratch with Lanes for doubles.
-    struct BatchScratch {
-        std::vector<Lanes> star, pred, g, t, bend;                          ///< [3 x N]
-        std::vector<Lanes> seg;                                             ///< [3 x (N-1)]
-        std::vector<Lanes> schur;                                           ///< [(N-1) x (N-1)]
-        std::vector<Lanes> tension, correction, residual, inverse_diagonal; ///< [N-1]
-        explicit BatchScratch(int n);
+    /// lane (IEEE rounding of each; with -ffp-contract=off nothing is fused), and its mask.
+    template <int W> struct LaneTypes {
+        typedef double Value __attribute__((vector_size(W * sizeof(double))));
+        typedef long Mask __attribute__((vector_size(W * sizeof(long))));
     };
-    /// step_fiber for the `batch` fibers fiber[0..batch), lane by lane: every lane does the
-    /// operations of step_fiber in its order, so each fiber's result is bitwise step_fiber's,
-    /// but the lanes go through the vector units together where step_fiber's recurrences wait
-    /// on each other.
-    void step_batch(FiberSet& fibers, const int* fiber, BatchScratch& s, double& max_error,
+    /// The scratch of step_lanes for W fibers.
+    template <int W> struct LaneScratch {
+        using V = typename LaneTypes<W>::Value;
+        std::vector<V> star, pred, g, t, bend; ///< [3 x N]: X*, X^p - X*, G, tension, bending
+        std::vector<V> seg;                    ///< [3 x (N-1)] D* on the half-points
+        std::vector<V> schur;                  ///< [(N-1) x (N-1)] P, then its Cholesky factor
+        std::vector<V> tension, correction, residual; ///< [N-1]
+        std::vector<V> inverse_diagonal;              ///< [N-1] 1 / diag of P's factor
+        explicit LaneScratch(int n);
+    };
+    /// One step of the W fibers fiber[0..W), each in a lane: every lane does one fiber's
+    /// operations in the same order whatever W is, so a fiber's result does not depend on the
+    /// batch it is stepped in (W = batch, and W = 1 for the fibers left over), bit for bit;
+    /// with W = batch the lanes go through the vector units together where one fiber's
+    /// recurrences would wait on each other.
+    template <int W>
+    void step_lanes(FiberSet& fibers, const int* fiber, LaneScratch<W>& s, double& max_error,
                     const PointArrays* prediction, PointArrays* increment) const;
-    /// pred += M0^-1 t(tension) with the tension forces along D*.
-    void add_tension_increment(Scratch& s, const double* tension) const;
-    /// residual[k] = 1 - |D_k|^2 of X* + pred; returns the largest |residual|.
-    double length_residual(Scratch& s) const;
 
     /// Newton corrections stop when every |1 - |D_k|^2| is below this (length error 5e-9).
     static constexpr double tolerance = 1e-8;
@@ -128,8 +121,8 @@ class FiberSolver {
     bool m_massless = false;
     std::vector<double> m_pivots, m_l1, m_l2; ///< LDL^T factors of M0 (per ds)
     std::vector<double> m_q;                  ///< Q = E M0^-1 E^T / ds, [(N-1) x (N-1)]
-    std::vector<Scratch> m_scratch;
-    std::vector<BatchScratch> m_batch_scratch;
+    std::vector<LaneScratch<1>> m_scratch;
+    std::vector<LaneScratch<batch>> m_batch_scratch;
     double m_inextensibility_error = 0.0;
 };
 
