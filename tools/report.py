@@ -1669,10 +1669,56 @@ class Report:
                 if x is not None:
                     cases[case_label(p)] = x
         plugs = [label for label, x in sorted(cases.items()) if x]
+        v["gap.paper"] = self.paper_as_plugs(stepped + lean)
         v["gap.plugs"] = (
             "Of the %d prediction cases whose core shear rate is known (the column, or the final "
             "profile.csv), %d are plugs (core shear rate below %s): %s." % (
                 len(cases), len(plugs), g(PLUG_BELOW), "; ".join(plugs) or "none"))
+
+    def paper_as_plugs(self, gap_points):
+        """The paper's eta_r read as plugs: in a gap Ly a plug sheared in fluid layers of
+        thickness delta at each wall gives eta_r = Ly / (2 delta), so each of the paper's
+        values has its delta = Ly / (2 eta_r), to set beside this code's plugs' layers and
+        its wall force's range. A reading, not a result: it says which of the paper's points
+        a plug of this code's kind could give."""
+        base = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                            "examples", "studies", "full", "base.toml")
+        try:
+            import tomllib
+            with open(base, "rb") as f:
+                paper_gap = float(tomllib.load(f)["domain"]["size"][1])
+        except (ImportError, OSError, KeyError):
+            return ""
+        plugs = [p for p in gap_points if is_plug(p) and average(p, "eta_r")]
+        if not plugs or 0.15 not in self.power_law:
+            return ""
+        ours = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0]) for p in plugs]
+        try:
+            cutoff = param(plugs[0], "walls.cutoff")
+        except KeyError:
+            return ""
+        rows = []
+        for phi, (k, m) in sorted(self.power_law.items()):
+            layers = ["%s L at Gamma %s" % (g(paper_gap / (2 * k * gamma ** -m), 2), g(gamma))
+                      for gamma in (1.0, 10.0, 1000.0)]
+            rows.append("phi %s: %s" % (g(phi), ", ".join(layers)))
+        k, m = self.power_law[0.15]
+        top = paper_gap / (2 * k)
+        return (
+            "Read as plugs, the paper's values (its power laws, in its %s L gap) would need wall "
+            "layers of Ly / (2 eta_r) = %s. Its highest eta_r, %s at phi 0.15 and Gamma 1, is "
+            "the stress of a plug in layers of %s L: about the range of this code's wall force "
+            "(%s L, walls.cutoff), and %s thinner than the layers of this code's plugs (%s L, "
+            "the gaps above). That the paper's phi 0.15, Gamma 1 point was such a plug is a hypothesis "
+            "these numbers allow, not a result; the paper's other points would need layers "
+            "of %s L or more, so they are not plugs of this kind." % (
+                g(paper_gap), "; ".join(rows), g(k), g(top, 3), g(cutoff),
+                "-".join(dict.fromkeys("%.0f" % (100 * (1 - top / x))
+                                       for x in (min(ours), max(ours)))) + " %",
+                "-".join(dict.fromkeys(g(x, 2) for x in sorted(ours))),
+                g(min(paper_gap / (2 * kk * gg ** -mm)
+                      for phi, (kk, mm) in self.power_law.items()
+                      for gg in (1.0, 10.0, 1000.0) if not (phi == 0.15 and gg == 1.0)), 2)))
 
     def gap_verdict(self, points):
         """What the gaps of one case (one volume fraction, one sub-step count, sorted by the

@@ -304,12 +304,23 @@ class Studies(unittest.TestCase):
                     summary["parameters"]["domain"] = {"size": [2.0, ly, 2.0],
                                                        "cells": [32, int(16 * ly), 32]}
                     summary["parameters"]["coupling"] = {"substeps": 2}
+                    summary["parameters"]["walls"] = {"cutoff": 0.15}
                     summary["fibers"] = {"count": int(200 * ly)}
                     with open(os.path.join(path, "summary.json"), "w") as f:
                         json.dump(summary, f)
                 r = new_report(tmp)
                 r.gap()
                 self.assertIn("At phi 0.1 in 2 sub-steps, from a gap of 2.5 L to 5 L", r.values["gap.verdict"])
+                if core < 0.5:
+                    # The paper's values read as plugs in its 8 L gap: 26.47 at phi 0.15,
+                    # Gamma 1 needs layers of 8 / (2 x 26.47) = 0.151 L; the plugs here have
+                    # 2.5 / 14 = 5 / 28 = 0.179 L, so 0.151 is 15 % thinner.
+                    text = r.values["gap.paper"]
+                    self.assertIn("phi 0.15: 0.15 L at Gamma 1, 0.36 L at Gamma 10", text)
+                    self.assertIn("layers of 0.151 L", text)
+                    self.assertIn("(0.15 L, walls.cutoff), and 15 % thinner", text)
+                else:
+                    self.assertEqual(r.values["gap.paper"], "")
                 self.assertEqual(r.values["gap.points"], "5")
 
     def test_a_plug_that_the_wide_box_keeps_and_one_it_lets_flow(self):
