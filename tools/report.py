@@ -499,6 +499,19 @@ def is_plug(point):
     return None if entry is None else entry[0] < PLUG_BELOW
 
 
+def constraint_ratio(point):
+    """Maxwell's count for the contact network, per fiber: a sticking contact holds three
+    relative motions (normal and two tangential), a sliding one only the normal one, and a
+    contact is shared by two fibers, so z contacts per fiber with a share s sliding give
+    z (3 (1 - s) + s) / 2 constraints against the 5 degrees of freedom of a rigid rod
+    (translation, and rotation but about its axis): the network is over-constrained, and
+    can lock, where the ratio z (3 - 2 s) / 10 passes 1. None without both averages."""
+    z, s = average(point, "contacts_per_fiber"), average(point, "sliding_fraction")
+    if not z or not s:
+        return None
+    return z[0] * (3.0 - 2.0 * s[0]) / 10.0
+
+
 def case_label(point):
     """A prediction point's case in words: AR, phi, Gamma, and what differs from the studies'
     base (eps_r 0.05, B~ 0.07, load-dependent friction, 1 sub-step)."""
@@ -1670,6 +1683,7 @@ class Report:
                     cases[case_label(p)] = x
         plugs = [label for label, x in sorted(cases.items()) if x]
         v["gap.paper"] = self.paper_as_plugs(stepped + lean)
+        self.contact_count()
         v["gap.plugs"] = (
             "Of the %d prediction cases whose core shear rate is known (the column, or the final "
             "profile.csv), %d are plugs (core shear rate below %s): %s." % (
@@ -1719,6 +1733,52 @@ class Report:
                 g(min(paper_gap / (2 * kk * gg ** -mm)
                       for phi, (kk, mm) in self.power_law.items()
                       for gg in (1.0, 10.0, 1000.0) if not (phi == 0.15 and gg == 1.0)), 2)))
+
+    def contact_count(self):
+        """Every committed point whose core shear rate and contact averages are known, by its
+        constraint ratio (constraint_ratio): does Maxwell's count of the contact network tell
+        the plugs from the flows?"""
+        v = self.values
+        seen, rows, flows, plugs = set(), [], [], []
+        for root, dirs, files in sorted(os.walk(self.results)):
+            if "sweep.toml" not in files:
+                continue
+            for p in read_points(root):
+                ratio, plug = constraint_ratio(p), is_plug(p)
+                if ratio is None or plug is None:
+                    continue
+                # A point that two studies share (--reuse), or two that are one run (the
+                # constant-mu points at two Gamma): the same averages, counted once.
+                key = (g(average(p, "contacts_per_fiber")[0], 6),
+                       g(average(p, "sliding_fraction")[0], 6), core_text(p))
+                if key in seen:
+                    continue
+                seen.add(key)
+                label = "%s, %s" % (case_label(p), "x".join(
+                    g(x) for x in param(p, "domain.size")))
+                (plugs if plug else flows).append((ratio, label))
+                rows.append((ratio, [os.path.relpath(root, self.results), label,
+                                     with_error(average(p, "contacts_per_fiber")),
+                                     with_error(average(p, "sliding_fraction"), 2),
+                                     g(ratio, 3), core_text(p)]))
+        rows.sort(key=lambda r: r[0])
+        self.tables["contact_count"] = markdown_table(
+            ["study", "case, box / L", "contacts per fiber z", "sliding share s",
+             "z (3 - 2 s) / 10", "core shear rate"], [r for _, r in rows]) if rows else \
+            "(no point with both yet)"
+        if not flows or not plugs:
+            v["gap.count"] = ("Plugs and flows are not both among these points yet: nothing "
+                              "to separate.")
+            return
+        # The count's own threshold, 1, not one fitted to these points.
+        odd = ["%s (%s, a plug)" % (label, g(x, 3)) for x, label in plugs if x < 1.0] + \
+              ["%s (%s, flows)" % (label, g(x, 3)) for x, label in flows if x >= 1.0]
+        text = ("Of the %d plugs, %d have a ratio of 1 or more; of the %d flows, %d a ratio "
+                "below 1." % (len(plugs), sum(1 for x, _ in plugs if x >= 1.0), len(flows),
+                             sum(1 for x, _ in flows if x < 1.0)))
+        text += (" So the count tells them apart at its own threshold, without exception." if
+                 not odd else " The exceptions: %s." % "; ".join(odd))
+        v["gap.count"] = text
 
     def gap_verdict(self, points):
         """What the gaps of one case (one volume fraction, one sub-step count, sorted by the

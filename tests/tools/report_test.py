@@ -4,6 +4,7 @@ the repository's own committed results)."""
 import json
 import math
 import os
+import shutil
 import sys
 import tempfile
 import unittest
@@ -375,6 +376,37 @@ class Studies(unittest.TestCase):
                     os.rmdir(root)
             r.box()
             self.assertIn("No case has finished in both widths", r.values["box.verdict"])
+
+    def test_maxwell_count_of_the_contacts_beside_the_core_shear_rate(self):
+        # z (3 - 2 s) / 10: 5 contacts, 10 % sliding: 1.4 (a plug); 2 contacts, 90 % sliding:
+        # 0.24 (flows); 4 contacts, none sliding: 1.2, but flows: named as the exception. The
+        # same averages in a second study count once.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "prediction", "volume_fraction")
+            for i, (z, s, core) in enumerate(((5.0, 0.1, 0.01), (2.0, 0.9, 0.9),
+                                              (4.0, 0.0, 0.7))):
+                write_point(study, i, 10.0, 3.0, values={"contacts_per_fiber": z,
+                                                          "sliding_fraction": s,
+                                                          "core_shear_rate": core})
+                path = report.read_points(study)[i]["path"]
+                with open(os.path.join(path, "summary.json")) as f:
+                    summary = json.load(f)
+                summary["parameters"]["domain"] = {"size": [2.0, 2.5, 2.0]}
+                with open(os.path.join(path, "summary.json"), "w") as f:
+                    json.dump(summary, f)
+            open(os.path.join(study, "sweep.toml"), "w").close()  # what marks a study
+            self.assertAlmostEqual(report.constraint_ratio(report.read_points(study)[0]), 1.4,
+                                   places=12)
+            copy = os.path.join(tmp, "results", "prediction", "roughness")
+            shutil.copytree(study, copy)
+            r = new_report(tmp)
+            r.contact_count()
+            self.assertEqual(r.tables["contact_count"].count("| 1.4 |"), 1)
+            text = r.values["gap.count"]
+            self.assertIn("Of the 1 plugs, 1 have a ratio of 1 or more; of the 2 flows, 1 a "
+                          "ratio below 1.", text)
+            self.assertIn("The exceptions: AR 16, phi 0.1, Gamma 10, c 1, 2x2.5x2 (1.2, flows).",
+                          text)
 
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
