@@ -573,15 +573,18 @@ class Report:
     def study(self, name):
         return read_points(os.path.join(self.results, name))
 
-    def calibration(self):
-        points = self.study("calibration/phi010")
+    def calibration(self, name="calibration/phi010", key="calibration", primary=True):
+        """The calibration curve of study `name` at phi 0.10 and the load scale c that fits
+        the paper's power law to it; its values and tables under `key`. The primary curve's
+        c and curve are what the predictions use (curve_at, fitted_c)."""
+        points = self.study(name)
         k, m = self.power_law[0.1]
         cal = calibrate(points, k, m)
-        if cal is not None:
+        if cal is not None and primary:
             self.curve = (cal["xs"], [r[2][0] for r in cal["rows"]])
         v = self.values
-        v["calibration.points"] = str(len(points))
-        v["calibration.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        v[key + ".points"] = str(len(points))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
         v["paper.k010"], v["paper.m010"] = g(k), g(m)
         rows = []
         for p in sorted(points, key=lambda p: param(p, "contact.shear_rate")):
@@ -592,37 +595,42 @@ class Report:
                          with_error(average(p, "contacts_per_fiber")),
                          with_error(average(p, "N1")), with_error(average(p, "N2")),
                          g(average(p, "max_overlap")[0] if average(p, "max_overlap") else None),
-                         wall_check(p), g(p["core_hours"], 2)])
-        self.tables["calibration"] = markdown_table(
+                         core_text(p), wall_check(p), g(p["core_hours"], 2)])
+        self.tables[key] = markdown_table(
             ["Gamma / c", "strain (window)", "eta_r", "eta_contact", "mu_avg",
-             "contacts per fiber", "N1", "N2", "max overlap / d", "wall check", "core-h"],
+             "contacts per fiber", "N1", "N2", "max overlap / d", "core shear rate",
+             "wall check", "core-h"],
             rows) if rows else "(no finished point yet)"
         drifting = [p for p in points if (average(p, "eta_r") or (0, 0, False))[2]]
-        v["calibration.drifting"] = (
+        v[key + ".drifting"] = (
             "none" if not drifting else ", ".join(
                 g(param(p, "contact.shear_rate")) for p in drifting))
         if cal is None or cal["c"] is None:
-            for key in ("calibration.rms_percent", "calibration.thinning_here",
-                        "calibration.thinning_paper", "calibration.curve_range",
-                        "calibration.c_value"):
-                v[key] = "-"
-            v["calibration.c"] = "not yet determined"
-            v["calibration.verdict"] = (
+            for part in ("rms_percent", "thinning_here", "thinning_paper", "curve_range",
+                         "c_value"):
+                v[key + "." + part] = "-"
+            v[key + ".c"] = "not yet determined"
+            v[key + ".fit"] = "c is not yet determined."
+            v[key + ".verdict"] = (
                 "The curve does not yet span the paper's three decades Gamma = 1-1000 with a "
                 "decade to spare, so c is not yet free to move (%s finished points)."
                 % len(points))
-            self.tables["calibration_fit"] = "(not enough points)"
+            self.tables[key + "_fit"] = "(not enough points)"
+            v[key + ".figure"] = ""
             return
         c = cal["c"]
         xs = cal["xs"]
         ys = [r[2][0] for r in cal["rows"]]
-        self.fitted_c = c
+        if primary:
+            self.fitted_c = c
         mus = [(average(r[1], "mu_avg") or (0.0, 0, False))[0] for r in cal["rows"]]
         contact = [(average(r[1], "eta_contact") or (0.0, 0, False))[0] for r in cal["rows"]]
-        v["calibration.c"] = "%s (log10 c = %s +- %s)" % (g(c), g(math.log10(c)),
+        v[key + ".c"] = "%s (log10 c = %s +- %s)" % (g(c), g(math.log10(c)),
                                                           g(cal["log10_c_sd"], 2))
-        v["calibration.c_value"] = g(c)
-        v["calibration.rms_percent"] = g(100 * (math.exp(cal["rms_log"]) - 1), 2)
+        v[key + ".c_value"] = g(c)
+        v[key + ".fit"] = "c = %s, an rms misfit of %s %% in eta_r." % (
+            v[key + ".c"], g(100 * (math.exp(cal["rms_log"]) - 1), 2))
+        v[key + ".rms_percent"] = g(100 * (math.exp(cal["rms_log"]) - 1), 2)
         fit_rows = []
         ratios = []
         for gamma in PAPER_GAMMAS:
@@ -633,14 +641,14 @@ class Report:
             fit_rows.append([g(gamma), g(x), g(e), g(paper), "%+.0f %%" % (100 * (e / paper - 1)),
                              g(interpolate_loglin(xs, mus, x)),
                              g(interpolate_loglin(xs, contact, x))])
-        self.tables["calibration_fit"] = markdown_table(
+        self.tables[key + "_fit"] = markdown_table(
             ["Gamma", "Gamma / c", "eta_r here", "eta_r paper", "misfit", "mu_avg here",
              "eta_contact here"], fit_rows)
         thinning_here = fit_rows and (interpolate_loglog(xs, ys, 1.0 / c) /
                                       interpolate_loglog(xs, ys, 1000.0 / c))
-        v["calibration.thinning_here"] = g(thinning_here)
-        v["calibration.thinning_paper"] = g(1000.0 ** m)
-        v["calibration.curve_range"] = "%s to %s" % (g(min(ys)), g(max(ys)))
+        v[key + ".thinning_here"] = g(thinning_here)
+        v[key + ".thinning_paper"] = g(1000.0 ** m)
+        v[key + ".curve_range"] = "%s to %s" % (g(min(ys)), g(max(ys)))
         low, high = ratios[0], ratios[-1]
         if abs(low - 1) < 0.1 and abs(high - 1) < 0.1:
             verdict = "One c fits both ends of the paper's window within 10 %."
@@ -671,10 +679,13 @@ class Report:
         if cal["edge"]:
             verdict += (" The best c lies on the edge of the range that the finished points "
                         "allow: points further along the curve may move it.")
-        v["calibration.verdict"] = verdict
-        self.plot_calibration(cal, k, m)
+        v[key + ".verdict"] = verdict
+        figure = "%s.png" % name.replace("/", "_")
+        v[key + ".figure"] = "![eta_r against Gamma / c](figures/%s)" % figure
+        size = param_or(points[0], "domain.size", None)
+        self.plot_calibration(cal, k, m, figure, "in the %s L gap" % g(size[1]) if size else "")
 
-    def plot_calibration(self, cal, k, m):
+    def plot_calibration(self, cal, k, m, figure, where):
         c = cal["c"]
         data = "\n".join("%r %r %r" % (r[0], r[2][0], r[2][1]) for r in cal["rows"])
         script = (
@@ -682,16 +693,16 @@ class Report:
             "set logscale x\nset logscale y\nset grid\nset key top right\n"
             "set format x '10^{%%L}'\nset ytics (1, 1.5, 2, 3, 4, 5, 6, 8, 10)\n"
             "set xlabel 'Gamma / c'\nset ylabel 'eta_r'\n"
-            "set title 'Calibration at phi 0.10, AR 16: this code (c = 1) and the paper read at "
-            "Gamma / c, c = %s'\n"
+            "set title 'Calibration at phi 0.10, AR 16 %s: this code (c = 1) and the paper read "
+            "at Gamma / c, c = %s'\n"
             "$data << EOD\n%s\nEOD\n"
             "set xrange [%r:%r]\n"
             "plot $data using 1:2:3 with yerrorlines lw 2 title 'this code, eta_r', "
             "(x >= %r && x <= %r) ? %r * (x * %r) ** (-%r) : 1/0 lw 2 dt 2 "
             "title 'paper: %r Gamma^{-%r} at Gamma = c (Gamma / c)'\n"
-            % ("calibration_phi010.png", g(c), data, cal["xs"][0] / 2, cal["xs"][-1] * 2,
+            % (figure, where, g(c), data, cal["xs"][0] / 2, cal["xs"][-1] * 2,
                1.0 / c, 1000.0 / c, k, c, m, k, m))
-        self.plots.append(("calibration_phi010.png", script))
+        self.plots.append((figure, script))
 
     # -----------------------------------------------------------------------------------------
     # The studies
@@ -2176,6 +2187,7 @@ class Report:
 
     def build(self):
         self.calibration()
+        self.calibration("calibration/gap8", "calibration_gap8", primary=False)
         self.explicit()
         self.time_step()
         self.stiffness()

@@ -81,6 +81,26 @@ class Fit(unittest.TestCase):
             self.assertEqual(r.values["calibration.core_hours"], report.g(8 * 1900 / 3600.0, 2))
 
 
+class SecondCurve(unittest.TestCase):
+    def test_the_curve_in_the_papers_gap_is_fitted_but_does_not_set_the_predictions_c(self):
+        # The paper's power law shifted by c0 = 100 in calibration/gap8, nothing in
+        # calibration/phi010: its own c is 100, and the predictions' c stays unset.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "calibration", "gap8")
+            for i, x in enumerate(GAMMAS):
+                write_point(study, i, x, K * (100.0 * x) ** -M)
+            r = report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs", "reference"),
+                              os.path.join(tmp, "figures"))
+            r.calibration("calibration/gap8", "calibration_gap8", primary=False)
+            self.assertEqual(r.values["calibration_gap8.c_value"], "100")
+            self.assertTrue(r.values["calibration_gap8.fit"].startswith("c = 100 (log10 c = 2"))
+            self.assertIsNone(r.fitted_c)
+            self.assertIsNone(r.curve)
+            self.assertIn("calibration_gap8.png", [name for name, _ in r.plots])
+            self.assertEqual(r.values["calibration.points"] if "calibration.points" in r.values
+                             else None, None)
+
+
 def new_report(tmp):
     return report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs", "reference"),
                          os.path.join(tmp, "figures"), os.environ.get("FIBERSHEAR"))
