@@ -11,6 +11,17 @@ double CostEstimate::wall_seconds(int threads, const CostConstants& k) const {
            std::pow(static_cast<double>(threads < 1 ? 1 : threads), k.thread_exponent);
 }
 
+double cost_per_cell(double cells, const CostConstants& k) {
+    if (cells <= k.small_grid) {
+        return k.per_cell;
+    }
+    if (cells >= k.large_grid) {
+        return k.per_cell_large;
+    }
+    const double t = std::log(cells / k.small_grid) / std::log(k.large_grid / k.small_grid);
+    return k.per_cell + t * (k.per_cell_large - k.per_cell);
+}
+
 CostEstimate estimate_cost(const Parameters& p, const CostConstants& k) {
     const auto& c = p.domain.cells;
     const double cells = static_cast<double>(c[0]) * c[1] * c[2];
@@ -22,7 +33,7 @@ CostEstimate estimate_cost(const Parameters& p, const CostConstants& k) {
         p.coupling.scheme == CouplingScheme::implicit ? k.per_point_implicit : k.per_point_explicit;
     CostEstimate e;
     const double substeps = p.coupling.substeps;
-    e.seconds_per_step = k.per_cell * cells + per_point * points +
+    e.seconds_per_step = cost_per_cell(cells, k) * cells + per_point * points +
                          (substeps - 1.0) * k.per_point_substep * points +
                          substeps * k.per_segment_per_phi * phi * segments;
     e.seconds_per_strain = e.seconds_per_step / p.time.dt;

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <string>
 #include <tuple>
 #include <utility>
@@ -62,6 +64,14 @@ TEST(CostModel, ScalesWithStepsCellsAndFibers) {
     p = base;
     p.coupling.scheme = CouplingScheme::explicit_;
     EXPECT_GT(estimate_cost(p).seconds_per_step, e.seconds_per_step);
+    // The cost per cell: the reduced grid's up to its 40960 cells, the paper's from its
+    // 819200 on, log-linear between (the geometric mean of the two grids gets the mean).
+    EXPECT_EQ(cost_per_cell(1000.0), k.per_cell);
+    EXPECT_EQ(cost_per_cell(40960.0), k.per_cell);
+    EXPECT_EQ(cost_per_cell(819200.0), k.per_cell_large);
+    EXPECT_EQ(cost_per_cell(1e8), k.per_cell_large);
+    EXPECT_NEAR(cost_per_cell(std::sqrt(40960.0 * 819200.0)), 0.5 * (k.per_cell + k.per_cell_large),
+                1e-20);
     // Twice the threads: 2^0.58 = 1.50 times faster (the paper's size, 85.0 / 56.7 ms).
     EXPECT_NEAR(e.wall_seconds(1) / e.wall_seconds(2), 1.4948, 1e-3);
 }
@@ -103,9 +113,13 @@ TEST(CostModel, WithinThirtyPercentOfTheMeasuredCosts) {
     }
     // the paper's size, phi 0.15, lattice start: bench_step's whole step on one thread,
     // 85.0 ms implicit and 92.9 ms explicit (docs/performance.md, "The paper's size, native
-    // build").
+    // build"), and the flow alone, bench_fluid's 30.1 ms (docs/performance.md, "The flow step
+    // against its FFT floor").
     Parameters paper = default_case_in("[5.0,8.0,5.0]", "[80,128,80]", 0.15, 1.0);
     EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.0850, 1.0, 0.30);
+    Parameters flow = paper;
+    flow.fibers.volume_fraction = 0.0;
+    EXPECT_NEAR(estimate_cost(flow).seconds_per_step / 0.0301, 1.0, 0.30);
     paper.coupling.scheme = CouplingScheme::explicit_;
     EXPECT_NEAR(estimate_cost(paper).seconds_per_step / 0.0929, 1.0, 0.30);
 }
