@@ -1878,37 +1878,33 @@ class Report:
                 continue
             phi = g(param(p, "fibers.volume_fraction"))
             e_w, e_n = average(p, "eta_r"), average(o, "eta_r")
+            # The core shear rates and eta_r, wide and narrow, as every verdict gives them.
+            seen = {"phi": phi, "core_w": with_error(core_shear(p)[0], 2),
+                    "core_n": with_error(core_shear(o)[0], 2), "eta_w": with_error(e_w),
+                    "eta_n": with_error(e_n)}
             if is_plug(o) and not is_plug(p):
-                verdicts.append("At phi %s the narrow box's plug flows in the wide one (core "
-                                "shear rate %s against %s): the plug was held through the "
-                                "periodic images of the 2 L box, and the wide box's eta_r, %s "
-                                "against %s, is the suspension's." % (
-                                    phi, with_error(core_shear(p)[0], 2),
-                                    with_error(core_shear(o)[0], 2), with_error(e_w),
-                                    with_error(e_n)))
+                text = ("At phi %(phi)s the narrow box's plug flows in the wide one (core shear "
+                        "rate %(core_w)s against %(core_n)s): the plug was held through the "
+                        "periodic images of the 2 L box, and the wide box's eta_r, %(eta_w)s "
+                        "against %(eta_n)s, is the suspension's.")
             elif is_plug(o) and is_plug(p):
-                apart = abs(e_w[0] - e_n[0]) / math.hypot(e_w[1], e_n[1]) \
-                    if math.hypot(e_w[1], e_n[1]) > 0 else float("inf")
-                verdicts.append("At phi %s the middle of the gap is a plug in both widths "
-                                "(core shear rate %s wide, %s narrow), and eta_r is %s wide "
-                                "against %s narrow (%s standard errors apart, %s): the plug "
-                                "belongs to the gap and the walls, not to the box's width." % (
-                                    phi, with_error(core_shear(p)[0], 2),
-                                    with_error(core_shear(o)[0], 2), with_error(e_w),
-                                    with_error(e_n), g(apart, 2),
-                                    "%+.0f %%" % (100 * (e_w[0] / e_n[0] - 1))))
+                err = math.hypot(e_w[1], e_n[1])
+                seen["apart"] = g(abs(e_w[0] - e_n[0]) / err if err > 0 else float("inf"), 2)
+                seen["change"] = "%+.0f %%" % (100 * (e_w[0] / e_n[0] - 1))
+                text = ("At phi %(phi)s the middle of the gap is a plug in both widths (core "
+                        "shear rate %(core_w)s wide, %(core_n)s narrow), and eta_r is %(eta_w)s "
+                        "wide against %(eta_n)s narrow (%(apart)s standard errors apart, "
+                        "%(change)s): the plug belongs to the gap and the walls, not to the "
+                        "box's width.")
             elif not is_plug(o) and not is_plug(p):
-                verdicts.append("At phi %s the middle of the gap shears in both widths (core "
-                                "shear rate %s wide, %s narrow); eta_r %s wide against %s "
-                                "narrow." % (phi, with_error(core_shear(p)[0], 2),
-                                             with_error(core_shear(o)[0], 2), with_error(e_w),
-                                             with_error(e_n)))
+                text = ("At phi %(phi)s the middle of the gap shears in both widths (core shear "
+                        "rate %(core_w)s wide, %(core_n)s narrow); eta_r %(eta_w)s wide against "
+                        "%(eta_n)s narrow.")
             else:
-                verdicts.append("At phi %s the wide box is a plug where the narrow one shears "
-                                "(core shear rate %s wide, %s narrow): eta_r %s against %s." % (
-                                    phi, with_error(core_shear(p)[0], 2),
-                                    with_error(core_shear(o)[0], 2), with_error(e_w),
-                                    with_error(e_n)))
+                text = ("At phi %(phi)s the wide box is a plug where the narrow one shears "
+                        "(core shear rate %(core_w)s wide, %(core_n)s narrow): eta_r %(eta_w)s "
+                        "against %(eta_n)s.")
+            verdicts.append(text % seen)
         self.tables["box"] = markdown_table(
             ["phi", "box / L", "fibers", "sub-steps", "eta_r", "eta_contact", "core shear rate",
              "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
