@@ -294,6 +294,12 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         m_thread_verlet[t].clear();
     }
     const int blocks = (count + pair_block - 1) / pair_block;
+    // Shared over ranks: this rank's contiguous run of the blocks (share_pairs).
+    const bool shared = m_pair_ranks != nullptr && m_pair_ranks->size() > 1;
+    const int ranks = shared ? m_pair_ranks->size() : 1;
+    const int me = shared ? m_pair_ranks->rank() : 0;
+    const int block_begin = static_cast<int>(static_cast<long>(blocks) * me / ranks);
+    const int block_end = static_cast<int>(static_cast<long>(blocks) * (me + 1) / ranks);
     if (m_inner_segment.size() != fibers.total_points() || m_inner_points_per_fiber != np) {
         m_inner_points_per_fiber = np;
         m_inner_segment.assign(fibers.total_points(), 0);
@@ -316,7 +322,7 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         alignas(64) int listed[pair_block];
         alignas(64) int close[pair_block];
 #pragma omp for schedule(static)
-        for (int q = 0; q < blocks; ++q) {
+        for (int q = block_begin; q < block_end; ++q) {
             const int begin = q * pair_block;
             const int size = std::min(pair_block, count - begin);
             const int* pa = block_a;
@@ -372,8 +378,105 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         m_candidates.insert(m_candidates.end(), m_thread_candidates[t].begin(),
                             m_thread_candidates[t].end());
     }
+    if (shared) {
+        // Every rank's candidates in rank order: the blocks' order, the serial one.
+        gather_shared_pairs(build_list);
+    }
     if (build_list) {
         sort_verlet_list(fibers);
+    }
+}
+
+namespace {
+
+/// Doubles per candidate and per list entry as gather_shared_pairs packs them (the ints and
+/// the flag are exact in doubles).
+constexpr int candidate_doubles = 16;
+constexpr int entry_doubles = 4;
+
+} // namespace
+
+void Interactions::gather_shared_pairs(bool list) {
+    const PairRanks& ranks = *m_pair_ranks;
+    const int size = ranks.size();
+    const auto usize = static_cast<std::size_t>(size);
+    std::size_t entries = 0;
+    for (const NeighbourList& part : m_thread_verlet) {
+        entries += part.size();
+    }
+    // Every rank's two counts first, so that the gathers below know them.
+    m_share_counts.assign(usize, 2);
+    const double mine[2] = {static_cast<double>(m_candidates.size()),
+                            list ? static_cast<double>(entries) : 0.0};
+    ranks.all_gather(mine, m_share_counts, m_share_sizes);
+
+    m_share_send.clear();
+    for (const Candidate& c : m_candidates) {
+        const double packed[candidate_doubles] = {static_cast<double>(c.fiber_a),
+                                                  static_cast<double>(c.fiber_b),
+                                                  static_cast<double>(c.segment_a),
+                                                  static_cast<double>(c.segment_b),
+                                                  c.s,
+                                                  c.t,
+                                                  c.distance,
+                                                  c.sin_angle,
+                                                  c.overlap,
+                                                  c.parallel ? 1.0 : 0.0,
+                                                  c.separation.x,
+                                                  c.separation.y,
+                                                  c.separation.z,
+                                                  c.shift.x,
+                                                  c.shift.y,
+                                                  c.shift.z};
+        m_share_send.insert(m_share_send.end(), packed, packed + candidate_doubles);
+    }
+    for (std::size_t r = 0; r < usize; ++r) {
+        m_share_counts[r] = candidate_doubles * static_cast<int>(m_share_sizes[2 * r]);
+    }
+    ranks.all_gather(m_share_send, m_share_counts, m_share_all);
+    const std::size_t total = m_share_all.size() / candidate_doubles;
+    m_candidates.resize(total);
+    for (std::size_t k = 0; k < total; ++k) {
+        const double* v = m_share_all.data() + k * candidate_doubles;
+        Candidate& c = m_candidates[k];
+        c.fiber_a = static_cast<int>(v[0]);
+        c.fiber_b = static_cast<int>(v[1]);
+        c.segment_a = static_cast<int>(v[2]);
+        c.segment_b = static_cast<int>(v[3]);
+        c.s = v[4];
+        c.t = v[5];
+        c.distance = v[6];
+        c.sin_angle = v[7];
+        c.overlap = v[8];
+        c.parallel = v[9] != 0.0;
+        c.separation = Vec3{v[10], v[11], v[12]};
+        c.shift = Vec3{v[13], v[14], v[15]};
+    }
+    if (!list) {
+        return;
+    }
+    // The new list's entries of every rank, into the first thread's part (sort_verlet_list
+    // sorts them by their unique key, so their order does not matter).
+    m_share_send.clear();
+    for (const NeighbourList& part : m_thread_verlet) {
+        for (std::size_t k = 0; k < part.size(); ++k) {
+            const double packed[entry_doubles] = {static_cast<double>(part.point_a[k]),
+                                                  static_cast<double>(part.point_b[k]),
+                                                  part.shift_x[k], part.shift_z[k]};
+            m_share_send.insert(m_share_send.end(), packed, packed + entry_doubles);
+        }
+    }
+    for (std::size_t r = 0; r < usize; ++r) {
+        m_share_counts[r] = entry_doubles * static_cast<int>(m_share_sizes[2 * r + 1]);
+    }
+    ranks.all_gather(m_share_send, m_share_counts, m_share_all);
+    for (NeighbourList& part : m_thread_verlet) {
+        part.clear();
+    }
+    NeighbourList& first = m_thread_verlet.front();
+    for (std::size_t k = 0; k < m_share_all.size(); k += entry_doubles) {
+        first.push(static_cast<int>(m_share_all[k]), static_cast<int>(m_share_all[k + 1]),
+                   m_share_all[k + 2], m_share_all[k + 3]);
     }
 }
 

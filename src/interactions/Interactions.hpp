@@ -19,6 +19,7 @@
 #include "interactions/PairForce.hpp"
 
 #include <array>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -51,6 +52,27 @@ struct ContactRecord {
     Vec3 spring;             ///< tangential displacement xi (L); F_t on a = -k_t xi
 };
 
+/// The ranks of a run that every hold every fiber (docs/scaling.md, "Fibers across ranks"), as
+/// the interactions need them to share the distances of the listed pairs: each rank evaluates
+/// its run of the pair list and every rank gets every rank's results. No MPI here: the
+/// simulation implements it over its RunRanks. Every function but rank and size is
+/// collective: every rank calls it, in the same order.
+class PairRanks {
+  public:
+    PairRanks() = default;
+    virtual ~PairRanks() = default;
+    PairRanks(const PairRanks&) = delete;
+    PairRanks& operator=(const PairRanks&) = delete;
+
+    virtual int rank() const = 0;
+    virtual int size() const = 0;
+    /// Every rank's `values`, one after the other in rank order, into `all` on every rank:
+    /// counts[r] is rank r's count, known to every rank (values.size() == counts[rank()]).
+    /// `all` is resized to their sum; no allocation once it has grown.
+    virtual void all_gather(std::span<const double> values, std::span<const int> counts,
+                            std::vector<double>& all) const = 0;
+};
+
 /// The interactions of one run. Allocates in the constructor and while the number of pairs
 /// grows; no allocation in steady state.
 class Interactions {
@@ -73,6 +95,15 @@ class Interactions {
     /// coupling sets its local fluid mass (docs/fibers.md), since its massless fibers move
     /// only as the fluid lets them.
     void set_point_mass(std::vector<double> mass) { m_point_mass = std::move(mass); }
+    /// Shares the distance evaluation of the listed pairs over `ranks` (nullptr: none), whose
+    /// every rank holds every fiber in the same state: rank r of P evaluates the r-th of P
+    /// contiguous runs of blocks of the pair list (the cell list's at a rebuild, the Verlet
+    /// list's between), and the pairs within range and, at a rebuild, the new list's entries
+    /// are all-gathered in rank order. The candidates then come in the serial order (the
+    /// blocks' order), the list is sorted by its unique key, and every later stage runs on
+    /// every rank as in a serial run: the forces, springs and diagnostics are the serial ones
+    /// bit for bit. Collective from then on: every rank calls compute() in the same order.
+    void share_pairs(const PairRanks* ranks) { m_pair_ranks = ranks; }
 
     /// The interacting pairs of the last compute(), sorted by (fiber_a, fiber_b, location).
     const std::vector<PairForce>& pairs() const { return m_pairs; }
@@ -136,6 +167,9 @@ class Interactions {
     };
 
     bool update_neighbours(const FiberSet& fibers);
+    /// Every rank's candidates (and with `list` its new Verlet list entries) from its run of
+    /// blocks, in rank order, on every rank (share_pairs).
+    void gather_shared_pairs(bool list);
     void sort_verlet_list(const FiberSet& fibers);
     void evaluate_candidates(const FiberSet& fibers, bool rebuilt);
     bool evaluate_pair(const FiberSet& fibers, int point_a, int point_b, const Vec3& shift,
@@ -186,6 +220,11 @@ class Interactions {
     std::vector<ContactRecord> m_history;
     int m_fiber_count = 0;
     double m_min_wall_distance = 0.0;
+
+    const PairRanks* m_pair_ranks = nullptr;
+    std::vector<double> m_share_send, m_share_all; ///< packed candidates or list entries
+    std::vector<int> m_share_counts;               ///< per rank, in doubles
+    std::vector<double> m_share_sizes;             ///< every rank's two counts
 };
 
 } // namespace fibershear

@@ -125,8 +125,9 @@ bool first_non_finite_over_ranks(const RunRanks& ranks, int z_begin, const Field
     return false;
 }
 
-/// The run's ranks and its flow's z-slabs as the coupling sees them (FiberSlabs).
-class RankSlabs final : public FiberSlabs {
+/// The run's ranks and its flow's z-slabs as the coupling sees them (FiberSlabs), and its
+/// ranks as the interactions share their pairs over them (PairRanks).
+class RankSlabs final : public FiberSlabs, public PairRanks {
   public:
     /// Collective: gathers every rank's slab.
     RankSlabs(const RunRanks& ranks, const FlowPartition& partition)
@@ -206,8 +207,10 @@ Model::Model(const Parameters& params, const RunRanks& ranks)
         m_suspension = std::make_unique<Suspension>(params, m_grid);
         if (m_suspension->count() > 0) {
             if (ranks.size() > 1) {
-                m_fiber_slabs = std::make_unique<RankSlabs>(ranks, *m_partition);
-                m_suspension->immersed().share_over(m_fiber_slabs.get());
+                auto slabs = std::make_unique<RankSlabs>(ranks, *m_partition);
+                m_suspension->immersed().share_over(slabs.get());
+                m_suspension->interactions().share_pairs(slabs.get());
+                m_fiber_slabs = std::move(slabs);
             }
             m_suspension->initialize(m_flow.velocity());
         } else {
