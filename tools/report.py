@@ -1566,6 +1566,15 @@ class Report:
         # once two of them have finished (at dt 1e-4 alone the 5 L gap stops), else the
         # plain ones.
         verdicts = []
+        # phi 0.10: until its reduced gap has run in 2 sub-steps too, the reduced gap's point
+        # of mechanism/core (the same case in 1 sub-step).
+        if len(lean) == 1 and gap(lean[0]) > 2.5:
+            reduced010 = [p for p in self.study("mechanism/core")
+                          if abs(gap(p) - 2.5) < 1e-9 and all(
+                              param_or(p, k) == param_or(lean[0], k)
+                              for k in ("fibers.volume_fraction", "contact.shear_rate",
+                                        "contact.load_scale", "fibers.aspect_ratio"))]
+            lean = reduced010[:1] + lean
         for phi_points in ((stepped if len(stepped) >= 2 else plain), lean):
             if len(phi_points) >= 2:
                 verdicts.append(self.gap_verdict(phi_points))
@@ -1800,10 +1809,11 @@ class Report:
         la, lb = param(a, "domain.size")[1], param(b, "domain.size")[1]
         plugs = [is_plug(p) for p in points]
         ratio = eb[0] / ea[0]
-        m = param(a, "coupling.substeps")
-        text = ("At phi %s in %d sub-step%s, from a gap of %s L to %s L (x %s) eta_r goes from "
-                "%s to %s (x %s)." % (g(param(a, "fibers.volume_fraction")), m,
-                                      "" if m == 1 else "s", g(la), g(lb), g(lb / la),
+        steps = sorted({param(p, "coupling.substeps") for p in points})
+        text = ("At phi %s in %s sub-step%s, from a gap of %s L to %s L (x %s) eta_r goes from "
+                "%s to %s (x %s)." % (g(param(a, "fibers.volume_fraction")),
+                                      " and ".join(str(x) for x in steps),
+                                      "" if steps == [1] else "s", g(la), g(lb), g(lb / la),
                                       with_error(ea), with_error(eb), g(ratio)))
         if all(x is True for x in plugs):
             layers = [param(p, "domain.size")[1] / (2 * average(p, "eta_r")[0]) for p in points]
@@ -1832,6 +1842,20 @@ class Report:
                 "%s L: %s" % (g(param(p, "domain.size")[1]),
                               "plug" if x else ("flows" if x is False else "unknown"))
                 for p, x in zip(points, plugs))
+        flowing = [p for p, x in zip(points, plugs) if x is False]
+        if flowing and not all(x is False for x in plugs):
+            p = flowing[-1]
+            phi = round(param(p, "fibers.volume_fraction"), 4)
+            text += (" Where the middle of the gap shears (%s L), eta_r = %s is a viscosity of "
+                     "the suspension" % (g(param(p, "domain.size")[1]),
+                                         with_error(average(p, "eta_r"))))
+            if phi in self.power_law and param(p, "contact.load_scale") != 1.0:
+                k, m = self.power_law[phi]
+                gamma = param(p, "contact.shear_rate")
+                paper = k * gamma ** -m
+                text += ("; the paper's power law gives %s at phi %s, Gamma %s (%+.0f %%)" % (
+                    g(paper), g(phi), g(gamma), 100 * (average(p, "eta_r")[0] / paper - 1)))
+            text += "."
         return text
 
     def box(self):

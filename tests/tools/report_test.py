@@ -344,6 +344,33 @@ class Studies(unittest.TestCase):
                     self.assertEqual(r.values["gap.paper"], "")
                 self.assertEqual(r.values["gap.points"], "5")
 
+    def test_the_papers_gap_frees_the_reduced_gaps_plug(self):
+        # phi 0.10, Gamma 10, c 2380: a plug in the reduced gap (mechanism/core, 1 sub-step)
+        # and a flow in the 8 L gap (mechanism/gap_phi010, 2 sub-steps), where eta_r 3.7 is
+        # the suspension's, 17 % below the paper's 7.58 x 10^-0.232 = 4.44.
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, ly, eta, core, m in (("core", 2.5, 4.25, 0.45, 1),
+                                           ("gap_phi010", 8.0, 3.7, 0.88, 2)):
+                study = os.path.join(tmp, "results", "mechanism", name)
+                write_point(study, 0, 10.0, eta, load_scale=2380.0,
+                            values={"core_shear_rate": core})
+                path = report.read_points(study)[0]["path"]
+                with open(os.path.join(path, "summary.json")) as f:
+                    summary = json.load(f)
+                summary["parameters"]["domain"] = {"size": [2.0, ly, 2.0],
+                                                   "cells": [32, int(16 * ly), 32]}
+                summary["parameters"]["coupling"] = {"substeps": m}
+                summary["fibers"] = {"count": int(130 * ly)}
+                with open(os.path.join(path, "summary.json"), "w") as f:
+                    json.dump(summary, f)
+            r = new_report(tmp)
+            r.gap()
+            text = r.values["gap.verdict"]
+            self.assertIn("At phi 0.1 in 1 and 2 sub-steps, from a gap of 2.5 L to 8 L", text)
+            self.assertIn("The plug is in some gaps only (2.5 L: plug, 8 L: flows).", text)
+            self.assertIn("eta_r = 3.7 +- 0.01 is a viscosity of the suspension; the paper's "
+                          "power law gives 4.44 at phi 0.1, Gamma 10 (-17 %).", text)
+
     def test_a_plug_that_the_wide_box_keeps_and_one_it_lets_flow(self):
         # phi 0.15: a plug in 2 and in 4 L of width with eta_r 0.06 apart (errors 0.01 each:
         # 4.2 standard errors, +1 %): the gap's plug. phi 0.10: the narrow box's plug (core
