@@ -457,6 +457,8 @@ def contact_share(point):
 # core_shear_rate below which the middle half of the gap counts as a plug: it moves as one body
 # and the walls shear only the layers beside them, so eta_r is the stress of those layers.
 PLUG_BELOW = 0.5
+# and below which it shears only in part (a verdict's wording; the tables mark plugs only)
+PARTLY_BELOW = 0.75
 
 
 def profile_slope(path):
@@ -1866,8 +1868,8 @@ class Report:
         v = self.values
         wide = sorted(self.study("mechanism/box"),
                       key=lambda p: param(p, "fibers.volume_fraction"))
-        v["box.points"] = str(len(wide))
-        v["box.core_hours"] = g(sum(p["core_hours"] for p in wide), 2)
+        v["width.points"] = str(len(wide))
+        v["width.core_hours"] = g(sum(p["core_hours"] for p in wide), 2)
         # The narrow box's point of each case: the same case run with the core shear rate
         # column (mechanism/gap_substeps' 2.5 L gap, mechanism/core), sub-stepped where it can.
         narrow_pool = self.study("mechanism/gap_substeps") + self.study("mechanism/core")
@@ -1906,7 +1908,13 @@ class Report:
             seen = {"phi": phi, "core_w": with_error(core_shear(p)[0], 2),
                     "core_n": with_error(core_shear(o)[0], 2), "eta_w": with_error(e_w),
                     "eta_n": with_error(e_n)}
-            if is_plug(o) and not is_plug(p):
+            if is_plug(o) and not is_plug(p) and core_shear(p)[0][0] < PARTLY_BELOW:
+                text = ("At phi %(phi)s the middle of the gap shears a little faster in the "
+                        "wide box than in the narrow one (core shear rate %(core_w)s against "
+                        "%(core_n)s), in both far below Couette flow's 1: widening the box does "
+                        "not free the middle of the gap. eta_r %(eta_w)s wide against %(eta_n)s "
+                        "narrow.")
+            elif is_plug(o) and not is_plug(p):
                 text = ("At phi %(phi)s the narrow box's plug flows in the wide one (core shear "
                         "rate %(core_w)s against %(core_n)s): the plug was held through the "
                         "periodic images of the 2 L box, and the wide box's eta_r, %(eta_w)s "
@@ -1929,11 +1937,11 @@ class Report:
                         "(core shear rate %(core_w)s wide, %(core_n)s narrow): eta_r %(eta_w)s "
                         "against %(eta_n)s.")
             verdicts.append(text % seen)
-        self.tables["box"] = markdown_table(
+        self.tables["box_width"] = markdown_table(
             ["phi", "box / L", "fibers", "sub-steps", "eta_r", "eta_contact", "core shear rate",
              "mu_avg", "contacts per fiber", "core-h"], rows) if rows else \
             "(no finished point yet)"
-        v["box.verdict"] = " ".join(verdicts) if verdicts else (
+        v["width.verdict"] = " ".join(verdicts) if verdicts else (
             "No case has finished in both widths yet: nothing to compare.")
 
     # -----------------------------------------------------------------------------------------

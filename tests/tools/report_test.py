@@ -403,15 +403,27 @@ class Studies(unittest.TestCase):
             shape(wide, 1, [4.0, 2.5, 4.0], 2, 1956)
             r = new_report(tmp)
             r.box()
-            self.assertEqual(r.values["box.points"], "2")
-            table = r.tables["box"]
+            self.assertEqual(r.values["width.points"], "2")
+            table = r.tables["box_width"]
             self.assertIn("| 0.15 | 2 x 2.5 x 2 | 489 | 2 | 7.94 +- 0.01 |", table)
             self.assertIn("| 0.15 | 4 x 2.5 x 4 | 1956 | 2 | 8 +- 0.01 |", table)
             self.assertIn("| 0.1 | 2 x 2.5 x 2 | 326 | 1 | 4.25 +- 0.01 |", table)
-            verdict = r.values["box.verdict"]
+            verdict = r.values["width.verdict"]
             self.assertIn("At phi 0.1 the narrow box's plug flows in the wide one", verdict)
             self.assertIn("At phi 0.15 the middle of the gap is a plug in both widths", verdict)
             self.assertIn("(4.2 standard errors apart, +1 %)", verdict)
+            # A wide box whose middle shears at 0.6 only: above the plug's 0.5, but not free.
+            path = report.read_points(wide)[0]["path"]
+            with open(os.path.join(path, "summary.json")) as f:
+                summary = json.load(f)
+            summary["averages"]["core_shear_rate"]["mean"] = 0.6
+            with open(os.path.join(path, "summary.json"), "w") as f:
+                json.dump(summary, f)
+            r = new_report(tmp)
+            r.box()
+            self.assertIn("At phi 0.1 the middle of the gap shears a little faster in the wide "
+                          "box than in the narrow one (core shear rate 0.6 +- 0.01 against "
+                          "0.45 +- 0.01)", r.values["width.verdict"])
             # Without the narrow runs there is nothing to compare.
             r = report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs",
                                                                          "reference"),
@@ -422,7 +434,7 @@ class Studies(unittest.TestCase):
                         os.remove(os.path.join(root, f))
                     os.rmdir(root)
             r.box()
-            self.assertIn("No case has finished in both widths", r.values["box.verdict"])
+            self.assertIn("No case has finished in both widths", r.values["width.verdict"])
 
     def test_maxwell_count_of_the_contacts_beside_the_core_shear_rate(self):
         # z (3 - 2 s) / 10: 5 contacts, 10 % sliding: 1.4 (a plug); 2 contacts, 90 % sliding:
