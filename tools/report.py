@@ -900,13 +900,17 @@ class Report:
         v = self.values
         compared = ["eta_r", "eta_contact", "N1", "N2", "contacts_per_fiber", "mu_avg"]
         verdicts, counted, hours = [], 0, 0.0
-        for name, phi in (("timestep/substeps_warm", "0.10"),
-                          ("timestep/substeps_warm_phi015", "0.15")):
+        for name, phi, key in (("timestep/substeps_warm", "0.10", "substeps"),
+                               ("timestep/substeps_warm_phi015", "0.15", "substeps_phi015"),
+                               ("timestep/substeps_gap8", "0.10 in the 8 L gap",
+                                "substeps_gap8")):
             points = sorted(self.study(name), key=lambda p: param(p, "time.dt"))
             counted += len(points)
             hours += sum(p["core_hours"] for p in points)
-            refs = [p for p in points if param(p, "coupling.substeps") == 1
-                    and abs(param(p, "time.dt") - 1e-4) < 1e-12]
+            # The reference: dt 1e-4 in the fewest sub-steps the study runs it (1, or 2 in
+            # the 8 L gap, where the studies run it so).
+            refs = sorted((p for p in points if abs(param(p, "time.dt") - 1e-4) < 1e-12),
+                          key=lambda p: param(p, "coupling.substeps"))
             ref = refs[0] if refs else None
             # The yardstick: how far dt = 5e-5 lies from dt = 1e-4 from the same warm start
             # (this study's point, or at phi 0.10 the dt study's), quantity by quantity.
@@ -966,9 +970,11 @@ class Report:
                                      "and the distance of dt = 5e-5 from 1e-4 in %s, from" % (
                                          g(beyond[0], 2), beyond[1]))
                     verdicts.append(
-                        "At phi %s, dt = %s in %d sub-step(s) %s dt = 1e-4 (largest distance %s "
-                        "standard errors, in %s; eta_r %s %%, contact part %s %%)." % (
+                        "At phi %s, dt = %s in %d sub-step(s) %s dt = 1e-4%s (largest distance "
+                        "%s standard errors, in %s; eta_r %s %%, contact part %s %%)." % (
                             phi, g(param(p, "time.dt")), m, agreement,
+                            "" if param(ref, "coupling.substeps") == 1 else
+                            " in %d sub-steps" % param(ref, "coupling.substeps"),
                             g(worst[0], 2), worst[1],
                             "%+.1f" % (100 * (e[0] / e_ref[0] - 1)) if e and e_ref else "-",
                             "%+.1f" % (100 * (c[0] / c_ref[0] - 1)) if c and c_ref else "-"))
@@ -979,7 +985,6 @@ class Report:
                 verdicts.append("At phi %s, dt = %s in %d sub-steps stopped on an instability "
                                 "at strain %s." % (phi, g(param(p, "time.dt")),
                                                    param(p, "coupling.substeps"), g(strain)))
-            key = "substeps" if phi == "0.10" else "substeps_phi015"
             self.tables[key] = markdown_table(
                 ["dt", "sub-steps", "eta_r", "eta_contact", "N1", "N2", "contacts per fiber",
                  "mu_avg", "max overlap / d", "no-slip residual rms",

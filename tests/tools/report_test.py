@@ -467,6 +467,27 @@ class Studies(unittest.TestCase):
             self.assertIn("The exceptions: AR 16, phi 0.1, Gamma 10, c 1, 2x2.5x2 (1.2, flows).",
                           text)
 
+    def test_sub_steps_in_the_papers_gap_against_two_sub_steps(self):
+        # (1e-4, 2) is the reference of timestep/substeps_gap8; (2e-4, 4) within one error.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "timestep", "substeps_gap8")
+            for i, (dt, m, eta) in enumerate(((1e-4, 2, 3.70), (2e-4, 4, 3.71))):
+                write_point(study, i, 10.0, eta, dt=dt)
+                path = report.read_points(study)[i]["path"]
+                with open(os.path.join(path, "summary.json")) as f:
+                    summary = json.load(f)
+                summary["parameters"]["coupling"] = {"substeps": m}
+                summary["parameters"]["time"]["strain"] = 10.0
+                with open(os.path.join(path, "summary.json"), "w") as f:
+                    json.dump(summary, f)
+            r = new_report(tmp)
+            r.substeps()
+            self.assertIn("| 0.0001 | 2 |", r.tables["substeps_gap8"])
+            self.assertIn("| reference |", r.tables["substeps_gap8"])
+            self.assertIn("At phi 0.10 in the 8 L gap, dt = 0.0002 in 4 sub-step(s) agrees within "
+                          "two standard errors with dt = 1e-4 in 2 sub-steps",
+                          r.values["substeps.verdict"])
+
     def test_constant_friction_is_one_run(self):
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "prediction", "friction")
