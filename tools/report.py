@@ -501,6 +501,16 @@ def is_plug(point):
     return None if entry is None else entry[0] < PLUG_BELOW
 
 
+def flow_word(point):
+    """How the middle of the gap moves, in words: "plug" (core shear rate below PLUG_BELOW),
+    "shears in part" (below PARTLY_BELOW), "flows"; "unknown" without the core shear rate."""
+    entry, _ = core_shear(point)
+    if entry is None:
+        return "unknown"
+    return ("plug" if entry[0] < PLUG_BELOW else
+            "shears in part" if entry[0] < PARTLY_BELOW else "flows")
+
+
 def constraint_ratio(point):
     """Maxwell's count for the contact network, per fiber: a sticking contact holds three
     relative motions (normal and two tangential), a sliding one only the normal one, and a
@@ -1783,7 +1793,10 @@ class Report:
                 seen.add(key)
                 label = "%s, %s" % (case_label(p), "x".join(
                     g(x) for x in param(p, "domain.size")))
-                (plugs if plug else flows).append((ratio, label))
+                if plug:
+                    plugs.append((ratio, label))
+                else:
+                    flows.append((ratio, label, flow_word(p)))
                 rows.append((ratio, [os.path.relpath(root, self.results), label,
                                      with_error(average(p, "contacts_per_fiber")),
                                      with_error(average(p, "sliding_fraction"), 2),
@@ -1799,10 +1812,10 @@ class Report:
             return
         # The count's own threshold, 1, not one fitted to these points.
         odd = ["%s (%s, a plug)" % (label, g(x, 3)) for x, label in plugs if x < 1.0] + \
-              ["%s (%s, flows)" % (label, g(x, 3)) for x, label in flows if x >= 1.0]
-        text = ("Of the %d plugs, %d have a ratio of 1 or more; of the %d flows, %d a ratio "
-                "below 1." % (len(plugs), sum(1 for x, _ in plugs if x >= 1.0), len(flows),
-                             sum(1 for x, _ in flows if x < 1.0)))
+              ["%s (%s, %s)" % (label, g(x, 3), word) for x, label, word in flows if x >= 1.0]
+        text = ("Of the %d plugs, %d have a ratio of 1 or more; of the %d points that are not "
+                "plugs, %d a ratio below 1." % (len(plugs), sum(1 for x, _ in plugs if x >= 1.0), len(flows),
+                             sum(1 for x, _, _ in flows if x < 1.0)))
         text += (" So the count tells them apart at its own threshold, without exception." if
                  not odd else " The exceptions: %s." % "; ".join(odd))
         v["gap.count"] = text
@@ -1846,16 +1859,21 @@ class Report:
                          or abs(ratio - 1) < 0.1 else "changes"))
         else:
             text += " The plug is in some gaps only (%s)." % ", ".join(
-                "%s L: %s" % (g(param(p, "domain.size")[1]),
-                              "plug" if x else ("flows" if x is False else "unknown"))
-                for p, x in zip(points, plugs))
+                "%s L: %s" % (g(param(p, "domain.size")[1]), flow_word(p)) for p in points)
         flowing = [p for p, x in zip(points, plugs) if x is False]
         if flowing and not all(x is False for x in plugs):
             p = flowing[-1]
             phi = round(param(p, "fibers.volume_fraction"), 4)
-            text += (" Where the middle of the gap shears (%s L), eta_r = %s is a viscosity of "
-                     "the suspension" % (g(param(p, "domain.size")[1]),
-                                         with_error(average(p, "eta_r"))))
+            if flow_word(p) == "flows":
+                text += (" Where the middle of the gap shears (%s L), eta_r = %s is a viscosity "
+                         "of the suspension" % (g(param(p, "domain.size")[1]),
+                                                with_error(average(p, "eta_r"))))
+            else:
+                text += (" In the %s L gap the middle shears only in part (%s of Couette flow's "
+                         "rate): eta_r = %s is not yet the suspension's viscosity "
+                         "alone" % (g(param(p, "domain.size")[1]),
+                                    with_error(core_shear(p)[0], 2),
+                                    with_error(average(p, "eta_r"))))
             if phi in self.power_law and param(p, "contact.load_scale") != 1.0:
                 k, m = self.power_law[phi]
                 gamma = param(p, "contact.shear_rate")

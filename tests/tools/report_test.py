@@ -462,9 +462,11 @@ class Studies(unittest.TestCase):
             r.contact_count()
             self.assertEqual(r.tables["contact_count"].count("| 1.4 |"), 1)
             text = r.values["gap.count"]
-            self.assertIn("Of the 1 plugs, 1 have a ratio of 1 or more; of the 2 flows, 1 a "
-                          "ratio below 1.", text)
-            self.assertIn("The exceptions: AR 16, phi 0.1, Gamma 10, c 1, 2x2.5x2 (1.2, flows).",
+            self.assertIn("Of the 1 plugs, 1 have a ratio of 1 or more; of the 2 points that "
+                          "are not plugs, 1 a ratio below 1.", text)
+            # Its core shear rate, 0.7, is above a plug's 0.5 but below 0.75: "in part".
+            self.assertIn("The exceptions: AR 16, phi 0.1, Gamma 10, c 1, 2x2.5x2 (1.2, shears "
+                          "in part).",
                           text)
 
     def test_sub_steps_in_the_papers_gap_against_two_sub_steps(self):
