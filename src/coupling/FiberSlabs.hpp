@@ -9,30 +9,20 @@
 
 #include "coupling/ImmersedBoundary.hpp"
 #include "grid/FieldView.hpp"
+#include "interactions/Interactions.hpp"
 
 #include <span>
 #include <vector>
 
 namespace fibershear {
 
-/// The ranks of a run whose flow is split in z-slabs, as the coupling needs them. Every
+/// The ranks of a run whose flow is split in z-slabs, as the coupling needs them: the ranks
+/// that every hold every fiber (PairRanks: rank, size, all_gather), and their slabs. Every
 /// function but rank, size and slab is collective: every rank calls it, in the same order.
-class FiberSlabs {
+class FiberSlabs : public PairRanks {
   public:
-    FiberSlabs() = default;
-    virtual ~FiberSlabs() = default;
-    FiberSlabs(const FiberSlabs&) = delete;
-    FiberSlabs& operator=(const FiberSlabs&) = delete;
-
-    virtual int rank() const = 0;
-    virtual int size() const = 0;
     /// The whole grid's z cells of rank r's slab (contiguous, in rank order, covering 0 .. nz).
     virtual ZCells slab(int r) const = 0;
-    /// Every rank's `values`, one after the other in rank order, into `all` on every rank:
-    /// counts[r] is rank r's count, known to every rank (values.size() == counts[rank()]).
-    /// `all` is resized to their sum; no allocation once it has grown.
-    virtual void all_gather(std::span<const double> values, std::span<const int> counts,
-                            std::vector<double>& all) const = 0;
     /// The largest of every rank's `value`, on every rank.
     virtual double max(double value) const = 0;
     /// A velocity on this rank's slab (`slab`: its faces, local z planes 0 .. count - 1) with

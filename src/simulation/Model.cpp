@@ -125,9 +125,9 @@ bool first_non_finite_over_ranks(const RunRanks& ranks, int z_begin, const Field
     return false;
 }
 
-/// The run's ranks and its flow's z-slabs as the coupling sees them (FiberSlabs), and its
-/// ranks as the interactions share their pairs over them (PairRanks).
-class RankSlabs final : public FiberSlabs, public PairRanks {
+/// The run's ranks and its flow's z-slabs as the coupling sees them (FiberSlabs), and so its
+/// ranks as the interactions share their pairs over them (PairRanks, FiberSlabs' base).
+class RankSlabs final : public FiberSlabs {
   public:
     /// Collective: gathers every rank's slab.
     RankSlabs(const RunRanks& ranks, const FlowPartition& partition)
