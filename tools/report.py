@@ -1056,33 +1056,46 @@ class Report:
              "|difference| in standard errors", "mu_avg", "mu_avg, other seed"], rows) \
             if rows else "(no second-seed point yet)"
 
-    def shear_rate_groups(self):
-        """{(c, phi): [(Gamma, point, source)]}: the shear-rate study at each load scale, and at
-        phi 0.10 the calibration's points whose Gamma = c (Gamma / c) lies in the paper's
-        window."""
+    # The shear-rate studies: {report key: (studies, the calibration curve of their gap)}. The
+    # reduced gap's studies and the 8 L gap's are kept apart: their eta_r differ (a plug in the
+    # reduced gap, docs/reproduction.md), and each gap has its own calibrated c.
+    SHEAR_RATE_STUDIES = {
+        "shear_rate": (("prediction/shear_rate", "prediction/shear_rate_default"),
+                       "calibration/phi010"),
+        "shear_rate_gap8": (("gap8/shear_rate", "gap8/shear_rate_default"), "calibration/gap8"),
+    }
+
+    def shear_rate_groups(self, key="shear_rate"):
+        """{(c, phi): [(Gamma, point, source)]}: the shear-rate study `key` (SHEAR_RATE_STUDIES)
+        at each load scale, and at phi 0.10 its calibration curve's points whose Gamma = c
+        (Gamma / c) lies in the paper's window."""
+        studies, calibration = self.SHEAR_RATE_STUDIES[key]
         groups = {}
-        for study in ("prediction/shear_rate", "prediction/shear_rate_default"):
+        for study in studies:
             for p in self.study(study):
-                key = (param(p, "contact.load_scale"), round(param(p, "fibers.volume_fraction"), 4))
-                groups.setdefault(key, []).append((param(p, "contact.shear_rate"), p, study))
-        for c in sorted({key[0] for key in groups}):
-            for p in self.study("calibration/phi010"):
+                group = (param(p, "contact.load_scale"), round(param(p, "fibers.volume_fraction"), 4))
+                groups.setdefault(group, []).append((param(p, "contact.shear_rate"), p, study))
+        for c in sorted({group[0] for group in groups}):
+            for p in self.study(calibration):
                 gamma = c * param(p, "contact.shear_rate") / param(p, "contact.load_scale")
                 if PAPER_GAMMAS[0] * (1 - 1e-9) <= gamma <= PAPER_GAMMAS[-1] * (1 + 1e-9):
-                    groups.setdefault((c, 0.1), []).append((gamma, p, "calibration/phi010"))
+                    groups.setdefault((c, 0.1), []).append((gamma, p, calibration))
         for rows in groups.values():
             rows.sort(key=lambda r: r[0])
         return groups
 
-    def shear_rate(self):
-        groups = self.shear_rate_groups()
+    def shear_rate(self, key="shear_rate"):
+        """The shear-rate study `key`: its table, power-law fits and figure under `key`; the
+        reduced gap's fits are the ones the findings read (power_fits)."""
+        groups = self.shear_rate_groups(key)
+        calibration = self.SHEAR_RATE_STUDIES[key][1]
         v = self.values
-        own = [p for key, rows in groups.items() for _, p, src in rows if src != "calibration/phi010"]
-        v["shear_rate.points"] = str(len(own))
-        v["shear_rate.core_hours"] = g(sum(p["core_hours"] for p in own), 2)
+        own = [p for rows in groups.values() for _, p, src in rows if src != calibration]
+        v[key + ".points"] = str(len(own))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in own), 2)
         rows, fit_rows = [], []
-        self.power_fits = {}
-        for (c, phi) in sorted(groups, key=lambda key: (-key[0], key[1])):
+        fits = {}
+        for (c, phi) in sorted(groups, key=lambda group: (-group[0], group[1])):
             for gamma, p, src in groups[(c, phi)]:
                 rows.append([g(c), g(phi), g(gamma), with_error(average(p, "eta_r")),
                              contact_share(p), with_error(average(p, "mu_avg")),
@@ -1100,25 +1113,27 @@ class Report:
                 fit_rows.append([g(c), g(phi), str(len(groups[(c, phi)])),
                                  "fit failed: " + fit["error"], "", "", g(paper[0]), g(paper[1])])
             else:
-                self.power_fits[(c, phi)] = fit
+                fits[(c, phi)] = fit
                 fit_rows.append([g(c), g(phi), str(fit["points"]), with_fit_error(fit, "k"),
                                  with_fit_error(fit, "m"), g(fit["chi2_dof"], 2), g(paper[0]),
                                  g(paper[1])])
-        self.tables["shear_rate"] = markdown_table(
+        if key == "shear_rate":
+            self.power_fits = fits
+        self.tables[key] = markdown_table(
             ["c", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber", "N1",
              "N2", "end-to-end / L", "core shear rate", "wall check", "from"], rows) if rows else \
             "(no finished point yet)"
-        self.tables["shear_rate_fits"] = markdown_table(
+        self.tables[key + "_fits"] = markdown_table(
             ["c", "phi", "points", "k", "m", "chi2 / dof", "paper k", "paper m"], fit_rows) \
             if fit_rows else "(no fit yet)"
-        v["shear_rate.figure"] = ""
+        v[key + ".figure"] = ""
         if rows:
-            self.plot_shear_rate(groups)
-            v["shear_rate.figure"] = "![eta_r against Gamma](figures/shear_rate.png)"
+            self.plot_shear_rate(groups, key)
+            v[key + ".figure"] = "![eta_r against Gamma](figures/%s.png)" % key
 
-    def plot_shear_rate(self, groups):
+    def plot_shear_rate(self, groups, key):
         blocks, plots = [], []
-        for i, (c, phi) in enumerate(sorted(groups, key=lambda key: (-key[0], key[1]))):
+        for i, (c, phi) in enumerate(sorted(groups, key=lambda group: (-group[0], group[1]))):
             data = "\n".join("%r %r %r" % (gamma, average(p, "eta_r")[0], average(p, "eta_r")[1])
                              for gamma, p, _ in groups[(c, phi)] if average(p, "eta_r"))
             blocks.append("$d%d << EOD\n%s\nEOD\n" % (i, data))
@@ -1127,11 +1142,12 @@ class Report:
         for phi, (k, m) in sorted(self.power_law.items()):
             plots.append("(x >= 1 && x <= 1000) ? %r * x ** (-%r) : 1/0 lw 1 dt 2 lc 'gray' "
                          "title 'paper phi %s: %s Gamma^{-%s}'" % (k, m, g(phi), g(k), g(m)))
+        where = "the reduced gap" if key == "shear_rate" else "the 8 L gap"
         self.plots.append(gnuplot_figure(
-            "shear_rate.png", "set logscale xy\nset key outside right\nset xrange [0.5:2000]\n"
+            key + ".png", "set logscale xy\nset key outside right\nset xrange [0.5:2000]\n"
             "set xlabel 'Gamma'\nset ylabel 'eta_r'\n"
-            "set title 'Shear rate: this code at each load scale c, and the paper'\n",
-            blocks, plots))
+            "set title 'Shear rate in %s: this code at each load scale c, and the paper'\n"
+            % where, blocks, plots))
 
     def jamming_fits(self, groups, x_name):
         """Maron-Pierce fits (beta = 1, and beta free where four or more points allow) of
@@ -2244,6 +2260,7 @@ class Report:
         self.stiffness()
         self.substeps()
         self.shear_rate()
+        self.shear_rate("shear_rate_gap8")
         self.volume_fraction()
         self.roughness()
         self.rigidity()

@@ -199,6 +199,35 @@ class Studies(unittest.TestCase):
             self.assertIn("shear_rate.png", [name for name, _ in r.plots])
 
     @needs_fibershear
+    def test_the_8_l_gaps_shear_rate_study_is_fitted_apart_from_the_reduced_gaps(self):
+        # Exact power laws in gap8/shear_rate at c = 300 and the 8 L calibration curve shifted by
+        # 300; the reduced gap's study is empty. The 8 L fits recover the laws, phi 0.10 from
+        # the 8 L curve, and the findings (the reduced gap's fits) see none of them.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "gap8", "shear_rate")
+            i = 0
+            for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
+                for gamma in (1.0, 10.0, 100.0, 1000.0):
+                    write_point(study, i, gamma, k * gamma ** -m, err=1e-4, load_scale=300.0,
+                                fibers={"volume_fraction": phi})
+                    i += 1
+            cal = os.path.join(tmp, "results", "calibration", "gap8")
+            for j, x in enumerate(GAMMAS):
+                write_point(cal, j, x, K * (300.0 * x) ** -M, err=1e-4)
+            r = new_report(tmp)
+            r.build()
+            self.assertEqual(r.power_fits, {})
+            self.assertEqual(r.values["shear_rate.points"], "0")
+            self.assertEqual(r.values["shear_rate_gap8.points"], "8")
+            table = r.tables["shear_rate_gap8_fits"]
+            for k, m in (("2.86", "0.156"), ("7.58", "0.232"), ("26.5", "0.381")):
+                self.assertRegex(table, r"\| %s \+- [^|]* \| %s \+- " % (k, m))
+            # phi 0.10 at c = 300: Gamma / c from 1/300 to 1000/300 holds 1e-2, 1e-1 and 1.
+            self.assertIn("| 300 | 0.1 | 3 |", table)
+            self.assertIn("| gap8 |", r.tables["shear_rate_gap8"])
+            self.assertIn("shear_rate_gap8.png", [name for name, _ in r.plots])
+
+    @needs_fibershear
     def test_volume_fraction_fits_and_their_findings(self):
         # Exact Maron-Pierce laws (beta = 1) with the paper's alpha and phi_m at AR 10 and 16.
         with tempfile.TemporaryDirectory() as tmp:
