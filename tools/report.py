@@ -913,7 +913,9 @@ class Report:
         for name, phi, key in (("timestep/substeps_warm", "0.10", "substeps"),
                                ("timestep/substeps_warm_phi015", "0.15", "substeps_phi015"),
                                ("timestep/substeps_gap8", "0.10 in the 8 L gap",
-                                "substeps_gap8")):
+                                "substeps_gap8"),
+                               ("timestep/substeps_gap8_phi015", "0.15 in the 8 L gap",
+                                "substeps_gap8_phi015")):
             points = sorted(self.study(name), key=lambda p: param(p, "time.dt"))
             counted += len(points)
             hours += sum(p["core_hours"] for p in points)
