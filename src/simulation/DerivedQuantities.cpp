@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace fibershear {
@@ -38,27 +39,55 @@ double validated_contact_dt(const ContactParams& contact) {
     return 1e-4 * std::sqrt(100.0 / contact.stiffness) * std::sqrt(contact.roughness / 0.05);
 }
 
+namespace {
+
+/// A step for a message: three significant digits (9.999999999999999e-05 as 1e-04).
+std::string format_step(double value) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", value);
+    return format_real(std::strtod(buf, nullptr));
+}
+
+} // namespace
+
+double validated_flow_dt(const Parameters& p) {
+    const double h = p.domain.spacing();
+    return 0.768 * p.flow.reynolds * h * h;
+}
+
 std::vector<std::string> case_warnings(const Parameters& p) {
     std::vector<std::string> out;
-    if (requested_fiber_count(p) > 0 &&
-        p.contact.stiffness_law == ContactStiffness::rate_independent &&
-        p.time.dt / p.coupling.substeps > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
-        const std::string step =
-            p.coupling.substeps == 1
-                ? "time.dt = " + format_real(p.time.dt)
-                : "time.dt / coupling.substeps = " + format_real(p.time.dt / p.coupling.substeps);
+    if (requested_fiber_count(p) == 0) {
+        return out;
+    }
+    const int m = p.coupling.substeps;
+    const double contact_step = p.time.dt / m;
+    const std::string step = m == 1 ? "time.dt = " + format_step(p.time.dt)
+                                    : "time.dt / coupling.substeps = " + format_step(contact_step);
+    const bool hertz = p.contact.stiffness_law == ContactStiffness::rate_independent;
+    if (hertz && contact_step > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
         out.push_back(step + " is above the largest step validated for contact.stiffness = " +
-                      format_real(p.contact.stiffness) +
-                      " and contact.roughness = " + format_real(p.contact.roughness) + ", " +
-                      format_real(validated_contact_dt(p.contact)) +
+                      format_step(p.contact.stiffness) +
+                      " and contact.roughness = " + format_step(p.contact.roughness) + ", " +
+                      format_step(validated_contact_dt(p.contact)) +
                       " (1e-4 sqrt(100 / K) sqrt(eps_r / 0.05)): the contact part of eta_r and "
                       "mu_avg may depend on dt there (docs/performance.md, \"Time step\")");
+    } else if (hertz && m > validated_substeps &&
+               contact_step > 0.5 * validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
+        out.push_back("coupling.substeps = " + std::to_string(m) + " with " + step +
+                      ": more than " + std::to_string(validated_substeps) +
+                      " fiber sub-steps are validated only with the contacts at half the "
+                      "validated step, " +
+                      format_step(0.5 * validated_contact_dt(p.contact)) +
+                      " (3 sub-steps of 1e-4 moved N2 at phi 0.15: docs/performance.md, "
+                      "\"Fiber sub-steps\")");
     }
-    if (requested_fiber_count(p) > 0 && p.coupling.substeps > validated_substeps) {
-        out.push_back("coupling.substeps = " + std::to_string(p.coupling.substeps) +
-                      " is above the " + std::to_string(validated_substeps) +
-                      " fiber sub-steps validated per flow step (3 moved N2 at phi 0.15 and 4 "
-                      "stopped on an instability: docs/performance.md, \"Fiber sub-steps\")");
+    if (p.time.dt > validated_flow_dt(p) * (1.0 + 1e-9)) {
+        out.push_back("time.dt = " + format_step(p.time.dt) +
+                      " is above the largest flow step validated with fibers, " +
+                      format_step(validated_flow_dt(p)) +
+                      " (nu dt / dx^2 = 0.768, 3e-4 at Re 0.1 and dx = L/16; 4e-4 stopped on a "
+                      "fiber through a wall: docs/performance.md, \"Fiber sub-steps\")");
     }
     return out;
 }

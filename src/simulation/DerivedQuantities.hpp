@@ -37,8 +37,15 @@ double contact_dt_estimate(const ContactParams& contact);
 /// contact_dt_estimate. Only for contact.stiffness = K.
 double validated_contact_dt(const ContactParams& contact);
 
-/// The most fiber sub-steps per flow step (coupling.substeps) validated against dt = 1e-4
-/// (docs/performance.md, "Fiber sub-steps").
+/// The largest flow step validated with fiber sub-steps (docs/performance.md, "Fiber
+/// sub-steps"): 3e-4 at Re = 0.1 and dx = L/16 (the 8 L gap at phi 0.10: in 6 sub-steps it
+/// agrees with dt = 1e-4 in 2; 4e-4 stopped on a fiber through a wall), that is a viscous
+/// number nu dt / dx^2 = dt / (Re dx^2) of 0.768, scaled to other Re and dx at that number.
+double validated_flow_dt(const Parameters& params);
+
+/// The most fiber sub-steps per flow step validated at the contacts' validated step: 2 (3
+/// sub-steps of 1e-4 moved N2 at phi 0.15). More are validated with the contacts at half that
+/// step (6 sub-steps of 5e-5 in the 8 L gap), which case_warnings asks of them.
 inline constexpr int validated_substeps = 2;
 
 /// Warnings about a valid case that may not give what its user wants: a time step above the

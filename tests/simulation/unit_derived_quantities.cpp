@@ -74,16 +74,37 @@ TEST(DerivedQuantities, WarnsAboveTheValidatedContactStep) {
             std::to_string(substeps) + "\n"));
     };
     EXPECT_TRUE(substepped("2e-4", 2).empty());
-    const std::vector<std::string> half = substepped("4e-4", 2);
+    const std::vector<std::string> half = substepped("3e-4", 2);
     ASSERT_EQ(half.size(), 1u);
-    EXPECT_NE(half[0].find("time.dt / coupling.substeps = 2e-04 is above"), std::string::npos)
+    EXPECT_NE(half[0].find("time.dt / coupling.substeps = 0.00015 is above"), std::string::npos)
         << half[0];
-    // More sub-steps than validated: warned even at the contacts' validated step.
-    const std::vector<std::string> many = substepped("4e-4", 4);
+    EXPECT_EQ(substepped("4e-4", 2).size(), 2u); // the contacts' step and the flow's
+    // More than 2 sub-steps: validated only with the contacts at half their validated step
+    // (6 sub-steps of 5e-5 in the 8 L gap; 3 of 1e-4 moved N2 at phi 0.15).
+    const std::vector<std::string> many = substepped("3e-4", 3);
     ASSERT_EQ(many.size(), 1u);
-    EXPECT_NE(many[0].find("coupling.substeps = 4 is above the 2 fiber sub-steps validated"),
+    EXPECT_NE(many[0].find("coupling.substeps = 3 with time.dt / coupling.substeps = 1e-04: "
+                           "more than 2 fiber sub-steps are validated only with the contacts at "
+                           "half the validated step, 5e-05"),
               std::string::npos)
         << many[0];
+    EXPECT_TRUE(substepped("2e-4", 4).empty());
+    EXPECT_TRUE(substepped("3e-4", 6).empty());
+    // The flow step: 3e-4 at Re 0.1 and dx = L/16 (nu dt / dx^2 = 0.768), whatever the
+    // sub-steps; 4e-4 stopped on a fiber through a wall.
+    const std::vector<std::string> flow = substepped("4e-4", 8);
+    ASSERT_EQ(flow.size(), 1u);
+    EXPECT_NE(flow[0].find("time.dt = 4e-04 is above the largest flow step validated with "
+                           "fibers, 3e-04 (nu dt / dx^2 = 0.768"),
+              std::string::npos)
+        << flow[0];
+    // It scales with Re dx^2: at Re 1 the same grid allows ten times the step.
+    const Parameters re1 = parse_config("[flow]\nreynolds = 1.0\n[time]\ndt = 2e-3\n[fibers]\n"
+                                        "volume_fraction = 0.05\n[coupling]\nsubsteps = 16\n");
+    EXPECT_NEAR(validated_flow_dt(re1), 3e-3, 1e-12);
+    for (const std::string& w : case_warnings(re1)) {
+        EXPECT_EQ(w.find("flow step"), std::string::npos) << w; // only the contacts' step
+    }
 }
 
 } // namespace
