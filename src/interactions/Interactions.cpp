@@ -76,6 +76,7 @@ void Interactions::set_contact_history(std::vector<ContactRecord> history) {
 void Interactions::compute(FiberSet& fibers, double dt, const PointArrays* predicted_velocity) {
     m_fiber_count = fibers.count();
     m_rebuilt = update_neighbours(fibers);
+    m_since_rebuild += dt; // the points move by this step before the next call
     evaluate_candidates(fibers, m_rebuilt);
     select_contacts();
     match_history(fibers.segment_length());
@@ -91,22 +92,36 @@ bool Interactions::update_neighbours(const FiberSet& fibers) {
         return true;
     }
     // The list holds every pair within range + skin at the rebuild; a pair's distance falls by
-    // at most the displacements of its two closest points, each a convex combination of its
-    // segment's end points: the list stays complete while 2 max |X - X_rebuild| <= skin. This
+    // at most the relative displacement of its two closest points, each a convex combination of
+    // its segment's end points: the list stays complete while 2 max |X - X_rebuild| <= skin. This
     // also keeps the cell list complete (midpoints within range + skin + longest at the build).
+    // In shear most of a point's displacement is the walls' Couette flow u = (y - Ly/2) x, the
+    // same for both points of a close pair but for their difference in y. With d' = X - X_rebuild
+    // - t (y_rebuild - Ly/2) x (t: the time since the rebuild), a pair's relative displacement
+    // is d'_a - d'_b + t (y_a - y_b)_rebuild x, and a pair now within range + margin was at most
+    // range + margin + 2 max |d'| apart in y at the rebuild. So the list is also complete while
+    // 2 max |d'| + t (range + margin + 2 max |d'|) <= skin: in a uniform shear it is never
+    // rebuilt. Either bound holds for any t, so the check stays exact whatever the flow does.
     const auto& X = fibers.position;
     const std::size_t total = fibers.total_points();
     if (m_built_x.size() == total && total > 0) {
         const int count = static_cast<int>(total);
+        const double t = m_since_rebuild;
+        const double half_ly = 0.5 * m_box[1];
         double moved2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : moved2)
+        double drift2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : moved2, drift2)
         for (int p = 0; p < count; ++p) {
             const double dx = X.x[p] - m_built_x[p];
             const double dy = X.y[p] - m_built_y[p];
             const double dz = X.z[p] - m_built_z[p];
+            const double ax = dx - t * (m_built_y[p] - half_ly);
             moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
+            drift2 = std::max(drift2, ax * ax + dy * dy + dz * dz);
         }
-        if (2.0 * std::sqrt(moved2) <= m_skin) {
+        const double drift = std::sqrt(drift2);
+        const double reach_y = m_range + pair_margin() + 2.0 * drift;
+        if (2.0 * std::sqrt(moved2) <= m_skin || 2.0 * drift + t * reach_y <= m_skin) {
             return false;
         }
     }
@@ -114,11 +129,13 @@ bool Interactions::update_neighbours(const FiberSet& fibers) {
     m_built_x = X.x;
     m_built_y = X.y;
     m_built_z = X.z;
+    m_since_rebuild = 0.0;
     // The minimum image of a listed pair cannot change before the next rebuild if its midpoint
     // separation (at most the cell list's reach, plus the skin by then) stays under half the
     // box; in smaller boxes every cell-list pair is evaluated every step.
     const double reach = m_cells.reach() + m_skin;
     m_verlet_active = 2.0 * reach < std::min(m_box[0], m_box[2]);
+    ++m_rebuilds;
     return true;
 }
 
@@ -275,7 +292,7 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     // threshold, except those whose closest point it would put on a far node that belongs to
     // the next segment. Its margin (far above the round-off of the two kernels) keeps the
     // exact result unchanged.
-    const double margin = 1e-3 * m_diameter;
+    const double margin = pair_margin();
     const double exact_below2 = (m_range + margin) * (m_range + margin);
     const double list_range = m_range + m_skin + margin;
     const double list_below2 = list_range * list_range;

@@ -123,6 +123,8 @@ class Interactions {
     const CellList& cell_list() const { return m_cells; }
     /// Whether the last compute() rebuilt the neighbour list (cell list and Verlet list).
     bool rebuilt() const { return m_rebuilt; }
+    /// Number of neighbour-list rebuilds so far (the first compute() included).
+    long rebuilds() const { return m_rebuilds; }
     /// Number of segment pairs compute() evaluates between rebuilds: with a skin, the cell-list
     /// pairs whose segments were within interaction_range() + skin at the last rebuild; without
     /// one (or in a box too small for it), all cell-list pairs.
@@ -167,6 +169,9 @@ class Interactions {
     };
 
     bool update_neighbours(const FiberSet& fibers);
+    /// The margin of the branch-free distance's early rejection above the range (far above the
+    /// round-off of the two distance kernels), in L.
+    double pair_margin() const { return 1e-3 * m_diameter; }
     /// Every rank's candidates (and with `list` its new Verlet list entries) from its run of
     /// blocks, in rank order, on every rank (share_pairs).
     void gather_shared_pairs(bool list);
@@ -198,6 +203,8 @@ class Interactions {
     bool m_verlet_active = false; ///< m_verlet is the list (else all cell-list pairs)
     bool m_rebuilt = false;
     std::vector<double> m_built_x, m_built_y, m_built_z; ///< point positions at the rebuild
+    double m_since_rebuild = 0.0; ///< the time the points have moved since the rebuild
+    long m_rebuilds = 0;
     std::vector<NeighbourList> m_thread_verlet;
     std::vector<std::size_t> m_fiber_offset; ///< counting sort of the list by fiber a
     std::vector<ListEntry> m_list_entries;   ///< the list while it is sorted

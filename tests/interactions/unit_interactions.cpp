@@ -240,6 +240,56 @@ TEST(Interactions, VerletListGivesTheBitsOfARebuildEveryStep) {
     EXPECT_LT(skinned.neighbour_pair_count(), skinned.cell_list().pairs().size());
 }
 
+TEST(Interactions, CouetteAdvectionKeepsTheListWithoutRebuilds) {
+    // The same fibers carried by the walls' Couette flow u = (y - Ly/2) x, jiggled by 0.1
+    // gamma_dot L per point: after 300 steps the fastest points have moved almost twice half the
+    // skin, so the displacement bound alone would have rebuilt the list at least once; the
+    // bound relative to the Couette flow keeps the first list, and every step still gives
+    // the bits of a cell list rebuilt every step.
+    const std::array<double, 3> small{2.0, 2.0, 2.0};
+    const int n = 391;
+    FiberSet f(n, 17);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int k = 0; k < n; ++k) {
+        test::place_straight(f, k, {2.0 * u(rng), 0.3 + 1.4 * u(rng), 2.0 * u(rng)},
+                             test::aligned_direction(rng, 0.4));
+    }
+    Parameters p = no_walls();
+    FiberSet g = f;
+    const FiberSet start = f;
+    Interactions plain(p, small);
+    Interactions skinned(p, small, 1.0 / 32.0);
+    const double dt = 1e-4;
+    for (int step = 0; step < 300; ++step) {
+        for (std::size_t i = 0; i < f.total_points(); ++i) {
+            const Vec3 v{(f.position.y[i] - 1.0) + 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5),
+                         0.1 * (u(rng) - 0.5)};
+            f.velocity.set(i, v);
+            f.position.add(i, dt * v);
+        }
+        g.position = f.position;
+        g.velocity = f.velocity;
+        f.interaction_force.fill(0.0);
+        g.interaction_force.fill(0.0);
+        plain.compute(f, dt);
+        skinned.compute(g, dt);
+        if (step % 10 == 0 || step == 299) {
+            ASSERT_EQ(f.interaction_force.x, g.interaction_force.x) << "step " << step;
+            ASSERT_EQ(f.interaction_force.y, g.interaction_force.y) << "step " << step;
+            ASSERT_EQ(f.interaction_force.z, g.interaction_force.z) << "step " << step;
+            ASSERT_EQ(plain.pairs().size(), skinned.pairs().size());
+        }
+    }
+    double moved = 0.0;
+    for (std::size_t i = 0; i < f.total_points(); ++i) {
+        moved = std::max(moved, norm(f.position.get(i) - start.position.get(i)));
+    }
+    EXPECT_GT(moved, 1.5 * (0.5 / 32.0)); // the displacement bound: rebuilt at least once
+    EXPECT_EQ(skinned.rebuilds(), 1);     // the first compute's build only
+    EXPECT_GT(plain.diagnostics().contacts, 50);
+}
+
 TEST(Interactions, FrictionSticksThenSlipsAtExactlyMuFn) {
     const double delta = -0.5 * hr;
     const double fn = hertz(delta);
