@@ -184,32 +184,36 @@ TEST(Interactions, NewtonThirdLawDenseRandomAndThreadIndependent) {
     EXPECT_EQ(one.contact_history().size(), two.contact_history().size());
 }
 
-TEST(Interactions, VerletListGivesTheBitsOfARebuildEveryStep) {
-    // 391 fibers at phi = 0.15 in a 2 x 2 x 2 box, sheared and jiggled for 150 steps at a speed
-    // that uses the skin d/2 up in about 30 steps: the skinned list rebuilds a few times and
-    // gives, every step, the forces, pairs and springs of a cell list rebuilt every step, also
-    // on two threads.
-    const std::array<double, 3> small{2.0, 2.0, 2.0};
-    const int n = 391;
-    FiberSet f(n, 17);
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int k = 0; k < n; ++k) {
-        test::place_straight(f, k, {2.0 * u(rng), 0.3 + 1.4 * u(rng), 2.0 * u(rng)},
-                             test::aligned_direction(rng, 0.4));
+/// The neighbour lists' test bed: 391 fibers at phi = 0.15 in a 2 x 2 x 2 box without walls,
+/// moved each step by a point velocity (shear(y) + jiggle (U - 1/2), U uniform in [0, 1) per
+/// component), as one copy under a cell list rebuilt every step and one under the skinned list
+/// (skin d/2). step() moves both and compares their forces and pair counts every `every` steps.
+struct ListBed {
+    static constexpr std::array<double, 3> box{2.0, 2.0, 2.0};
+    std::mt19937_64 rng{11};
+    std::uniform_real_distribution<double> u{0.0, 1.0};
+    FiberSet f{391, 17};
+    FiberSet g{391, 17};
+    FiberSet start{391, 17};
+    Interactions plain;
+    Interactions skinned;
+
+    ListBed() : plain(no_walls(), box), skinned(no_walls(), box, 1.0 / 32.0) {
+        for (int k = 0; k < f.count(); ++k) {
+            test::place_straight(f, k, {2.0 * u(rng), 0.3 + 1.4 * u(rng), 2.0 * u(rng)},
+                                 test::aligned_direction(rng, 0.4));
+        }
+        g = f;
+        start = f;
     }
-    Parameters p = no_walls();
-    FiberSet g = f;
-    Interactions plain(p, small);
-    Interactions skinned(p, small, 1.0 / 32.0);
-    const double dt = 1e-4;
-    int rebuilds = 0;
-    const int saved = omp_get_max_threads();
-    for (int step = 0; step < 150; ++step) {
+
+    /// One step of dt: the points moved, then both computed; plain on `plain_threads`, skinned
+    /// on `skinned_threads`.
+    void step(double dt, double shear, double jiggle, int plain_threads = 1,
+              int skinned_threads = 1) {
         for (std::size_t i = 0; i < f.total_points(); ++i) {
-            // Shear at 5 gamma_dot L across the box plus a random velocity per point.
-            const Vec3 v{5.0 * (f.position.y[i] - 1.0) + (u(rng) - 0.5), u(rng) - 0.5,
-                         u(rng) - 0.5};
+            const Vec3 v{shear * (f.position.y[i] - 1.0) + jiggle * (u(rng) - 0.5),
+                         jiggle * (u(rng) - 0.5), jiggle * (u(rng) - 0.5)};
             f.velocity.set(i, v);
             f.position.add(i, dt * v);
         }
@@ -217,27 +221,51 @@ TEST(Interactions, VerletListGivesTheBitsOfARebuildEveryStep) {
         g.velocity = f.velocity;
         f.interaction_force.fill(0.0);
         g.interaction_force.fill(0.0);
-        omp_set_num_threads(1);
+        const int saved = omp_get_max_threads();
+        omp_set_num_threads(plain_threads);
         plain.compute(f, dt);
-        omp_set_num_threads(step % 2 == 0 ? 2 : 1);
+        omp_set_num_threads(skinned_threads);
         skinned.compute(g, dt);
-        rebuilds += skinned.rebuilt() ? 1 : 0;
-        ASSERT_EQ(f.interaction_force.x, g.interaction_force.x) << "step " << step;
-        ASSERT_EQ(f.interaction_force.y, g.interaction_force.y) << "step " << step;
-        ASSERT_EQ(f.interaction_force.z, g.interaction_force.z) << "step " << step;
-        ASSERT_EQ(plain.pairs().size(), skinned.pairs().size());
-        ASSERT_EQ(plain.contact_history().size(), skinned.contact_history().size());
-        for (std::size_t k = 0; k < plain.contact_history().size(); ++k) {
-            const Vec3 a = plain.contact_history()[k].spring;
-            const Vec3 b = skinned.contact_history()[k].spring;
+        omp_set_num_threads(saved);
+    }
+
+    /// Whether the two copies have the same forces (bit for bit) and pair counts.
+    ::testing::AssertionResult same() const {
+        if (f.interaction_force.x != g.interaction_force.x ||
+            f.interaction_force.y != g.interaction_force.y ||
+            f.interaction_force.z != g.interaction_force.z) {
+            return ::testing::AssertionFailure() << "the forces differ";
+        }
+        if (plain.pairs().size() != skinned.pairs().size()) {
+            return ::testing::AssertionFailure() << "the pair counts differ";
+        }
+        return ::testing::AssertionSuccess();
+    }
+};
+
+TEST(Interactions, VerletListGivesTheBitsOfARebuildEveryStep) {
+    // Sheared at 5 gamma_dot L across the box and jiggled by gamma_dot L for 150 steps, a
+    // speed that uses the skin d/2 up in about 30 steps: the skinned list rebuilds a few times
+    // and gives, every step, the forces, pairs and springs of a cell list rebuilt every step,
+    // also on two threads.
+    ListBed bed;
+    const double dt = 1e-4;
+    int rebuilds = 0;
+    for (int step = 0; step < 150; ++step) {
+        bed.step(dt, 5.0, 1.0, 1, step % 2 == 0 ? 2 : 1);
+        rebuilds += bed.skinned.rebuilt() ? 1 : 0;
+        ASSERT_TRUE(bed.same()) << "step " << step;
+        ASSERT_EQ(bed.plain.contact_history().size(), bed.skinned.contact_history().size());
+        for (std::size_t k = 0; k < bed.plain.contact_history().size(); ++k) {
+            const Vec3 a = bed.plain.contact_history()[k].spring;
+            const Vec3 b = bed.skinned.contact_history()[k].spring;
             ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z);
         }
     }
-    omp_set_num_threads(saved);
-    EXPECT_GT(plain.diagnostics().contacts, 50);
+    EXPECT_GT(bed.plain.diagnostics().contacts, 50);
     EXPECT_GE(rebuilds, 3);
     EXPECT_LE(rebuilds, 30);
-    EXPECT_LT(skinned.neighbour_pair_count(), skinned.cell_list().pairs().size());
+    EXPECT_LT(bed.skinned.neighbour_pair_count(), bed.skinned.cell_list().pairs().size());
 }
 
 TEST(Interactions, CouetteAdvectionKeepsTheListWithoutRebuilds) {
@@ -246,48 +274,21 @@ TEST(Interactions, CouetteAdvectionKeepsTheListWithoutRebuilds) {
     // skin, so the displacement bound alone would have rebuilt the list at least once; the
     // bound relative to the Couette flow keeps the first list, and every step still gives
     // the bits of a cell list rebuilt every step.
-    const std::array<double, 3> small{2.0, 2.0, 2.0};
-    const int n = 391;
-    FiberSet f(n, 17);
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int k = 0; k < n; ++k) {
-        test::place_straight(f, k, {2.0 * u(rng), 0.3 + 1.4 * u(rng), 2.0 * u(rng)},
-                             test::aligned_direction(rng, 0.4));
-    }
-    Parameters p = no_walls();
-    FiberSet g = f;
-    const FiberSet start = f;
-    Interactions plain(p, small);
-    Interactions skinned(p, small, 1.0 / 32.0);
+    ListBed bed;
     const double dt = 1e-4;
     for (int step = 0; step < 300; ++step) {
-        for (std::size_t i = 0; i < f.total_points(); ++i) {
-            const Vec3 v{(f.position.y[i] - 1.0) + 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5),
-                         0.1 * (u(rng) - 0.5)};
-            f.velocity.set(i, v);
-            f.position.add(i, dt * v);
-        }
-        g.position = f.position;
-        g.velocity = f.velocity;
-        f.interaction_force.fill(0.0);
-        g.interaction_force.fill(0.0);
-        plain.compute(f, dt);
-        skinned.compute(g, dt);
+        bed.step(dt, 1.0, 0.1);
         if (step % 10 == 0 || step == 299) {
-            ASSERT_EQ(f.interaction_force.x, g.interaction_force.x) << "step " << step;
-            ASSERT_EQ(f.interaction_force.y, g.interaction_force.y) << "step " << step;
-            ASSERT_EQ(f.interaction_force.z, g.interaction_force.z) << "step " << step;
-            ASSERT_EQ(plain.pairs().size(), skinned.pairs().size());
+            ASSERT_TRUE(bed.same()) << "step " << step;
         }
     }
     double moved = 0.0;
-    for (std::size_t i = 0; i < f.total_points(); ++i) {
-        moved = std::max(moved, norm(f.position.get(i) - start.position.get(i)));
+    for (std::size_t i = 0; i < bed.f.total_points(); ++i) {
+        moved = std::max(moved, norm(bed.f.position.get(i) - bed.start.position.get(i)));
     }
     EXPECT_GT(moved, 1.5 * (0.5 / 32.0)); // the displacement bound: rebuilt at least once
-    EXPECT_EQ(skinned.rebuilds(), 1);     // the first compute's build only
-    EXPECT_GT(plain.diagnostics().contacts, 50);
+    EXPECT_EQ(bed.skinned.rebuilds(), 1); // the first compute's build only
+    EXPECT_GT(bed.plain.diagnostics().contacts, 50);
 }
 
 TEST(Interactions, FrictionSticksThenSlipsAtExactlyMuFn) {
