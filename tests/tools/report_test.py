@@ -171,22 +171,26 @@ class BatchDrift(unittest.TestCase):
             self.assertIsNone(report.batch_drift(self.write(tmp, [1.0] * 9)))
 
 
+def write_power_law_study(tmp, study, calibration, c):
+    """A shear-rate study at load scale c whose points follow the paper's power laws exactly at
+    phi 0.05 and 0.15 (Gamma 1-1000), and its calibration curve: the phi 0.10 law shifted by c."""
+    i = 0
+    for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
+        for gamma in (1.0, 10.0, 100.0, 1000.0):
+            write_point(os.path.join(tmp, "results", study), i, gamma, k * gamma ** -m, err=1e-4,
+                        load_scale=c, fibers={"volume_fraction": phi})
+            i += 1
+    for j, x in enumerate(GAMMAS):
+        write_point(os.path.join(tmp, "results", calibration), j, x, K * (c * x) ** -M, err=1e-4)
+
+
 class Studies(unittest.TestCase):
     @needs_fibershear
     def test_shear_rate_fits_recover_exact_power_laws(self):
         # Exact power laws at phi 0.05 and 0.15 with the paper's k and m; the phi 0.10 group
         # comes from the calibration curve read at Gamma = c (Gamma / c).
         with tempfile.TemporaryDirectory() as tmp:
-            study = os.path.join(tmp, "results", "prediction", "shear_rate")
-            i = 0
-            for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
-                for gamma in (1.0, 10.0, 100.0, 1000.0):
-                    write_point(study, i, gamma, k * gamma ** -m, err=1e-4, load_scale=100.0,
-                                fibers={"volume_fraction": phi})
-                    i += 1
-            cal = os.path.join(tmp, "results", "calibration", "phi010")
-            for j, x in enumerate(GAMMAS):
-                write_point(cal, j, x, K * (100.0 * x) ** -M, err=1e-4)
+            write_power_law_study(tmp, "prediction/shear_rate", "calibration/phi010", 100.0)
             r = new_report(tmp)
             r.build()
             for phi, k, m in ((0.05, 2.86, 0.156), (0.10, K, M), (0.15, 26.47, 0.381)):
@@ -204,16 +208,7 @@ class Studies(unittest.TestCase):
         # 300; the reduced gap's study is empty. The 8 L fits recover the laws, phi 0.10 from
         # the 8 L curve, and the findings (the reduced gap's fits) see none of them.
         with tempfile.TemporaryDirectory() as tmp:
-            study = os.path.join(tmp, "results", "gap8", "shear_rate")
-            i = 0
-            for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
-                for gamma in (1.0, 10.0, 100.0, 1000.0):
-                    write_point(study, i, gamma, k * gamma ** -m, err=1e-4, load_scale=300.0,
-                                fibers={"volume_fraction": phi})
-                    i += 1
-            cal = os.path.join(tmp, "results", "calibration", "gap8")
-            for j, x in enumerate(GAMMAS):
-                write_point(cal, j, x, K * (300.0 * x) ** -M, err=1e-4)
+            write_power_law_study(tmp, "gap8/shear_rate", "calibration/gap8", 300.0)
             r = new_report(tmp)
             r.build()
             self.assertEqual(r.power_fits, {})
