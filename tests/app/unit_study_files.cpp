@@ -70,7 +70,9 @@ void check_common(const fs::path& file, const Parameters& p) {
     EXPECT_EQ(p.fibers.points, 17);
     EXPECT_GT(p.fibers.volume_fraction, 0.0);
     EXPECT_LT(p.fibers.volume_fraction, paper_phi_m(p.fibers.aspect_ratio));
-    EXPECT_LE(p.time.dt, contact_dt_estimate(p.contact)) << "roughness " << p.contact.roughness;
+    // The contacts' step (time.dt / coupling.substeps) within the contact's stability estimate.
+    EXPECT_LE(p.time.dt / p.coupling.substeps, contact_dt_estimate(p.contact))
+        << "roughness " << p.contact.roughness;
     EXPECT_LT(p.time.averaging_start(), p.time.strain);
     // The paper's resolution: dx = ds = L/16.
     EXPECT_DOUBLE_EQ(p.domain.spacing(), 1.0 / 16.0);
@@ -147,6 +149,36 @@ TEST(StudyFiles, PredictionStudiesShareOneLoadScaleAndStartIsotropic) {
         }
     }
     EXPECT_EQ(load_scales.size(), 1u);
+    EXPECT_GT(*load_scales.begin(), 1.0);
+}
+
+TEST(StudyFiles, StudiesInThePapersGapShareItsGeometryAndOneLoadScale) {
+    // The studies between walls 8 L apart (examples/studies/gap8, docs/studies.md): every point
+    // in the 2 x 8 x 2 L box at the paper's resolution, from an isotropic start, resumable,
+    // within the validated step, and at one load scale (the 8 L calibration's) but for the
+    // default reading's file (c = 1).
+    const std::vector<fs::path> files = sweep_files("gap8");
+    ASSERT_FALSE(files.empty());
+    std::set<double> load_scales;
+    for (const fs::path& file : files) {
+        for (const Parameters& p : points_of(file)) {
+            check_common(file, p);
+            EXPECT_EQ(p.domain.size, (std::array<double, 3>{2.0, 8.0, 2.0})) << file;
+            EXPECT_EQ(p.domain.cells, (std::array<int, 3>{32, 128, 32})) << file;
+            EXPECT_DOUBLE_EQ(p.fibers.orientation_spread, std::numbers::pi / 2.0) << file;
+            EXPECT_EQ(p.fibers.placement, FiberPlacement::random) << file;
+            EXPECT_TRUE(p.start.from.empty()) << file; // a fresh placement, not a warm start
+            EXPECT_GE(p.time.strain, 20.0) << file;
+            EXPECT_GT(p.output.checkpoint_every, 0.0) << file;
+            EXPECT_TRUE(case_warnings(p).empty()) << file;
+            if (file.filename() == "shear_rate_default.toml") {
+                EXPECT_EQ(p.contact.load_scale, 1.0) << file;
+            } else {
+                load_scales.insert(p.contact.load_scale);
+            }
+        }
+    }
+    ASSERT_EQ(load_scales.size(), 1u);
     EXPECT_GT(*load_scales.begin(), 1.0);
 }
 
