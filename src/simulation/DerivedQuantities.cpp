@@ -67,8 +67,8 @@ std::vector<std::string> case_warnings(const Parameters& p) {
     const bool hertz = p.contact.stiffness_law == ContactStiffness::rate_independent;
     if (hertz && contact_step > validated_contact_dt(p.contact) * (1.0 + 1e-9)) {
         out.push_back(step + " is above the largest step validated for contact.stiffness = " +
-                      format_step(p.contact.stiffness) +
-                      " and contact.roughness = " + format_step(p.contact.roughness) + ", " +
+                      format_real(p.contact.stiffness) +
+                      " and contact.roughness = " + format_real(p.contact.roughness) + ", " +
                       format_step(validated_contact_dt(p.contact)) +
                       " (1e-4 sqrt(100 / K) sqrt(eps_r / 0.05)): the contact part of eta_r and "
                       "mu_avg may depend on dt there (docs/performance.md, \"Time step\")");

@@ -48,8 +48,10 @@ double validated_flow_dt(const Parameters& params);
 /// step (6 sub-steps of 5e-5 in the 8 L gap), which case_warnings asks of them.
 inline constexpr int validated_substeps = 2;
 
-/// Warnings about a valid case that may not give what its user wants: a time step above the
-/// validated contact step, for a case with fibers and the rate-independent Hertz stiffness.
+/// Warnings about a valid case with fibers that may not give what its user wants, a step
+/// outside what is validated: the contacts' step (time.dt / coupling.substeps) above
+/// validated_contact_dt, or more than validated_substeps sub-steps with it above half that
+/// (both for the rate-independent Hertz stiffness); the flow step above validated_flow_dt.
 /// `fibershear check` prints them and every run logs them.
 std::vector<std::string> case_warnings(const Parameters& params);
 
