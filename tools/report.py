@@ -568,6 +568,7 @@ class Report:
         self.figures = figures
         self.fibershear = fibershear
         self.curve = None  # the calibration curve: (Gamma / c values, eta_r values)
+        self.curves = {}  # every calibration study's curve, the same way, by its name
         self.fitted_c = None
         self.found = {}  # finding number -> computed text
         self.values = {}
@@ -592,8 +593,10 @@ class Report:
         points = self.study(name)
         k, m = self.power_law[0.1]
         cal = calibrate(points, k, m)
-        if cal is not None and primary:
-            self.curve = (cal["xs"], [r[2][0] for r in cal["rows"]])
+        if cal is not None:
+            self.curves[name] = (cal["xs"], [r[2][0] for r in cal["rows"]])
+            if primary:
+                self.curve = self.curves[name]
         v = self.values
         v[key + ".points"] = str(len(points))
         v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
@@ -719,11 +722,13 @@ class Report:
     # -----------------------------------------------------------------------------------------
     # The studies
 
-    def curve_at(self, x):
-        """The calibration curve's eta_r at Gamma / c = x (PCHIP), or None outside it."""
-        if self.curve is None or len(self.curve[0]) < 2:
+    def curve_at(self, x, calibration=None):
+        """The calibration curve's eta_r at Gamma / c = x (PCHIP), or None outside it: the
+        primary curve's, or that of the calibration study `calibration` (curves)."""
+        curve = self.curve if calibration is None else self.curves.get(calibration)
+        if curve is None or len(curve[0]) < 2:
             return None
-        return interpolate_loglog(self.curve[0], self.curve[1], x)
+        return interpolate_loglog(curve[0], curve[1], x)
 
     def fit(self, model, x_name, rows, beta=None):
         return run_fit(self.fibershear, model, x_name, rows, beta)
@@ -1183,100 +1188,133 @@ class Report:
         return [g(key), str(len(rows)), "%s-%s" % (g(rows[0][0]), g(rows[-1][0]))] + cells + \
             [plug_cell, g(paper[0]) if paper else "-", g(paper[1]) if paper else "-"]
 
-    def volume_fraction(self):
-        """prediction/volume_fraction, and prediction/volume_fraction_substeps: the AR 12 and
-        10 points run with 2 fiber sub-steps per flow step (a point of both at the same AR and
-        phi: the sub-stepped one, since the other's contact step is not converged there). The
-        points that stopped on an instability are listed with their diagnosis."""
-        plain = self.study("prediction/volume_fraction")
-        stepped = self.study("prediction/volume_fraction_substeps")
-        v = self.values
-        v["volume_fraction.points"] = str(len(plain))
-        v["volume_fraction.substep_points"] = str(len(stepped))
-        v["volume_fraction.core_hours"] = g(sum(p["core_hours"] for p in plain + stepped), 2)
+    # The volume-fraction study in each gap, as SHEAR_RATE_STUDIES: {report key: ((study, its
+    # sub-steps), ...)}, a case that a later study of the key finished shown from it. The
+    # reduced gap's studies each run one sub-step count (volume_fraction_substeps: the dense
+    # short fibers in 2); the 8 L gap's points carry their own dt and sub-steps (None: read
+    # from each point, the table showing its dt too).
+    VOLUME_FRACTION_STUDIES = {
+        "volume_fraction": (("prediction/volume_fraction", 1),
+                            ("prediction/volume_fraction_substeps", 2)),
+        "volume_fraction_gap8": (("gap8/volume_fraction", None),),
+    }
+    # The roughness and bending-rigidity studies in each gap: {report key: study}; the
+    # constant-friction study's: {report key: (study, the calibration curve of its gap, whose
+    # eta_r is the load-dependent law's)}.
+    ROUGHNESS_STUDIES = {"roughness": "prediction/roughness", "roughness_gap8": "gap8/roughness"}
+    RIGIDITY_STUDIES = {"rigidity": "prediction/bending_rigidity",
+                        "rigidity_gap8": "gap8/bending_rigidity"}
+    FRICTION_STUDIES = {"friction": ("prediction/friction", "calibration/phi010"),
+                        "friction_gap8": ("gap8/friction", "calibration/gap8")}
 
-        def key(p):
+    def volume_fraction(self, key="volume_fraction"):
+        """The volume-fraction study `key` (VOLUME_FRACTION_STUDIES): its table, Maron-Pierce
+        fits per aspect ratio and figure under `key`, and the points that stopped on an
+        instability with their diagnosis. In the reduced gap, prediction/volume_fraction and
+        prediction/volume_fraction_substeps: the AR 12 and 10 points run with 2 fiber
+        sub-steps per flow step (a point of both at the same AR and phi: the sub-stepped one,
+        since the other's contact step is not converged there). Returns (groups {AR: [(phi,
+        point)]}, their fits): the reduced gap's are the ones the findings read (ar_groups,
+        ar_fits)."""
+        studies = [(self.study(name), m) for name, m in self.VOLUME_FRACTION_STUDIES[key]]
+        own_steps = any(m is None for _, m in studies)
+        v = self.values
+        v[key + ".points"] = str(len(studies[0][0]))
+        if len(studies) > 1:
+            v[key + ".substep_points"] = str(sum(len(points) for points, _ in studies[1:]))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for points, _ in studies
+                                       for p in points), 2)
+
+        def substeps_of(p, m):
+            return param(p, "coupling.substeps") if m is None else m
+
+        def case(p):
             return (round(param(p, "fibers.aspect_ratio")),
                     round(param(p, "fibers.volume_fraction"), 6))
-        by_case = {key(p): (p, 1) for p in plain}
-        for p in stepped:
-            by_case[key(p)] = (p, 2)
+        by_case = {case(p): (p, m) for points, m in studies for p in points}
         groups = {}
         substeps = {}
         for (ar, phi), (p, m) in by_case.items():
             groups.setdefault(ar, []).append((param(p, "fibers.volume_fraction"), p))
-            substeps[p["path"]] = m
+            substeps[p["path"]] = substeps_of(p, m)
         rows = []
         for ar in sorted(groups):
             groups[ar].sort(key=lambda r: r[0])
             for phi, p in groups[ar]:
-                rows.append([g(ar), g(phi), str(substeps[p["path"]]),
+                rows.append([g(ar), g(phi)] + ([g(param(p, "time.dt"))] if own_steps else []) +
+                            [str(substeps[p["path"]]),
                              with_error(average(p, "eta_r")), contact_share(p),
                              with_error(average(p, "mu_avg")),
                              with_error(average(p, "contacts_per_fiber")),
                              with_error(average(p, "orbit_constant")),
                              with_error(average(p, "N1")), with_error(average(p, "N2")),
                              core_text(p), wall_check(p), g(p["core_hours"], 2)])
-        self.tables["volume_fraction"] = markdown_table(
-            ["AR", "phi", "sub-steps", "eta_r", "contact share", "mu_avg", "contacts per fiber",
+        self.tables[key] = markdown_table(
+            ["AR", "phi"] + (["dt"] if own_steps else []) +
+            ["sub-steps", "eta_r", "contact share", "mu_avg", "contacts per fiber",
              "orbit constant", "N1", "N2", "core shear rate", "wall check", "core-h"], rows) \
             if rows else "(no finished point yet)"
         stopped = []
-        for name, m in (("prediction/volume_fraction", 1),
-                        ("prediction/volume_fraction_substeps", 2)):
+        for name, m in self.VOLUME_FRACTION_STUDIES[key]:
             for p, strain, diagnosis in self.stopped_points(name):
+                steps = substeps_of(p, m)
                 stopped.append("AR %s, phi %s, %d sub-step%s: stopped at strain %s (%s)." % (
                     g(param(p, "fibers.aspect_ratio")), g(param(p, "fibers.volume_fraction")),
-                    m, "" if m == 1 else "s", g(strain), diagnosis))
-        v["volume_fraction.stopped"] = (
+                    steps, "" if steps == 1 else "s", g(strain), diagnosis))
+        v[key + ".stopped"] = (
             "Stopped on an instability, with the diagnosis of its log: " + " ".join(stopped)
             if stopped else "No point stopped on an instability.")
-        self.ar_groups = groups
-        self.ar_fits = self.jamming_fits(groups, "fibers.volume_fraction")
-        fit_rows = [self.jamming_row(ar, groups[ar], self.ar_fits, self.jamming_ar.get(ar))
+        fits = self.jamming_fits(groups, "fibers.volume_fraction")
+        fit_rows = [self.jamming_row(ar, groups[ar], fits, self.jamming_ar.get(ar))
                     for ar in sorted(groups)]
-        self.tables["volume_fraction_fits"] = markdown_table(
+        self.tables[key + "_fits"] = markdown_table(
             ["AR", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
              "beta (free)", "plugs", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
             "(no fit yet)"
-        v["volume_fraction.figure"] = ""
+        v[key + ".figure"] = ""
         if rows:
-            self.plot_volume_fraction()
-            v["volume_fraction.figure"] = ("![eta_r against phi per aspect ratio]"
-                                           "(figures/volume_fraction.png)")
+            self.plot_volume_fraction(groups, fits, key)
+            v[key + ".figure"] = ("![eta_r against phi per aspect ratio]"
+                                  "(figures/%s.png)" % key)
+        return groups, fits
 
-    def plot_volume_fraction(self):
+    def plot_volume_fraction(self, groups, fits, key):
         blocks, plots = [], []
-        for i, ar in enumerate(sorted(self.ar_groups)):
-            fixed = self.ar_fits[ar][0]
+        for i, ar in enumerate(sorted(groups)):
+            fixed = fits[ar][0]
             phi_m = fixed["phi_m"][0] if fixed and "error" not in fixed else None
             data = "\n".join("%r %r %r %r" % (phi, phi / phi_m if phi_m else phi,
                                                average(p, "eta_r")[0], average(p, "eta_r")[1])
-                             for phi, p in self.ar_groups[ar] if average(p, "eta_r"))
+                             for phi, p in groups[ar] if average(p, "eta_r"))
             blocks.append("$d%d << EOD\n%s\nEOD\n" % (i, data))
             plots.append("$d%d using 1:3:4 with yerrorlines lw 2 title 'AR %s'" % (i, ar))
+        where = "" if key == "volume_fraction" else " in the 8 L gap"
         self.plots.append(gnuplot_figure(
-            "volume_fraction.png", "set logscale y\nset key top left\n"
+            key + ".png", "set logscale y\nset key top left\n"
             "set xlabel 'phi'\nset ylabel 'eta_r'\n"
-            "set title 'Volume fraction at Gamma 10: eta_r per aspect ratio'\n", blocks, plots))
+            "set title 'Volume fraction at Gamma 10%s: eta_r per aspect ratio'\n" % where,
+            blocks, plots))
 
-    def roughness(self):
-        points = self.study("prediction/roughness")
+    def roughness(self, key="roughness"):
+        """The roughness study `key` (ROUGHNESS_STUDIES): its table and its Maron-Pierce fits
+        per roughness at Gamma 10 under `key`. Returns (points, fits): the reduced gap's are
+        the ones the findings read (roughness_points, roughness_fits)."""
+        points = self.study(self.ROUGHNESS_STUDIES[key])
         v = self.values
-        v["roughness.points"] = str(len(points))
-        v["roughness.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        v[key + ".points"] = str(len(points))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
         rows = []
-        key = lambda p: (param(p, "contact.roughness"), param(p, "contact.shear_rate"),
-                         param(p, "fibers.volume_fraction"))
-        for p in sorted(points, key=key):
-            eps, gamma, phi = key(p)
+        case = lambda p: (param(p, "contact.roughness"), param(p, "contact.shear_rate"),
+                          param(p, "fibers.volume_fraction"))
+        for p in sorted(points, key=case):
+            eps, gamma, phi = case(p)
             rows.append([g(eps), g(phi), g(gamma), with_error(average(p, "eta_r")),
                          contact_share(p), with_error(average(p, "mu_avg")),
                          with_error(average(p, "contacts_per_fiber")),
                          with_error(average(p, "N1")), with_error(average(p, "N2")),
                          g(average(p, "max_overlap")[0] if average(p, "max_overlap") else None),
                          core_text(p), wall_check(p), g(p["core_hours"], 2)])
-        self.tables["roughness"] = markdown_table(
+        self.tables[key] = markdown_table(
             ["eps_r", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber",
              "N1", "N2", "max overlap / d", "core shear rate", "wall check", "core-h"], rows) \
             if rows else \
@@ -1288,52 +1326,60 @@ class Report:
                     (param(p, "fibers.volume_fraction"), p))
         for rows_ in groups.values():
             rows_.sort(key=lambda r: r[0])
-        self.roughness_points = points
-        self.roughness_fits = self.jamming_fits(groups, "fibers.volume_fraction")
-        fit_rows = [self.jamming_row(eps, groups[eps], self.roughness_fits,
-                                     self.jamming_roughness.get(eps)) for eps in sorted(groups)]
-        self.tables["roughness_fits"] = markdown_table(
+        fits = self.jamming_fits(groups, "fibers.volume_fraction")
+        fit_rows = [self.jamming_row(eps, groups[eps], fits, self.jamming_roughness.get(eps))
+                    for eps in sorted(groups)]
+        self.tables[key + "_fits"] = markdown_table(
             ["eps_r", "points", "phi", "alpha (beta = 1)", "phi_m (beta = 1)", "chi2 / dof",
              "beta (free)", "plugs", "paper alpha", "paper phi_m"], fit_rows) if fit_rows else \
             "(no fit yet)"
+        return points, fits
 
-    def rigidity(self):
-        points = self.study("prediction/bending_rigidity")
+    def rigidity(self, key="rigidity"):
+        """The bending-rigidity study `key` (RIGIDITY_STUDIES): its table under `key`. Returns
+        its points: the reduced gap's are the ones the findings read (rigidity_points)."""
+        points = self.study(self.RIGIDITY_STUDIES[key])
         v = self.values
-        v["rigidity.points"] = str(len(points))
-        v["rigidity.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
-        key = lambda p: (param(p, "contact.shear_rate"), param(p, "fibers.bending_rigidity"))
+        v[key + ".points"] = str(len(points))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        case = lambda p: (param(p, "contact.shear_rate"), param(p, "fibers.bending_rigidity"))
         rows = []
-        for p in sorted(points, key=key):
-            gamma, b = key(p)
+        for p in sorted(points, key=case):
+            gamma, b = case(p)
             rows.append([g(gamma), g(b), with_error(average(p, "eta_r")), contact_share(p),
                          with_error(average(p, "N1")), with_error(average(p, "N2")),
                          with_error(average(p, "end_to_end"), 4),
                          with_error(average(p, "orbit_constant")), core_text(p),
                          wall_check(p), g(p["core_hours"], 2)])
-        self.tables["rigidity"] = markdown_table(
+        self.tables[key] = markdown_table(
             ["Gamma", "B~", "eta_r", "contact share", "N1", "N2", "end-to-end / L",
              "orbit constant", "core shear rate", "wall check", "core-h"], rows) if rows else \
             "(no finished point yet)"
-        self.rigidity_points = points
+        return points
 
-    def friction(self):
-        points = sorted(self.study("prediction/friction"),
-                        key=lambda p: param(p, "contact.shear_rate"))
+    def friction(self, key="friction"):
+        """The constant-friction study `key` (FRICTION_STUDIES): its table under `key`, each
+        point beside the load-dependent law's eta_r, its gap's calibration curve read at the
+        same Gamma / c. Returns its points, sorted by Gamma: the reduced gap's are the ones
+        the findings read (friction_points)."""
+        study, calibration = self.FRICTION_STUDIES[key]
+        points = sorted(self.study(study), key=lambda p: param(p, "contact.shear_rate"))
         v = self.values
-        v["friction.points"] = str(len(points))
+        v[key + ".points"] = str(len(points))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
         rows = []
         for p in points:
             gamma = param(p, "contact.shear_rate")
             c = param(p, "contact.load_scale")
             rows.append([g(gamma), g(param(p, "contact.friction_coefficient")),
                          with_error(average(p, "eta_r")), with_error(average(p, "eta_contact")),
-                         with_error(average(p, "mu_avg")), g(self.curve_at(gamma / c)),
+                         with_error(average(p, "mu_avg")),
+                         g(self.curve_at(gamma / c, calibration)),
                          wall_check(p), g(p["core_hours"], 2)])
-        self.tables["friction"] = markdown_table(
+        self.tables[key] = markdown_table(
             ["Gamma", "mu", "eta_r", "eta_contact", "mu_avg", "eta_r load-dependent",
              "wall check", "core-h"], rows) if rows else "(no finished point yet)"
-        self.friction_points = points
+        return points
 
     def mechanism(self):
         """Why phi 0.15 does not thin: how much of the friction the contacts carry at every
@@ -2263,10 +2309,15 @@ class Report:
         self.substeps()
         self.shear_rate()
         self.shear_rate("shear_rate_gap8")
-        self.volume_fraction()
-        self.roughness()
-        self.rigidity()
-        self.friction()
+        # The reduced gap's state is the one the findings read; the 8 L gap's is reported apart.
+        self.ar_groups, self.ar_fits = self.volume_fraction()
+        self.roughness_points, self.roughness_fits = self.roughness()
+        self.rigidity_points = self.rigidity()
+        self.friction_points = self.friction()
+        self.volume_fraction("volume_fraction_gap8")
+        self.roughness("roughness_gap8")
+        self.rigidity("rigidity_gap8")
+        self.friction("friction_gap8")
         self.seeds()
         self.box_size()
         self.mechanism()

@@ -18,8 +18,10 @@ GAMMAS = [1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0, 1000.0]
 
 
 def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0, fibers=None, contact=None,
-                values=None, dt=1e-4, status="done"):
-    path = os.path.join(study, "point_%03d_contact.shear_rate=%g" % (index, gamma))
+                values=None, dt=1e-4, status="done", coupling=None, label=None):
+    """A stored point; its directory named by its sweep label (zip sweeps with labels) or
+    else by its shear rate."""
+    path = os.path.join(study, "point_%03d_%s" % (index, label or "contact.shear_rate=%g" % gamma))
     os.makedirs(path)
     quantities = {"eta_r": eta, "eta_contact": eta - 1.5, "mu_avg": 0.27 + 1.0 / (1 + gamma),
                   "contacts_per_fiber": 2.0, "N1": 1.0, "N2": -0.2, "max_overlap": 0.01,
@@ -32,6 +34,8 @@ def write_point(study, index, gamma, eta, err=0.01, load_scale=1.0, fibers=None,
                   "fibers": {"volume_fraction": 0.1, "aspect_ratio": 16.0,
                              "bending_rigidity": 0.07},
                   "time": {"dt": dt}}
+    if coupling:
+        parameters["coupling"] = coupling
     parameters["contact"].update(contact or {})
     parameters["fibers"].update(fibers or {})
     summary = {"status": status, "strain": 30.0, "averaging": {"from": 15.0},
@@ -247,6 +251,116 @@ class Studies(unittest.TestCase):
             self.assertTrue(r.found_text("6").startswith("yes"))
             self.assertTrue(r.found_text("5").startswith("yes: the contact part is 60-60 %"))
             self.assertIn("within 0 %", r.found_text("14"))
+
+    @needs_fibershear
+    def test_the_8_l_gaps_volume_fraction_study_is_fitted_apart_from_the_reduced_gaps(self):
+        # Exact Maron-Pierce laws (beta = 1) in gap8/volume_fraction, alpha 1.6, phi_m 0.5 at
+        # AR 10 and alpha 4, phi_m 0.25 at AR 16 (not the paper's 1.54, 0.47 and 4.42, 0.22),
+        # each point at the dt and sub-steps of the study file; the reduced gap's study is
+        # empty. The 8 L fits recover both laws, and the findings see none of them.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "gap8", "volume_fraction")
+            i = 0
+            for ar, alpha, phi_m, cases in (
+                    (16, 4.0, 0.25, ((0.05, 3e-4, 6), (0.10, 3e-4, 6), (0.15, 2e-4, 4),
+                                     (0.20, 1e-4, 2))),
+                    (10, 1.6, 0.5, ((0.10, 3e-4, 6), (0.18, 1e-4, 2), (0.24, 1e-4, 2),
+                                    (0.30, 1e-4, 2)))):
+                for phi, dt, m in cases:
+                    write_point(study, i, 10.0, alpha / (1 - phi / phi_m), err=1e-4,
+                                load_scale=4770.0, dt=dt, coupling={"substeps": m},
+                                label="AR%d_phi%03d" % (ar, round(100 * phi)),
+                                fibers={"aspect_ratio": float(ar), "volume_fraction": phi})
+                    i += 1
+            r = new_report(tmp)
+            r.build()
+            groups, fits = r.volume_fraction("volume_fraction_gap8")
+            for ar, alpha, phi_m in ((10, 1.6, 0.5), (16, 4.0, 0.25)):
+                self.assertAlmostEqual(fits[ar][0]["phi_m"][0], phi_m, places=5)
+                self.assertAlmostEqual(fits[ar][0]["alpha"][0], alpha, places=4)
+                self.assertAlmostEqual(fits[ar][1]["beta"][0], 1.0, places=4)  # beta free
+                self.assertEqual(len(groups[ar]), 4)
+            table = r.tables["volume_fraction_gap8_fits"]
+            self.assertRegex(table, r"\| 10 \| 4 \| 0.1-0.3 \| 1.6 \+- [^|]* \| 0.5 \+- [^|]* \|"
+                                    r".* \| 1.54 \| 0.47 \|")
+            self.assertRegex(table, r"\| 16 \| 4 \| 0.05-0.2 \| 4 \+- [^|]* \| 0.25 \+- ")
+            self.assertEqual(r.values["volume_fraction_gap8.points"], "8")
+            self.assertEqual(r.values["volume_fraction_gap8.core_hours"],
+                             report.g(8 * 1900 / 3600.0, 2))
+            self.assertIn("volume_fraction_gap8.png", [name for name, _ in r.plots])
+            self.assertIn("figures/volume_fraction_gap8.png",
+                          r.values["volume_fraction_gap8.figure"])
+            # The reduced gap's keys, table, figure and the findings' state: untouched.
+            self.assertEqual(r.values["volume_fraction.points"], "0")
+            self.assertEqual(r.values["volume_fraction.core_hours"], "0")
+            self.assertEqual(r.tables["volume_fraction"], "(no finished point yet)")
+            self.assertEqual(r.tables["volume_fraction_fits"], "(no fit yet)")
+            self.assertEqual(r.values["volume_fraction.figure"], "")
+            self.assertNotIn("volume_fraction.png", [name for name, _ in r.plots])
+            self.assertEqual((r.ar_groups, r.ar_fits), ({}, {}))
+            for number in ("6", "8", "9", "14"):
+                self.assertTrue(r.found_text(number).startswith("not yet run"))
+
+    def test_the_8_l_gaps_volume_fraction_shows_each_points_own_step(self):
+        # AR 12 at phi 0.10 (dt 3e-4 in 6 sub-steps) and 0.15 (2e-4 in 4) finished, 0.25
+        # (1e-4 in 2) stopped: the columns dt and sub-steps are each point's own, and so is
+        # the stopped point's count; the reduced gap's one point stays in its own table. Two
+        # points per AR at most: no fit, no executable needed.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "gap8", "volume_fraction")
+            for i, (phi, dt, m, status) in enumerate(((0.10, 3e-4, 6, "done"),
+                                                      (0.15, 2e-4, 4, "done"),
+                                                      (0.25, 1e-4, 2, "instability"))):
+                write_point(study, i, 10.0, 3.0 + 10 * phi, dt=dt, coupling={"substeps": m},
+                            status=status, label="AR12_phi%03d" % round(100 * phi),
+                            fibers={"aspect_ratio": 12.0, "volume_fraction": phi})
+            write_point(os.path.join(tmp, "results", "prediction", "volume_fraction"), 0, 10.0,
+                        2.0, fibers={"aspect_ratio": 12.0, "volume_fraction": 0.1})
+            r = new_report(tmp)
+            r.build()
+            table = r.tables["volume_fraction_gap8"]
+            self.assertIn("| AR | phi | dt | sub-steps | eta_r |", table)
+            self.assertIn("| 12 | 0.1 | 0.0003 | 6 | 4 +- 0.01 |", table)
+            self.assertIn("| 12 | 0.15 | 0.0002 | 4 | 4.5 +- 0.01 |", table)
+            self.assertEqual(len(table.split("\n")), 4)
+            self.assertIn("AR 12, phi 0.25, 2 sub-steps: stopped at strain 30",
+                          r.values["volume_fraction_gap8.stopped"])
+            self.assertEqual(r.values["volume_fraction.stopped"],
+                             "No point stopped on an instability.")
+            self.assertNotIn("volume_fraction_gap8.substep_points", r.values)
+            # The reduced gap's one point: in its own table, without the dt column.
+            table = r.tables["volume_fraction"]
+            self.assertIn("| AR | phi | sub-steps | eta_r |", table)
+            self.assertIn("| 12 | 0.1 | 1 | 2 +- 0.01 |", table)
+            self.assertEqual(len(table.split("\n")), 3)
+            self.assertEqual(r.values["volume_fraction.points"], "1")
+            self.assertEqual(r.values["volume_fraction_gap8.points"], "2")
+
+    def test_the_8_l_gaps_roughness_and_rigidity_are_reported_apart(self):
+        # Points in gap8/roughness and gap8/bending_rigidity only: their own keys count them,
+        # the reduced gap's keys and the findings' state see none of them.
+        with tempfile.TemporaryDirectory() as tmp:
+            for i, eps in enumerate((0.01, 0.10)):
+                write_point(os.path.join(tmp, "results", "gap8", "roughness"), i, 10.0,
+                            3.0 + 10 * eps, contact={"roughness": eps},
+                            fibers={"aspect_ratio": 12.0, "volume_fraction": 0.15})
+            for i, b in enumerate((0.005, 0.2)):
+                write_point(os.path.join(tmp, "results", "gap8", "bending_rigidity"), i, 10.0,
+                            4.0 + b, fibers={"bending_rigidity": b, "volume_fraction": 0.15})
+            r = new_report(tmp)
+            r.build()
+            self.assertEqual(r.values["roughness_gap8.points"], "2")
+            self.assertIn("| 0.1 | 0.15 | 10 | 4 +- 0.01 |", r.tables["roughness_gap8"])
+            self.assertEqual(r.values["rigidity_gap8.points"], "2")
+            self.assertIn("| 10 | 0.2 | 4.2 +- 0.01 |", r.tables["rigidity_gap8"])
+            self.assertEqual((r.values["roughness.points"], r.values["rigidity.points"]),
+                             ("0", "0"))
+            self.assertEqual(r.tables["roughness"], "(no finished point yet)")
+            self.assertEqual(r.tables["rigidity"], "(no finished point yet)")
+            self.assertEqual((r.roughness_points, r.roughness_fits, r.rigidity_points),
+                             ([], {}, []))
+            for number in ("10", "11", "12", "13"):
+                self.assertTrue(r.found_text(number).startswith("not yet run"))
 
     def test_sub_stepped_points_join_the_volume_fraction_and_stopped_ones_are_named(self):
         # AR 12: phi 0.10 run both ways, phi 0.15 stopped at dt 1e-4 alone and finished in 2
@@ -529,6 +643,43 @@ class Studies(unittest.TestCase):
             r = new_report(tmp)
             r.build()
             self.assertTrue(r.found_text("4").startswith("no"))
+
+    def test_constant_friction_in_the_8_l_gap_beside_its_own_calibration_curve(self):
+        # The paper's law shifted by 10 in calibration/phi010 and by 1000 in calibration/gap8;
+        # constant-friction points at c = 1000, Gamma 1 and 1000, in both gaps. The
+        # load-dependent eta_r at Gamma / c = Gamma / 1000 is K (Gamma / 100)^-M on the reduced
+        # curve and K Gamma^-M on the 8 L one. The finding reads the reduced gap's points
+        # (equal eta_r), not the 8 L gap's (3.2 and 3.3).
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, c0 in (("phi010", 10.0), ("gap8", 1000.0)):
+                for j, x in enumerate(GAMMAS):
+                    write_point(os.path.join(tmp, "results", "calibration", name), j, x,
+                                K * (c0 * x) ** -M)
+            for study, etas in (("prediction", (3.2, 3.2)), ("gap8", (3.2, 3.3))):
+                for i, (gamma, eta) in enumerate(zip((1.0, 1000.0), etas)):
+                    write_point(os.path.join(tmp, "results", study, "friction"), i, gamma, eta,
+                                load_scale=1000.0, contact={"friction": "constant"})
+            r = new_report(tmp)
+            r.build()
+            for key, shift in (("friction", 10.0), ("friction_gap8", 1000.0)):
+                rows = r.tables[key].split("\n")[2:]
+                self.assertEqual(len(rows), 2)
+                for row, gamma in zip(rows, (1.0, 1000.0)):
+                    self.assertTrue(row.startswith("| %s | 0.5 |" % report.g(gamma)))
+                    self.assertIn("| %s | ok |" % report.g(K * (shift * gamma / 1000.0) ** -M),
+                                  row)
+            self.assertIn("| 1 | 0.5 | 3.2 +- 0.01 |", r.tables["friction_gap8"])
+            self.assertIn("| 1000 | 0.5 | 3.3 +- 0.01 |", r.tables["friction_gap8"])
+            self.assertEqual(r.values["friction_gap8.points"], "2")
+            self.assertEqual(r.values["friction_gap8.core_hours"], report.g(2 * 1900 / 3600.0, 2))
+            # The primary curve is still the reduced gap's: the explicit study reads it.
+            self.assertAlmostEqual(r.curve_at(1e-3), K * 1e-2 ** -M, places=9)
+            self.assertAlmostEqual(r.curve_at(1e-3, "calibration/gap8"), K, places=9)
+            self.assertEqual([os.path.relpath(p["path"], os.path.join(tmp, "results"))
+                              for p in r.friction_points],
+                             ["prediction/friction/point_000_contact.shear_rate=1",
+                              "prediction/friction/point_001_contact.shear_rate=1000"])
+            self.assertTrue(r.found_text("4").startswith("yes: eta_r 3.2, 3.2"))
 
     def test_explicit_coupling_beside_the_implicit_curve(self):
         with tempfile.TemporaryDirectory() as tmp:
