@@ -1566,14 +1566,16 @@ class Report:
                                      "coefficient](figures/friction_level.png)")
 
     def box_size(self):
-        """The paper's box (full_size/phi010) beside the reduced box's point of the same case
-        (prediction/volume_fraction, AR 16, phi 0.10, Gamma 10), the reduced point's mean taken
-        over the same strain window from its time series, and the paper's power law there."""
+        """The paper's box (full_size/phi010) beside the narrow boxes' points of the same case
+        (AR 16, phi 0.10, Gamma 10 at the same c: gap8/volume_fraction, 2 x 8 x 2 L, or
+        prediction/volume_fraction, 2 x 2.5 x 2 L), each narrow point's mean taken over the same
+        strain window from its time series, and the paper's power law there."""
         v = self.values
         full = self.study("full_size/phi010")
         v["box.points"] = str(len(full))
         rows = []
-        reduced = [p for p in self.study("prediction/volume_fraction")
+        reduced = [p for name in ("gap8/volume_fraction", "prediction/volume_fraction")
+                   for p in self.study(name)
                    if param(p, "fibers.aspect_ratio") == 16
                    and abs(param(p, "fibers.volume_fraction") - 0.10) < 1e-9]
         k, m = self.power_law[0.1]
@@ -1589,7 +1591,8 @@ class Report:
                          with_error(average(p, "contacts_per_fiber")),
                          g(k * gamma ** -m), g(p["core_hours"], 2)])
             for r in reduced:
-                if param(r, "contact.shear_rate") != gamma:
+                if param(r, "contact.shear_rate") != gamma or \
+                        param(r, "contact.load_scale") != param(p, "contact.load_scale"):
                     continue
                 cells_r = param(r, "domain.cells")
                 rows.append(["%d x %d x %d" % tuple(cells_r),

@@ -52,7 +52,12 @@ std::string format_step(double value) {
 
 double validated_flow_dt(const Parameters& p) {
     const double h = p.domain.spacing();
-    return 0.768 * p.flow.reynolds * h * h;
+    // The volume fraction of the case's fiber count, less half a fiber: the count that
+    // volume_fraction = 0.10 rounds to is still phi 0.10.
+    const double phi = (static_cast<double>(requested_fiber_count(p)) - 0.5) * p.fibers.section() /
+                       p.domain.volume();
+    const double viscous_number = phi > 0.10 ? 0.256 : 0.768;
+    return viscous_number * p.flow.reynolds * h * h;
 }
 
 std::vector<std::string> case_warnings(const Parameters& p) {
@@ -86,8 +91,10 @@ std::vector<std::string> case_warnings(const Parameters& p) {
         out.push_back("time.dt = " + format_step(p.time.dt) +
                       " is above the largest flow step validated with fibers, " +
                       format_step(validated_flow_dt(p)) +
-                      " (nu dt / dx^2 = 0.768, 3e-4 at Re 0.1 and dx = L/16; 4e-4 stopped on a "
-                      "fiber through a wall: docs/performance.md, \"Fiber sub-steps\")");
+                      " (nu dt / dx^2 = 0.768 up to phi 0.10, 0.256 above: 3e-4 and 1e-4 at "
+                      "Re 0.1 and dx = L/16; at phi 0.15, 2e-4 moved the contacts per fiber "
+                      "by -0.9 % and 3e-4 eta_r by -4 %; 4e-4 stopped on a fiber through a "
+                      "wall: docs/performance.md, \"In the paper's gap\")");
     }
     return out;
 }

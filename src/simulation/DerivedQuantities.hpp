@@ -37,10 +37,13 @@ double contact_dt_estimate(const ContactParams& contact);
 /// contact_dt_estimate. Only for contact.stiffness = K.
 double validated_contact_dt(const ContactParams& contact);
 
-/// The largest flow step validated with fiber sub-steps (docs/performance.md, "Fiber
-/// sub-steps"): 3e-4 at Re = 0.1 and dx = L/16 (the 8 L gap at phi 0.10: in 6 sub-steps it
-/// agrees with dt = 1e-4 in 2; 4e-4 stopped on a fiber through a wall), that is a viscous
-/// number nu dt / dx^2 = dt / (Re dx^2) of 0.768, scaled to other Re and dx at that number.
+/// The largest flow step validated with fiber sub-steps (docs/performance.md, "In the paper's
+/// gap"), by the case's volume fraction: up to phi 0.10, 3e-4 at Re = 0.1 and dx = L/16 (the
+/// 8 L gap at phi 0.10: in 6 sub-steps it agrees with dt = 1e-4 in 2; 4e-4 stopped on a fiber
+/// through a wall), a viscous number nu dt / dx^2 = dt / (Re dx^2) of 0.768; above, 1e-4
+/// (0.256: at phi 0.15, against 1e-4 in 2 sub-steps, 2e-4 in 4 moved the contacts per fiber
+/// by -0.9 % and N2, beyond two standard errors, and 3e-4 in 6 eta_r by -4 %). Scaled to
+/// other Re and dx at that number.
 double validated_flow_dt(const Parameters& params);
 
 /// The most fiber sub-steps per flow step validated at the contacts' validated step: 2 (3

@@ -98,6 +98,22 @@ TEST(DerivedQuantities, WarnsAboveTheValidatedContactStep) {
                            "fibers, 3e-04 (nu dt / dx^2 = 0.768"),
               std::string::npos)
         << flow[0];
+    // Above phi 0.10 the flow step is 1e-4 (nu dt / dx^2 = 0.256): at phi 0.15 in the 8 L gap,
+    // against 1e-4 in 2 sub-steps, 3e-4 in 6 moved eta_r by -4 % and 2e-4 in 4 the contacts.
+    const auto dense = [](const std::string& phi, const std::string& dt, int substeps) {
+        return case_warnings(
+            parse_config("[time]\ndt = " + dt + "\n[fibers]\nvolume_fraction = " + phi +
+                         "\n[coupling]\nsubsteps = " + std::to_string(substeps) + "\n"));
+    };
+    EXPECT_TRUE(dense("0.10", "3e-4", 6).empty());
+    EXPECT_TRUE(dense("0.15", "1e-4", 2).empty());
+    EXPECT_EQ(dense("0.15", "3e-4", 6).size(), 1u);
+    const std::vector<std::string> dense_flow = dense("0.15", "2e-4", 4);
+    ASSERT_EQ(dense_flow.size(), 1u);
+    EXPECT_NE(dense_flow[0].find("time.dt = 2e-04 is above the largest flow step validated with "
+                                 "fibers, 1e-04 (nu dt / dx^2 = 0.768 up to phi 0.10, 0.256 above"),
+              std::string::npos)
+        << dense_flow[0];
     // It scales with Re dx^2: at Re 1 the same grid allows ten times the step.
     const Parameters re1 = parse_config("[flow]\nreynolds = 1.0\n[time]\ndt = 2e-3\n[fibers]\n"
                                         "volume_fraction = 0.05\n[coupling]\nsubsteps = 16\n");
