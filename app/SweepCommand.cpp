@@ -7,6 +7,7 @@
 #include "analysis/SlurmScripts.hpp"
 #include "analysis/Sweep.hpp"
 #include "core/Error.hpp"
+#include "io/Checkpoint.hpp"
 #include "io/Config.hpp"
 #include "io/Output.hpp"
 #include "simulation/CostModel.hpp"
@@ -25,6 +26,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -86,6 +88,20 @@ bool resumable_point(const fs::path& point_dir, const std::string& case_text) {
         }
     }
     return false;
+}
+
+/// The strain of an unfinished point's newest checkpoint (its step times the case's dt), where
+/// the point can go on from it (resumable_point); else nothing.
+std::optional<double> checkpoint_strain(const fs::path& point_dir, const std::string& case_text,
+                                        const Parameters& params) {
+    if (!resumable_point(point_dir, case_text)) {
+        return std::nullopt;
+    }
+    const std::vector<CheckpointEntry> checkpoints = list_checkpoints(point_dir / "checkpoint");
+    if (checkpoints.empty()) {
+        return std::nullopt;
+    }
+    return static_cast<double>(checkpoints.front().step) * params.time.dt;
 }
 
 /// Appends `file` to `file`.previous (the output of the earlier attempts of a resumed point).
@@ -348,30 +364,49 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
         const std::vector<FinishedPoint> reusable = command.reuse.empty()
                                                         ? std::vector<FinishedPoint>{}
                                                         : finished_points_below(command.reuse);
+        // The study's state as well: each point finished (here or in the results store),
+        // stopped on an instability, interrupted at its newest checkpoint, or not started, and
+        // the core-hours the unfinished ones still need by the cost model.
         double core_seconds = 0.0;
+        double core_seconds_left = 0.0;
         for (const SweepPoint& point : spec.points) {
             const Parameters params = parse_config(cases[point.index]);
             const auto& cells = params.domain.cells;
             const double cell_count = static_cast<double>(cells[0]) * cells[1] * cells[2];
             const double cost = estimate_cost(params).core_seconds;
             core_seconds += cost;
+            const fs::path point_dir = dir / point.directory;
+            const StoredPoint stored =
+                command.results.empty()
+                    ? StoredPoint::absent
+                    : stored_point(fs::path(command.results) / point.directory, cases[point.index]);
+            const bool finished = point_finished(point_dir) || stored == StoredPoint::same;
+            const std::optional<double> reached =
+                finished || stored == StoredPoint::unstable
+                    ? std::nullopt
+                    : checkpoint_strain(point_dir, cases[point.index], params);
+            if (!finished && stored != StoredPoint::unstable) {
+                const double done =
+                    reached ? std::clamp(*reached / params.time.strain, 0.0, 1.0) : 0.0;
+                core_seconds_left += cost * (1.0 - done);
+            }
             char hours[32];
             std::snprintf(hours, sizeof hours, "%.3g", cost / 3600.0);
             out << "  " << point_name(spec, point) << ": " << requested_fiber_count(params)
                 << " fibers, " << format_number(cell_count) << " cells, "
                 << std::llround(params.time.strain / params.time.dt) << " steps, about " << hours
-                << " core-hours"
-                << (point_finished(dir / point.directory) ||
-                            (!command.results.empty() &&
-                             stored_point(fs::path(command.results) / point.directory,
-                                          cases[point.index]) == StoredPoint::same)
-                        ? ", finished"
-                        : "")
-                << (!command.results.empty() &&
-                            stored_point(fs::path(command.results) / point.directory,
-                                         cases[point.index]) == StoredPoint::unstable
+                << " core-hours" << (finished ? ", finished" : "")
+                << (stored == StoredPoint::unstable
                         ? ", stopped on an instability (stored; --force runs it again)"
                         : "");
+            if (reached) {
+                // An interrupted run leaves summary.json with that status; one under way (or
+                // killed) has none yet.
+                out << (point_status(point_dir) == "interrupted" ? ", interrupted"
+                                                                 : ", under way or killed")
+                    << ": its newest checkpoint at strain " << format_real(*reached) << " of "
+                    << format_real(params.time.strain) << " (a rerun resumes from it)";
+            }
             const FinishedPoint* same =
                 reusable.empty() || point_finished(dir / point.directory)
                     ? nullptr
@@ -384,10 +419,11 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
             }
             out << "\n";
         }
-        char total[96];
+        char total[160];
         std::snprintf(total, sizeof total,
-                      "about %.3g core-hours in all (cost model, docs/performance.md)\n",
-                      core_seconds / 3600.0);
+                      "about %.3g core-hours in all, %.3g still to run (cost model, "
+                      "docs/performance.md)\n",
+                      core_seconds / 3600.0, core_seconds_left / 3600.0);
         out << "  " << total;
         return 0;
     }

@@ -7,9 +7,15 @@
 // - BM_PairForces: the steady step alone (skinned list, fibers at rest, never rebuilt).
 // - BM_NeighbourSearch: one cell-list build; BM_InteractionStep: compute() rebuilding every
 //   step (skin 0), i.e. the cost of a step that rebuilds.
+// - BM_InteractionRunIsotropic: BM_InteractionRun on the studies' own box and state kind: 1565
+//   fibers at phi 0.15, AR 16, isotropic (fibers.placement = random, orientation_spread pi/2)
+//   between walls 8 L apart (2 x 8 x 2 L), placed with gaps down to 1e-3 d so that the
+//   growth's closest pairs lie inside the roughness height: a few contacts per fiber, as in a
+//   sheared dense run, where the lattice above has almost none.
 // Run: build/<dir>/bench/bench_interactions --benchmark_counters_tabular=true
 #include "core/Parameters.hpp"
 #include "fibers/FiberSet.hpp"
+#include "fibers/Placement.hpp"
 #include "interactions/CellList.hpp"
 #include "interactions/Interactions.hpp"
 
@@ -135,13 +141,33 @@ void BM_PairForces(benchmark::State& state) {
         static_cast<double>(inter.cell_list().pairs().size()) / (16.0 * n);
 }
 
+/// The isotropic state of BM_InteractionRunIsotropic, placed once.
+const Setup& isotropic() {
+    static std::unique_ptr<Setup> cache;
+    if (!cache) {
+        cache = std::make_unique<Setup>();
+        DomainParams domain;
+        domain.size = {2.0, 8.0, 2.0};
+        domain.cells = {32, 128, 32};
+        FiberParams f;
+        f.volume_fraction = 0.15;
+        f.aspect_ratio = 16.0;
+        f.points = 17;
+        f.placement = FiberPlacement::random;
+        f.orientation_spread = 0.5 * std::numbers::pi;
+        f.seed = 1;
+        cache->box = domain.size;
+        cache->fibers = place_fibers(f, domain, 1e-3).fibers;
+        cache->params.walls.cutoff = 0.15;
+    }
+    return *cache;
+}
+
 /// A run: skin d/2, every point advected by the shear u = (y - Ly/2) (gamma_dot = 1) for
 /// dt = 1e-4 per step (outside the timing), the same number of steps for every build so that
-/// old and new code see the same configurations. Starts from a copy of the lattice.
-void BM_InteractionRun(benchmark::State& state) {
-    const int n = static_cast<int>(state.range(0));
-    omp_set_num_threads(static_cast<int>(state.range(1)));
-    const Setup& base = cached(n);
+/// old and new code see the same configurations. Starts from a copy of `base`.
+void interaction_run(benchmark::State& state, const Setup& base) {
+    const int n = base.fibers.count();
     FiberSet fibers = base.fibers;
     const double dt = 1e-4;
     const double ly = base.box[1];
@@ -174,6 +200,16 @@ void BM_InteractionRun(benchmark::State& state) {
     state.counters["contacts_per_fiber"] = inter.diagnostics().contacts_per_fiber;
 }
 
+void BM_InteractionRun(benchmark::State& state) {
+    omp_set_num_threads(static_cast<int>(state.range(1)));
+    interaction_run(state, cached(static_cast<int>(state.range(0))));
+}
+
+void BM_InteractionRunIsotropic(benchmark::State& state) {
+    omp_set_num_threads(static_cast<int>(state.range(0)));
+    interaction_run(state, isotropic());
+}
+
 } // namespace
 
 BENCHMARK(BM_InteractionRun)
@@ -194,6 +230,8 @@ BENCHMARK(BM_InteractionRun)
     ->Iterations(80)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_InteractionRunIsotropic)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 BENCHMARK(BM_PairForces)
     ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)

@@ -2,6 +2,7 @@
 // sweep.csv gets the swept column and the averaged quantities, a rerun skips finished points,
 // an interrupted sweep resumes without redoing them, bad input runs nothing, failures and
 // signals give the documented exit statuses.
+#include "io/Config.hpp"
 #include "io/CsvTable.hpp"
 #include "support/CommandRun.hpp"
 
@@ -13,8 +14,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -406,6 +409,32 @@ labels = ["startup"]
     const double stopped_at = stopped["strain"].get<double>();
     EXPECT_GT(stopped_at, 0.0);
     EXPECT_LT(stopped_at, 2.0);
+
+    // --dry-run gives the study's state: this point interrupted at its newest checkpoint (its
+    // step times dt), and the cost model's share of the strain still to run.
+    std::int64_t newest = -1;
+    for (const auto& entry : fs::directory_iterator(point / "checkpoint")) {
+        const std::string name = entry.path().filename().string(); // checkpoint_<step>.h5
+        if (entry.path().extension() == ".h5") {
+            newest = std::max<std::int64_t>(newest, std::stoll(name.substr(11)));
+        }
+    }
+    ASSERT_GT(newest, 0);
+    const CommandResult status = run("sweep startup.toml --out out --dry-run");
+    ASSERT_EQ(status.status, 0) << status.err;
+    EXPECT_NE(status.out.find(", interrupted: its newest checkpoint at strain " +
+                              format_real(static_cast<double>(newest) * 0.001) + " of " +
+                              format_real(2.0) + " (a rerun resumes from it)"),
+              std::string::npos)
+        << status.out;
+    const auto hours = [](const std::string& text, const std::string& before) {
+        const std::size_t at = text.rfind(before);
+        const std::size_t first = text.rfind(' ', at - 1) + 1;
+        return std::stod(text.substr(first, at - first));
+    };
+    const double all = hours(status.out, " core-hours in all");
+    const double left = hours(status.out, " still to run");
+    EXPECT_NEAR(left / all, 1.0 - static_cast<double>(newest) * 0.001 / 2.0, 0.01) << status.out;
 
     const CommandResult resumed = run("sweep startup.toml --out out --threads 1");
     ASSERT_EQ(resumed.status, 0) << resumed.err;
