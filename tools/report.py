@@ -570,7 +570,9 @@ class Report:
         self.curve = None  # the calibration curve: (Gamma / c values, eta_r values)
         self.curves = {}  # every calibration study's curve, the same way, by its name
         self.fitted_c = None
-        self.found = {}  # finding number -> computed text
+        self.found = {}  # finding number -> computed text, the reduced gap's (findings)
+        self.found_gap8 = {}  # the same, the 8 L gap's (findings_gap8)
+        self.state = {}  # a study's report key -> what its method returned (the findings read)
         self.values = {}
         self.tables = {}
         self.plots = []  # (name, gnuplot script)
@@ -1092,8 +1094,9 @@ class Report:
         return groups
 
     def shear_rate(self, key="shear_rate"):
-        """The shear-rate study `key`: its table, power-law fits and figure under `key`; the
-        reduced gap's fits are the ones the findings read (power_fits)."""
+        """The shear-rate study `key`: its table, power-law fits and figure under `key`.
+        Returns (its groups, as shear_rate_groups, and their fits {(c, phi): fit}): what the
+        findings of its gap read (state)."""
         groups = self.shear_rate_groups(key)
         calibration = self.SHEAR_RATE_STUDIES[key][1]
         v = self.values
@@ -1124,8 +1127,6 @@ class Report:
                 fit_rows.append([g(c), g(phi), str(fit["points"]), with_fit_error(fit, "k"),
                                  with_fit_error(fit, "m"), g(fit["chi2_dof"], 2), g(paper[0]),
                                  g(paper[1])])
-        if key == "shear_rate":
-            self.power_fits = fits
         self.tables[key] = markdown_table(
             ["c", "phi", "Gamma", "eta_r", "contact share", "mu_avg", "contacts per fiber", "N1",
              "N2", "end-to-end / L", "core shear rate", "wall check", "from"], rows) if rows else \
@@ -1137,6 +1138,7 @@ class Report:
         if rows:
             self.plot_shear_rate(groups, key)
             v[key + ".figure"] = "![eta_r against Gamma](figures/%s.png)" % key
+        return groups, fits
 
     def plot_shear_rate(self, groups, key):
         blocks, plots = [], []
@@ -1214,8 +1216,7 @@ class Report:
         prediction/volume_fraction_substeps: the AR 12 and 10 points run with 2 fiber
         sub-steps per flow step (a point of both at the same AR and phi: the sub-stepped one,
         since the other's contact step is not converged there). Returns (groups {AR: [(phi,
-        point)]}, their fits): the reduced gap's are the ones the findings read (ar_groups,
-        ar_fits)."""
+        point)]}, their fits): what the findings of its gap read (state)."""
         studies = [(self.study(name), m) for name, m in self.VOLUME_FRACTION_STUDIES[key]]
         own_steps = any(m is None for _, m in studies)
         v = self.values
@@ -1297,8 +1298,8 @@ class Report:
 
     def roughness(self, key="roughness"):
         """The roughness study `key` (ROUGHNESS_STUDIES): its table and its Maron-Pierce fits
-        per roughness at Gamma 10 under `key`. Returns (points, fits): the reduced gap's are
-        the ones the findings read (roughness_points, roughness_fits)."""
+        per roughness at Gamma 10 under `key`. Returns (points, fits): what the findings of its
+        gap read (state)."""
         points = self.study(self.ROUGHNESS_STUDIES[key])
         v = self.values
         v[key + ".points"] = str(len(points))
@@ -1337,7 +1338,7 @@ class Report:
 
     def rigidity(self, key="rigidity"):
         """The bending-rigidity study `key` (RIGIDITY_STUDIES): its table under `key`. Returns
-        its points: the reduced gap's are the ones the findings read (rigidity_points)."""
+        its points: what the findings of its gap read (state)."""
         points = self.study(self.RIGIDITY_STUDIES[key])
         v = self.values
         v[key + ".points"] = str(len(points))
@@ -1360,8 +1361,8 @@ class Report:
     def friction(self, key="friction"):
         """The constant-friction study `key` (FRICTION_STUDIES): its table under `key`, each
         point beside the load-dependent law's eta_r, its gap's calibration curve read at the
-        same Gamma / c. Returns its points, sorted by Gamma: the reduced gap's are the ones
-        the findings read (friction_points)."""
+        same Gamma / c. Returns its points, sorted by Gamma: what the findings of its gap read
+        (state)."""
         study, calibration = self.FRICTION_STUDIES[key]
         points = sorted(self.study(study), key=lambda p: param(p, "contact.shear_rate"))
         v = self.values
@@ -2037,14 +2038,22 @@ class Report:
     # -----------------------------------------------------------------------------------------
     # The findings, computed
 
-    def prediction_c(self):
-        """The load scale of the committed prediction points (the calibrated one), or None."""
-        cs = sorted({key[0] for key in self.power_fits if key[0] != 1.0})
+    # The findings tables, each computed from one gap's studies: {table: (its calibration
+    # curve, the suffix of its studies' report keys in SHEAR_RATE_STUDIES,
+    # VOLUME_FRACTION_STUDIES, ROUGHNESS_STUDIES, RIGIDITY_STUDIES and FRICTION_STUDIES)}.
+    FINDINGS = {"findings": ("calibration/phi010", ""),
+                "findings_gap8": ("calibration/gap8", "_gap8")}
+
+    @staticmethod
+    def prediction_c(fits):
+        """The load scale of the prediction points with the shear-rate fits {(c, phi): fit}
+        (the calibrated one), or None."""
+        cs = sorted({key[0] for key in fits if key[0] != 1.0})
         return cs[-1] if cs else None
 
-    def finding_shear_rate_fits(self):
-        c = self.prediction_c()
-        fits = sorted((phi, f) for (cc, phi), f in self.power_fits.items() if cc == c)
+    def finding_shear_rate_fits(self, fits):
+        c = self.prediction_c(fits)
+        fits = sorted((phi, f) for (cc, phi), f in fits.items() if cc == c)
         if len(fits) < 2:
             return None
         rises_k = trend([(phi, (f["k"][0], f["k"][1], False)) for phi, f in fits], +1)
@@ -2056,12 +2065,14 @@ class Report:
                 "rises" if rises_k else "does not rise", "rises" if rises_m else "does not rise"),
             g(c), text)
 
-    def finding_contact_share(self):
-        """Finding 5 over every committed point above phi 0.05 at the calibrated c: the
-        volume-fraction study, the shear-rate study and the calibration curve in the window."""
-        c = self.prediction_c()
-        points = [p for p in self.study("prediction/volume_fraction")]
-        for (cc, phi), rows in self.shear_rate_groups().items():
+    def finding_contact_share(self, shear_rate, points):
+        """Finding 5 over every committed point above phi 0.05 at the calibrated c: `points`
+        (the volume-fraction study's), and the shear-rate study (groups, fits) with its
+        calibration curve's points in the window."""
+        groups, fits = shear_rate
+        c = self.prediction_c(fits)
+        points = list(points)
+        for (cc, phi), rows in groups.items():
             if cc == c:
                 points += [p for _, p, _ in rows]
         shares = []
@@ -2077,11 +2088,13 @@ class Report:
                 "c = %s)" % ("yes" if min(shares) > 0.5 else "not everywhere", 100 * min(shares),
                              100 * max(shares), len(shares), g(c)))
 
-    def finding_per_ar(self, name, what):
-        if not getattr(self, "ar_groups", None):
+    @staticmethod
+    def finding_per_ar(groups, name, what):
+        """Whether `name` rises with phi in each aspect ratio's group {AR: [(phi, point)]}."""
+        if not groups:
             return None
         verdicts = []
-        for ar, rows in sorted(self.ar_groups.items()):
+        for ar, rows in sorted(groups.items()):
             t = trend([(phi, average(p, name)) for phi, p in rows], +1)
             if t is not None:
                 verdicts.append((ar, t))
@@ -2096,15 +2109,14 @@ class Report:
         return "partly: %s rises with phi at AR %s of the AR tested (%s)" % (
             what, ", ".join(g(a) for a in yes), tested)
 
-    def finding_phi_m_ar(self):
-        fits = [(ar, f[0]) for ar, f in sorted(getattr(self, "ar_fits", {}).items())
-                if f[0] and "error" not in f[0]]
+    def finding_phi_m_ar(self, groups, ar_fits):
+        fits = [(ar, f[0]) for ar, f in sorted(ar_fits.items()) if f[0] and "error" not in f[0]]
         if len(fits) < 2:
             return None
         falls = trend([(ar, (f["phi_m"][0], f["phi_m"][1], False)) for ar, f in fits], -1)
         return "%s: phi_m %s at AR %s%s" % (
             "yes" if falls else "no", ", ".join(g(f["phi_m"][0]) for _, f in fits),
-            ", ".join(str(ar) for ar, _ in fits), self.plug_note(self.ar_groups))
+            ", ".join(str(ar) for ar, _ in fits), self.plug_note(groups))
 
     @staticmethod
     def plug_note(groups):
@@ -2118,22 +2130,23 @@ class Report:
                 "whose eta_r is the stress of the wall layers, not a viscosity" % (
                     plugs, len(flags)))
 
-    def finding_collapse(self):
+    def finding_collapse(self, groups, ar_fits):
         devs = []
-        for ar, (fixed, _) in getattr(self, "ar_fits", {}).items():
+        for ar, (fixed, _) in ar_fits.items():
             if fixed and "error" not in fixed:
-                for phi, p in self.ar_groups[ar]:
+                for phi, p in groups[ar]:
                     e = average(p, "eta_r")
                     law = fixed["alpha"][0] / (1 - phi / fixed["phi_m"][0])
                     devs.append(abs(e[0] / law - 1))
-        if len(self.ar_fits) < 2 or not devs:
+        if len(ar_fits) < 2 or not devs:
             return None
         return ("eta_r / alpha against phi / phi_m, with each AR's own fit: within %.0f %% of "
                 "1 / (1 - phi / phi_m) at every point%s" % (100 * max(devs),
-                                                            self.plug_note(self.ar_groups)))
+                                                            self.plug_note(groups)))
 
-    def finding_roughness(self):
-        points = getattr(self, "roughness_points", [])
+    @staticmethod
+    def finding_roughness(points, roughness_fits):
+        """Findings 10 and 13 from the roughness study's points and fits."""
         if not points:
             return None, None
         parts10, parts13 = [], []
@@ -2155,7 +2168,7 @@ class Report:
                     n2[0][1], n2[-1][1])
                 parts13.append("N1 %s, N2 %s (Gamma 10, phi 0.15)" % (
                     "rises" if n1 else "does not rise", "flat" if flat else "not flat"))
-        fits = [(e, f[0]) for e, f in sorted(self.roughness_fits.items())
+        fits = [(e, f[0]) for e, f in sorted(roughness_fits.items())
                 if f[0] and "error" not in f[0]]
         if len(fits) >= 2:
             falls = trend([(e, (f["phi_m"][0], f["phi_m"][1], False)) for e, f in fits], -1)
@@ -2163,8 +2176,9 @@ class Report:
                                               ", ".join(g(f["phi_m"][0]) for _, f in fits)))
         return ("; ".join(parts10) or None), ("; ".join(parts13) or None)
 
-    def finding_rigidity(self):
-        points = getattr(self, "rigidity_points", [])
+    @staticmethod
+    def finding_rigidity(points):
+        """Findings 11 and 12 from the bending-rigidity study's points."""
         if not points:
             return None, None
         by = {}
@@ -2189,8 +2203,9 @@ class Report:
                                                          g(gamma)))
         return ("; ".join(parts11) or None), ("; ".join(parts12) or None)
 
-    def finding_constant_friction(self):
-        points = getattr(self, "friction_points", [])
+    @staticmethod
+    def finding_constant_friction(points):
+        """Finding 4 from the constant-friction study's points, sorted by Gamma."""
         values = [average(p, "eta_r") for p in points if average(p, "eta_r")]
         if len(values) < 2:
             return None
@@ -2199,10 +2214,15 @@ class Report:
             "yes" if spread < 1e-9 else "no", ", ".join(g(v[0], 6) for v in values),
             ", ".join(g(param(p, "contact.shear_rate")) for p in points), g(spread, 2))
 
-    def findings(self):
-        """The paper's findings against the results so far: each computed where the data
-        exist, else 'not yet run'."""
-        points = self.study("calibration/phi010")
+    def findings(self, table="findings"):
+        """The paper's findings against the results so far, from the studies of one gap
+        (FINDINGS, their state from build): each computed where the data exist, else 'not yet
+        run'. The table goes under `table`; returns {finding number: computed text}."""
+        calibration, suffix = self.FINDINGS[table]
+
+        def state(kind):
+            return self.state[kind + suffix]
+        points = self.study(calibration)
         cal_rows = sorted(((param(p, "contact.shear_rate"), p) for p in points),
                           key=lambda r: r[0])
 
@@ -2226,29 +2246,34 @@ class Report:
                 ["7", "end-to-end distance rises with Gamma", along_gamma("end_to_end", +1, 4)]]
         rows = [[n, t, f or "not yet run (its study has too few committed points)"]
                 for n, t, f in rows]
-        f10, f13 = self.finding_roughness()
-        f11, f12 = self.finding_rigidity()
+        groups, ar_fits = state("volume_fraction")
+        f10, f13 = self.finding_roughness(*state("roughness"))
+        f11, f12 = self.finding_rigidity(state("rigidity"))
+        # Finding 5 reads the volume-fraction study's first sweep (VOLUME_FRACTION_STUDIES).
+        first_sweep = self.study(self.VOLUME_FRACTION_STUDIES["volume_fraction" + suffix][0][0])
         computed = [
-            ("2", "k and m rise with phi", self.finding_shear_rate_fits()),
-            ("4", "constant mu: eta_r independent of Gamma", self.finding_constant_friction()),
-            ("5", "contact stress dominates for phi > 5 %", self.finding_contact_share()),
+            ("2", "k and m rise with phi", self.finding_shear_rate_fits(state("shear_rate")[1])),
+            ("4", "constant mu: eta_r independent of Gamma",
+             self.finding_constant_friction(state("friction"))),
+            ("5", "contact stress dominates for phi > 5 %",
+             self.finding_contact_share(state("shear_rate"), first_sweep)),
             ("6", "contacts grow with phi",
-             self.finding_per_ar("contacts_per_fiber", "contacts per fiber")),
+             self.finding_per_ar(groups, "contacts_per_fiber", "contacts per fiber")),
             ("8", "orbit constant grows with phi",
-             self.finding_per_ar("orbit_constant", "the orbit constant")),
-            ("9", "phi_m falls with AR, beta = 1", self.finding_phi_m_ar()),
+             self.finding_per_ar(groups, "orbit_constant", "the orbit constant")),
+            ("9", "phi_m falls with AR, beta = 1", self.finding_phi_m_ar(groups, ar_fits)),
             ("10", "phi_m falls and eta_r rises with roughness", f10),
             ("11", "eta_r rises with B", f11),
             ("12", "N1 > 0 > N2, |N2| < |N1|, both fall with B", f12),
             ("13", "N1 rises with roughness, N2 flat", f13),
-            ("14", "phi / phi_m collapses eta_r", self.finding_collapse())]
+            ("14", "phi / phi_m collapses eta_r", self.finding_collapse(groups, ar_fits))]
         for number, text, found in computed:
             rows.append([number, text,
                          found if found else "not yet run (its study has too few committed "
                          "points)"])
         rows.sort(key=lambda r: int(r[0]))
-        self.found = {r[0]: r[2] for r in rows}
-        self.tables["findings"] = markdown_table(["#", "paper", "here"], rows)
+        self.tables[table] = markdown_table(["#", "paper", "here"], rows)
+        return {r[0]: r[2] for r in rows}
 
     def windows(self):
         """The averaging windows of every stored study: how many blocks of the correlation
@@ -2310,23 +2335,21 @@ class Report:
         self.time_step()
         self.stiffness()
         self.substeps()
-        self.shear_rate()
-        self.shear_rate("shear_rate_gap8")
-        # The reduced gap's state is the one the findings read; the 8 L gap's is reported apart.
-        self.ar_groups, self.ar_fits = self.volume_fraction()
-        self.roughness_points, self.roughness_fits = self.roughness()
-        self.rigidity_points = self.rigidity()
-        self.friction_points = self.friction()
-        self.volume_fraction("volume_fraction_gap8")
-        self.roughness("roughness_gap8")
-        self.rigidity("rigidity_gap8")
-        self.friction("friction_gap8")
+        # Each gap's studies, kept apart: the findings of each gap read its own (FINDINGS).
+        for studies, method in ((self.SHEAR_RATE_STUDIES, self.shear_rate),
+                                (self.VOLUME_FRACTION_STUDIES, self.volume_fraction),
+                                (self.ROUGHNESS_STUDIES, self.roughness),
+                                (self.RIGIDITY_STUDIES, self.rigidity),
+                                (self.FRICTION_STUDIES, self.friction)):
+            for key in studies:
+                self.state[key] = method(key)
         self.seeds()
         self.box_size()
         self.mechanism()
         self.gap()
         self.box()
-        self.findings()
+        self.found = self.findings()
+        self.found_gap8 = self.findings("findings_gap8")
         self.studies_status()
         self.windows()
 

@@ -104,6 +104,31 @@ class SecondCurve(unittest.TestCase):
             self.assertEqual(r.values["calibration.points"] if "calibration.points" in r.values
                              else None, None)
 
+    def test_the_8_l_gaps_findings_read_its_own_calibration_curve(self):
+        # eta_r = K (100 Gamma)^-M and mu_avg = 0.27 + 1 / (1 + Gamma) fall, end_to_end stays
+        # 0.99, in calibration/gap8 only: its findings 1 and 3 say yes, 7 no trend, and the
+        # reduced gap's table, with no calibration curve, says not yet run.
+        with tempfile.TemporaryDirectory() as tmp:
+            study = os.path.join(tmp, "results", "calibration", "gap8")
+            for i, x in enumerate(GAMMAS):
+                write_point(study, i, x, K * (100.0 * x) ** -M)
+            r = new_report(tmp)
+            r.build()
+            g = report.g
+            self.assertEqual(r.found_gap8["1"], "yes at phi 0.10 (calibration): eta_r %s at "
+                             "Gamma / c = 0.0001 to %s at 1000" % (g(K * 1e-2 ** -M),
+                                                                   g(K * 1e5 ** -M)))
+            self.assertEqual(r.found_gap8["3"], "yes at phi 0.10 (calibration): mu_avg %s at "
+                             "Gamma / c = 0.0001 to %s at 1000" % (g(0.27 + 1 / (1 + 1e-4)),
+                                                                   g(0.27 + 1 / 1001.0)))
+            self.assertTrue(r.found_gap8["7"].startswith("no: no significant trend at phi 0.10"))
+            for number in ("1", "3", "7"):
+                self.assertTrue(r.found_text(number).startswith("not yet run"))
+            self.assertIn("| 1 | eta_r falls with Gamma and plateaus | %s |" % r.found_gap8["1"],
+                          r.tables["findings_gap8"])
+            self.assertIn("| 1 | eta_r falls with Gamma and plateaus | not yet run",
+                          r.tables["findings"])
+
 
 def new_report(tmp):
     return report.Report(os.path.join(tmp, "results"), os.path.join(ROOT, "docs", "reference"),
@@ -175,11 +200,15 @@ class BatchDrift(unittest.TestCase):
             self.assertIsNone(report.batch_drift(self.write(tmp, [1.0] * 9)))
 
 
-def write_power_law_study(tmp, study, calibration, c):
-    """A shear-rate study at load scale c whose points follow the paper's power laws exactly at
-    phi 0.05 and 0.15 (Gamma 1-1000), and its calibration curve: the phi 0.10 law shifted by c."""
+PAPER_LAWS = ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381))  # (phi, k, m) beside phi 0.10's
+
+
+def write_power_law_study(tmp, study, calibration, c, laws=PAPER_LAWS):
+    """A shear-rate study at load scale c whose points follow the power laws `laws` (the
+    paper's at phi 0.05 and 0.15) exactly over Gamma 1-1000, and its calibration curve: the
+    paper's phi 0.10 law shifted by c."""
     i = 0
-    for phi, k, m in ((0.05, 2.86, 0.156), (0.15, 26.47, 0.381)):
+    for phi, k, m in laws:
         for gamma in (1.0, 10.0, 100.0, 1000.0):
             write_point(os.path.join(tmp, "results", study), i, gamma, k * gamma ** -m, err=1e-4,
                         load_scale=c, fibers={"volume_fraction": phi})
@@ -198,11 +227,11 @@ class Studies(unittest.TestCase):
             r = new_report(tmp)
             r.build()
             for phi, k, m in ((0.05, 2.86, 0.156), (0.10, K, M), (0.15, 26.47, 0.381)):
-                fit = r.power_fits[(100.0, phi)]
+                fit = r.state["shear_rate"][1][(100.0, phi)]
                 self.assertAlmostEqual(fit["k"][0] / k, 1.0, places=5)
                 self.assertAlmostEqual(fit["m"][0], m, places=6)
             # phi 0.10 at c = 100: Gamma/c 0.01, 0.1, 1, 10 fall in the window.
-            self.assertEqual(r.power_fits[(100.0, 0.1)]["points"], 4)
+            self.assertEqual(r.state["shear_rate"][1][(100.0, 0.1)]["points"], 4)
             self.assertTrue(r.found_text("2").startswith("yes at c = 100"))
             self.assertIn("shear_rate.png", [name for name, _ in r.plots])
 
@@ -215,7 +244,7 @@ class Studies(unittest.TestCase):
             write_power_law_study(tmp, "gap8/shear_rate", "calibration/gap8", 300.0)
             r = new_report(tmp)
             r.build()
-            self.assertEqual(r.power_fits, {})
+            self.assertEqual(r.state["shear_rate"], ({}, {}))
             self.assertEqual(r.values["shear_rate.points"], "0")
             self.assertEqual(r.values["shear_rate_gap8.points"], "8")
             table = r.tables["shear_rate_gap8_fits"]
@@ -225,6 +254,23 @@ class Studies(unittest.TestCase):
             self.assertIn("| 300 | 0.1 | 3 |", table)
             self.assertIn("| gap8 |", r.tables["shear_rate_gap8"])
             self.assertIn("shear_rate_gap8.png", [name for name, _ in r.plots])
+            # Finding 2 in the 8 L table: k and m rise with phi; the reduced table has no fit.
+            self.assertEqual(r.found_gap8["2"], "yes at c = 300 (phi 0.05: k 2.86, m 0.156, "
+                             "phi 0.1: k 7.58, m 0.232, phi 0.15: k 26.5, m 0.381)")
+            self.assertTrue(r.found_text("2").startswith("not yet run"))
+
+    @needs_fibershear
+    def test_the_8_l_gaps_finding_2_says_which_exponent_does_not_rise(self):
+        # In gap8/shear_rate, m at phi 0.15 (0.1) below phi 0.10's (the calibration's 0.232):
+        # k rises, m does not.
+        with tempfile.TemporaryDirectory() as tmp:
+            write_power_law_study(tmp, "gap8/shear_rate", "calibration/gap8", 300.0,
+                                  laws=((0.05, 2.86, 0.156), (0.15, 26.47, 0.1)))
+            r = new_report(tmp)
+            r.build()
+            self.assertEqual(r.found_gap8["2"], "k rises, m does not rise at c = 300 (phi "
+                             "0.05: k 2.86, m 0.156, phi 0.1: k 7.58, m 0.232, phi 0.15: k 26.5, "
+                             "m 0.1)")
 
     @needs_fibershear
     def test_volume_fraction_fits_and_their_findings(self):
@@ -243,10 +289,11 @@ class Studies(unittest.TestCase):
                     i += 1
             r = new_report(tmp)
             r.build()
-            self.assertAlmostEqual(r.ar_fits[10][0]["phi_m"][0], 0.47, places=5)
-            self.assertAlmostEqual(r.ar_fits[16][0]["alpha"][0], 4.42, places=4)
-            self.assertAlmostEqual(r.ar_fits[16][1]["beta"][0], 1.0, places=4)  # beta free
-            self.assertIsNone(r.ar_fits[10][1])  # three points: beta not free
+            fits = r.state["volume_fraction"][1]
+            self.assertAlmostEqual(fits[10][0]["phi_m"][0], 0.47, places=5)
+            self.assertAlmostEqual(fits[16][0]["alpha"][0], 4.42, places=4)
+            self.assertAlmostEqual(fits[16][1]["beta"][0], 1.0, places=4)  # beta free
+            self.assertIsNone(fits[10][1])  # three points: beta not free
             self.assertTrue(r.found_text("9").startswith("yes: phi_m 0.47, 0.22"))
             self.assertTrue(r.found_text("6").startswith("yes"))
             self.assertTrue(r.found_text("5").startswith("yes: the contact part is 60-60 %"))
@@ -256,8 +303,10 @@ class Studies(unittest.TestCase):
     def test_the_8_l_gaps_volume_fraction_study_is_fitted_apart_from_the_reduced_gaps(self):
         # Exact Maron-Pierce laws (beta = 1) in gap8/volume_fraction, alpha 1.6, phi_m 0.5 at
         # AR 10 and alpha 4, phi_m 0.25 at AR 16 (not the paper's 1.54, 0.47 and 4.42, 0.22),
-        # each point at the dt and sub-steps of the study file; the reduced gap's study is
-        # empty. The 8 L fits recover both laws, and the findings see none of them.
+        # each point at the dt and sub-steps of the study file, its contacts per fiber 10 phi,
+        # its contact part 0.6 (eta_r - 1) and its orbit constant rising with phi at AR 16
+        # only; the reduced gap's study is empty. The 8 L fits recover both laws, the 8 L
+        # findings read them, and the reduced gap's findings see none of them.
         with tempfile.TemporaryDirectory() as tmp:
             study = os.path.join(tmp, "results", "gap8", "volume_fraction")
             i = 0
@@ -270,11 +319,14 @@ class Studies(unittest.TestCase):
                     write_point(study, i, 10.0, alpha / (1 - phi / phi_m), err=1e-4,
                                 load_scale=4770.0, dt=dt, coupling={"substeps": m},
                                 label="AR%d_phi%03d" % (ar, round(100 * phi)),
-                                fibers={"aspect_ratio": float(ar), "volume_fraction": phi})
+                                fibers={"aspect_ratio": float(ar), "volume_fraction": phi},
+                                values={"contacts_per_fiber": 10 * phi,
+                                        "eta_contact": 0.6 * (alpha / (1 - phi / phi_m) - 1),
+                                        "orbit_constant": 0.5 + (phi if ar == 16 else -phi)})
                     i += 1
             r = new_report(tmp)
             r.build()
-            groups, fits = r.volume_fraction("volume_fraction_gap8")
+            groups, fits = r.state["volume_fraction_gap8"]
             for ar, alpha, phi_m in ((10, 1.6, 0.5), (16, 4.0, 0.25)):
                 self.assertAlmostEqual(fits[ar][0]["phi_m"][0], phi_m, places=5)
                 self.assertAlmostEqual(fits[ar][0]["alpha"][0], alpha, places=4)
@@ -297,9 +349,19 @@ class Studies(unittest.TestCase):
             self.assertEqual(r.tables["volume_fraction_fits"], "(no fit yet)")
             self.assertEqual(r.values["volume_fraction.figure"], "")
             self.assertNotIn("volume_fraction.png", [name for name, _ in r.plots])
-            self.assertEqual((r.ar_groups, r.ar_fits), ({}, {}))
-            for number in ("6", "8", "9", "14"):
+            self.assertEqual(r.state["volume_fraction"], ({}, {}))
+            for number in ("5", "6", "8", "9", "14"):
                 self.assertTrue(r.found_text(number).startswith("not yet run"))
+            found = r.found_gap8
+            self.assertEqual(found["6"], "yes: contacts per fiber rises with phi at every AR "
+                                         "tested (10, 16)")
+            self.assertEqual(found["8"], "partly: the orbit constant rises with phi at AR 16 of "
+                                         "the AR tested (10, 16)")
+            self.assertEqual(found["9"], "yes: phi_m 0.5, 0.25 at AR 10, 16")
+            # Seven points above phi 0.05; no shear-rate fit, so no calibrated c to name.
+            self.assertTrue(found["5"].startswith("yes: the contact part is 60-60 % of eta_r - 1 "
+                                                  "at phi > 0.05 (7 points"))
+            self.assertIn("within 0 %", found["14"])
 
     def test_the_8_l_gaps_volume_fraction_shows_each_points_own_step(self):
         # AR 12 at phi 0.10 (dt 3e-4 in 6 sub-steps) and 0.15 (2e-4 in 4) finished, 0.25
@@ -357,10 +419,15 @@ class Studies(unittest.TestCase):
                              ("0", "0"))
             self.assertEqual(r.tables["roughness"], "(no finished point yet)")
             self.assertEqual(r.tables["rigidity"], "(no finished point yet)")
-            self.assertEqual((r.roughness_points, r.roughness_fits, r.rigidity_points),
-                             ([], {}, []))
+            self.assertEqual((r.state["roughness"], r.state["rigidity"]), (([], {}), []))
             for number in ("10", "11", "12", "13"):
                 self.assertTrue(r.found_text(number).startswith("not yet run"))
+            # The 8 L table's: eta_r rises with eps_r and B~, N1 (1) and N2 (-0.2) stay put.
+            self.assertEqual(r.found_gap8["10"], "eta_r rises with eps_r at Gamma 10, phi 0.15")
+            self.assertEqual(r.found_gap8["13"], "N1 does not rise, N2 flat (Gamma 10, phi 0.15)")
+            self.assertEqual(r.found_gap8["11"], "eta_r rises with B~ at Gamma 10")
+            self.assertEqual(r.found_gap8["12"], "N1 > 0 > N2 with |N2| < |N1| at every point; "
+                                                 "N1 does not fall with B~ at Gamma 10")
 
     def test_sub_stepped_points_join_the_volume_fraction_and_stopped_ones_are_named(self):
         # AR 12: phi 0.10 run both ways, phi 0.15 stopped at dt 1e-4 alone and finished in 2
@@ -381,7 +448,7 @@ class Studies(unittest.TestCase):
             self.assertIn("| 12 | 0.1 | 2 | 3.1 +- 0.01 |", table)
             self.assertIn("| 12 | 0.15 | 2 | 5 +- 0.01 |", table)
             self.assertNotIn("| 1 | 3 +- 0.01 |", table)
-            self.assertEqual(len(r.ar_groups[12]), 2)
+            self.assertEqual(len(r.state["volume_fraction"][0][12]), 2)
             self.assertEqual(r.values["volume_fraction.points"], "1")
             self.assertEqual(r.values["volume_fraction.substep_points"], "2")
             self.assertIn("AR 12, phi 0.15, 1 sub-step: stopped at strain 30",
@@ -676,10 +743,12 @@ class Studies(unittest.TestCase):
             self.assertAlmostEqual(r.curve_at(1e-3), K * 1e-2 ** -M, places=9)
             self.assertAlmostEqual(r.curve_at(1e-3, "calibration/gap8"), K, places=9)
             self.assertEqual([os.path.relpath(p["path"], os.path.join(tmp, "results"))
-                              for p in r.friction_points],
+                              for p in r.state["friction"]],
                              ["prediction/friction/point_000_contact.shear_rate=1",
                               "prediction/friction/point_001_contact.shear_rate=1000"])
             self.assertTrue(r.found_text("4").startswith("yes: eta_r 3.2, 3.2"))
+            self.assertEqual(r.found_gap8["4"], "no: eta_r 3.2, 3.3 at Gamma 1, 1000 (relative "
+                                                "spread %s)" % report.g(3.3 / 3.2 - 1, 2))
 
     def test_explicit_coupling_beside_the_implicit_curve(self):
         with tempfile.TemporaryDirectory() as tmp:
