@@ -385,9 +385,9 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                 finished || stored == StoredPoint::unstable
                     ? std::nullopt
                     : checkpoint_strain(point_dir, cases[point.index], params);
+            const double reached_strain = reached.value_or(0.0);
             if (!finished && stored != StoredPoint::unstable) {
-                const double done =
-                    reached ? std::clamp(*reached / params.time.strain, 0.0, 1.0) : 0.0;
+                const double done = std::clamp(reached_strain / params.time.strain, 0.0, 1.0);
                 core_seconds_left += cost * (1.0 - done);
             }
             char hours[32];
@@ -404,7 +404,7 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                 // killed) has none yet.
                 out << (point_status(point_dir) == "interrupted" ? ", interrupted"
                                                                  : ", under way or killed")
-                    << ": its newest checkpoint at strain " << format_real(*reached) << " of "
+                    << ": its newest checkpoint at strain " << format_real(reached_strain) << " of "
                     << format_real(params.time.strain) << " (a rerun resumes from it)";
             }
             const FinishedPoint* same =

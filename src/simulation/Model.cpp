@@ -194,7 +194,7 @@ void Model::refuse_fibers_on_ranks(const Parameters& params, int ranks) {
     }
 }
 
-Model::Model(const Parameters& params, const RunRanks& ranks)
+Model::Model(const Parameters& params, const RunRanks& ranks, FiberStart start)
     : m_params(params), m_grid(params.domain), m_ranks(ranks),
       m_partition(make_partition(params, m_grid, ranks)), m_flow(m_partition->flow()),
       m_serial(m_partition->serial()) {
@@ -204,7 +204,7 @@ Model::Model(const Parameters& params, const RunRanks& ranks)
         m_flow.set_couette();
     }
     if (params.fibers.volume_fraction > 0.0 || !params.fibers.list.empty()) {
-        m_suspension = std::make_unique<Suspension>(params, m_grid);
+        m_suspension = std::make_unique<Suspension>(params, m_grid, start);
         if (m_suspension->count() > 0) {
             if (ranks.size() > 1) {
                 auto slabs = std::make_unique<RankSlabs>(ranks, *m_partition);

@@ -31,7 +31,10 @@ class Model {
     /// that share the run (outliving the model); on more than one, InputError for a case with
     /// fibers that cannot run there (refuse_fibers_on_ranks) and for a grid the slabs cannot
     /// split.
-    explicit Model(const Parameters& params, const RunRanks& ranks = single_rank());
+    /// With `start` = FiberStart::from_checkpoint the placement is skipped (Suspension): the
+    /// caller loads a checkpoint before the first step.
+    explicit Model(const Parameters& params, const RunRanks& ranks = single_rank(),
+                   FiberStart start = FiberStart::placed);
 
     /// InputError, before anything is built or written, when `params` has fibers and `ranks`
     /// more than one rank, and the case needs what is not distributed yet: the explicit

@@ -425,8 +425,10 @@ void log_header(RunLog& log, const Parameters& params, const Model& model,
     for (const std::string& warning : case_warnings(params)) {
         log.warning(warning);
     }
-    log.line("fibers: " + std::to_string(model.fiber_count()) + " placed, volume fraction " +
-             format_real(model.fiber_volume_fraction()));
+    log.line("fibers: " + std::to_string(model.fiber_count()) +
+             (options.resume || !params.start.from.empty() ? " from the checkpoint (not placed)"
+                                                           : " placed") +
+             ", volume fraction " + format_real(model.fiber_volume_fraction()));
 }
 
 /// A resumed run drops the rows written after its checkpoint (the run that wrote them went
@@ -672,7 +674,10 @@ RunResult run_case(const Parameters& params, const RunOptions& options) {
     if (!options.resume) {
         run_on_root(ranks, [&] { check_run_directory(dir, options.force); });
     }
-    Model model(params, ranks);
+    // A resume or a warm start loads the fibers from a checkpoint: no placement for them.
+    Model model(params, ranks,
+                options.resume || !params.start.from.empty() ? FiberStart::from_checkpoint
+                                                             : FiberStart::placed);
     std::optional<WarmStart> warm;
     if (!options.resume && !params.start.from.empty()) {
         warm = warm_start(model, params.start.from);

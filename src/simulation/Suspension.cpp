@@ -2,6 +2,7 @@
 
 #include "core/Error.hpp"
 #include "fibers/Placement.hpp"
+#include "io/Config.hpp"
 #include "rheology/Microstructure.hpp"
 
 #include <omp.h>
@@ -14,8 +15,27 @@ namespace fibershear {
 
 namespace {
 
-Placement place(const Parameters& params) {
-    return place_fibers(params.fibers, params.domain, params.contact.roughness);
+/// The placement, or for a start from a checkpoint the case's number of fibers straight along
+/// x at the centre of the box (a valid state for the constructor and Suspension::initialize,
+/// overwritten by the checkpoint).
+Placement place(const Parameters& params, FiberStart start) {
+    if (start == FiberStart::placed) {
+        return place_fibers(params.fibers, params.domain, params.contact.roughness);
+    }
+    const auto count = static_cast<int>(requested_fiber_count(params));
+    const int points = params.fibers.points;
+    Placement placeholder{FiberSet(count, points), 0.0};
+    const std::array<double, 3>& box = params.domain.size;
+    for (int f = 0; f < count; ++f) {
+        for (int q = 0; q < points; ++q) {
+            const double s = static_cast<double>(q) / (points - 1) - 0.5;
+            placeholder.fibers.position.set(placeholder.fibers.index(f, q),
+                                            {0.5 * box[0] + s, 0.5 * box[1], 0.5 * box[2]});
+        }
+    }
+    placeholder.volume_fraction =
+        static_cast<double>(count) * params.fibers.section() / params.domain.volume();
+    return placeholder;
 }
 
 /// Relative length error of the worst segment of fiber f, and that segment.
@@ -37,8 +57,8 @@ double fiber_stretch(const FiberSet& fibers, int f, int& worst_segment) {
 
 } // namespace
 
-Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid)
-    : Suspension(params, grid, place(params)) {}
+Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, FiberStart start)
+    : Suspension(params, grid, place(params, start)) {}
 
 Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Placement placement)
     : m_params(params), m_fibers(std::move(placement.fibers)),

@@ -21,6 +21,11 @@
 
 namespace fibershear {
 
+/// Where a run's fibers come from: the placement (a fresh run), or a checkpoint that the caller
+/// loads before the first step (a resume, a warm start), for which the placement, seconds to
+/// minutes for a dense grown one, would be thrown away.
+enum class FiberStart { placed, from_checkpoint };
+
 /// Seconds accumulated in the fiber parts of the step.
 struct SuspensionTimers {
     double interactions = 0.0;
@@ -29,8 +34,12 @@ struct SuspensionTimers {
 class Suspension {
   public:
     /// Places the fibers of `params.fibers` (random lattice or explicit list; InputError when
-    /// the volume fraction cannot be placed) in the box of `grid`.
-    Suspension(const Parameters& params, const StaggeredGrid& grid);
+    /// the volume fraction cannot be placed) in the box of `grid`. With `start` =
+    /// FiberStart::from_checkpoint the placement is skipped: the case's number of fibers
+    /// (requested_fiber_count) stand straight at the box's centre until a checkpoint (a resume
+    /// or a warm start) gives them their state, which must follow before any step.
+    Suspension(const Parameters& params, const StaggeredGrid& grid,
+               FiberStart start = FiberStart::placed);
     Suspension(const Suspension&) = delete;
     Suspension& operator=(const Suspension&) = delete;
 

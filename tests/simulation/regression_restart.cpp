@@ -1,6 +1,6 @@
 // Restart from a checkpoint continues bit-for-bit: N steps straight
-// against N/2 steps, save_model, a fresh Model from the same Parameters, load_model, N/2
-// steps. Every fluid value (ghosts included), every FiberSet array, the friction springs and
+// against N/2 steps, save_model, a fresh Model from the same Parameters whose fibers are not
+// placed (FiberStart::from_checkpoint, as a resume builds it), load_model, N/2 steps. Every fluid value (ghosts included), every FiberSet array, the friction springs and
 // every observe() row after the restart must be identical: the exact equality is the point
 // (any state the next step reads and the checkpoint misses shows up as a difference, usually
 // within one step), so there is no tolerance.
@@ -173,7 +173,7 @@ int check_restart(const Parameters& params, long steps, long half, const std::st
         }
     }
 
-    Model resumed(params);
+    Model resumed(params, single_rank(), FiberStart::from_checkpoint);
     Clock resumed_clock{};
     const CheckpointReader in(dir.path());
     EXPECT_EQ(in.step(), half);
