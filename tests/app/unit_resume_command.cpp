@@ -98,6 +98,9 @@ TEST_F(Resume, FiberRunStoppedHalfWayGivesTheSameRowsAndTrajectories) {
               read_text(dir() / "full" / "timeseries.csv"));
     EXPECT_EQ(read_text(dir() / "half" / "trajectories.csv"),
               read_text(dir() / "full" / "trajectories.csv"));
+    // The resume took its fibers from the checkpoint without placing them first.
+    EXPECT_NE(read_text(dir() / "half" / "log.txt").find("from the checkpoint (not placed)"),
+              std::string::npos);
     // The snapshot collections continue: strains 0, 0.1, 0.16 (end of the half run), 0.2, 0.3.
     const std::string pvd = read_text(dir() / "half" / "snapshots" / "fibers.pvd");
     EXPECT_NE(pvd.find("fibers_000004.vtp"), std::string::npos) << pvd;
