@@ -1,9 +1,10 @@
 // Neighbour search and pair forces: ns per segment per step at 1e3, 1e4 and 1e5 fibers
 // (phi = 0.15, AR 16, 17 points, nearly flow-aligned fibers on a jittered lattice), on 1 and
 // 2 threads, wall clock.
-// - BM_InteractionRun: what a run does. Skin d/2, the fibers advected by the shear
-//   u = gamma_dot (y - Ly/2) each step (dt = 1e-4, the wall speed of the box), so the list is
-//   rebuilt at the rate of a run (counter rebuilds_per_step), and contacts and springs live.
+// - BM_InteractionRun: what a run does. The run's skin (run_skin_diameters d), the fibers
+//   advected by the shear u = gamma_dot (y - Ly/2) each step (dt = 1e-4, the wall speed of
+//   the box), so the list is rebuilt at the rate of a run (counter rebuilds_per_step), and
+//   contacts and springs live.
 // - BM_PairForces: the steady step alone (skinned list, fibers at rest, never rebuilt).
 // - BM_NeighbourSearch: one cell-list build; BM_InteractionStep: compute() rebuilding every
 //   step (skin 0), i.e. the cost of a step that rebuilds.
@@ -163,7 +164,7 @@ const Setup& isotropic() {
     return *cache;
 }
 
-/// A run: skin d/2, every point advected by the shear u = (y - Ly/2) (gamma_dot = 1) for
+/// A run: the run's skin, every point advected by the shear u = (y - Ly/2) (gamma_dot = 1) for
 /// dt = 1e-4 per step (outside the timing), the same number of steps for every build so that
 /// old and new code see the same configurations. Starts from a copy of `base`.
 void interaction_run(benchmark::State& state, const Setup& base) {
@@ -171,7 +172,7 @@ void interaction_run(benchmark::State& state, const Setup& base) {
     FiberSet fibers = base.fibers;
     const double dt = 1e-4;
     const double ly = base.box[1];
-    Interactions inter(base.params, base.box, 1.0 / 32.0);
+    Interactions inter(base.params, base.box, run_skin_diameters / 16.0); // a run's skin at AR 16
     inter.compute(fibers, dt);
     long rebuilds = 0;
     long steps = 0;

@@ -73,14 +73,21 @@ class PairRanks {
                             std::vector<double>& all) const = 0;
 };
 
+/// The Verlet skin of a run's neighbour list in fiber diameters (Suspension; the benchmarks
+/// that do what a run does): d/4. In the studies' sheared states it costs 4-9 % less in the
+/// interactions than d/2 (fewer listed pairs for a few more rebuilds; docs/performance.md,
+/// "Rebuild frequency and cost"); the forces are the same bits with any skin.
+inline constexpr double run_skin_diameters = 0.25;
+
 /// The interactions of one run. Allocates in the constructor and while the number of pairs
 /// grows; no allocation in steady state.
 class Interactions {
   public:
     /// params: the run's input (flow.reynolds, fibers, contact, lubrication, walls);
     /// box: Lx, Ly, Lz in L (walls at y = 0 and y = Ly, periodic in x and z); skin: Verlet
-    /// skin of the neighbour list in L (0: rebuild every step; d/2 = 1/32 at AR 16 rebuilds
-    /// about every 40 steps next to the walls at dt = 1e-4, less often in the bulk).
+    /// skin of the neighbour list in L (0: rebuild every step; a run's is run_skin_diameters
+    /// d; the list is kept while every point's displacement beyond the walls' Couette drift
+    /// stays under half of it).
     Interactions(const Parameters& params, std::array<double, 3> box, double skin = 0.0);
 
     /// ADD the interaction forces per unit length (fiber unit rho (pi d^2/4) gamma_dot^2 L) to

@@ -63,9 +63,11 @@ Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Fibe
 Suspension::Suspension(const Parameters& params, const StaggeredGrid& grid, Placement placement)
     : m_params(params), m_fibers(std::move(placement.fibers)),
       m_volume_fraction(placement.volume_fraction),
-      // A Verlet skin of d/2: the neighbour list is rebuilt only when a point has moved by
-      // more than d/4 (docs/interactions.md), bitwise the same forces as a rebuild every step.
-      m_interactions(params, {grid.lx(), grid.ly(), grid.lz()}, 0.5 * params.fibers.diameter()),
+      // The Verlet skin run_skin_diameters d: the neighbour list is rebuilt only when a point
+      // has moved by more than half of it beyond the Couette drift (docs/interactions.md),
+      // bitwise the same forces as a rebuild every step.
+      m_interactions(params, {grid.lx(), grid.ly(), grid.lz()},
+                     run_skin_diameters * params.fibers.diameter()),
       m_immersed(grid, m_fibers, params.fibers, params.flow.reynolds, params.time.dt,
                  params.coupling.scheme, params.coupling.substeps) {
     if (params.coupling.scheme == CouplingScheme::implicit) {
