@@ -1,9 +1,10 @@
 // Restart from a checkpoint continues bit-for-bit: N steps straight
 // against N/2 steps, save_model, a fresh Model from the same Parameters whose fibers are not
-// placed (FiberStart::from_checkpoint, as a resume builds it), load_model, N/2 steps. Every fluid value (ghosts included), every FiberSet array, the friction springs and
-// every observe() row after the restart must be identical: the exact equality is the point
-// (any state the next step reads and the checkpoint misses shows up as a difference, usually
-// within one step), so there is no tolerance.
+// placed (FiberStart::from_checkpoint, as a resume builds it), load_model, N/2 steps. Every fluid
+// value (ghosts included), every FiberSet array, the friction springs and every observe() row after
+// the restart must be identical: the exact equality is the point (any state the next step reads and
+// the checkpoint misses shows up as a difference, usually within one step), so there is no
+// tolerance.
 #include "core/Error.hpp"
 #include "fibers/Placement.hpp"
 #include "io/Checkpoint.hpp"
