@@ -408,11 +408,10 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                     << format_real(params.time.strain) << " (a rerun resumes from it)";
             }
             const FinishedPoint* same =
-                reusable.empty() || point_finished(dir / point.directory)
+                reusable.empty() || point_finished(point_dir)
                     ? nullptr
-                    : find_same_case(
-                          reusable, cases[point.index],
-                          {dir / point.directory, fs::path(command.results) / point.directory});
+                    : find_same_case(reusable, cases[point.index],
+                                     {point_dir, fs::path(command.results) / point.directory});
             if (same != nullptr) {
                 out << ", the same case finished as " << same->dir.string()
                     << " (--reuse takes it)";
