@@ -386,7 +386,13 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                     ? std::nullopt
                     : checkpoint_strain(point_dir, cases[point.index], params);
             const double reached_strain = reached.value_or(0.0);
-            if (!finished && stored != StoredPoint::unstable) {
+            // A point that --reuse takes from another study costs nothing more.
+            const FinishedPoint* same =
+                reusable.empty() || point_finished(point_dir)
+                    ? nullptr
+                    : find_same_case(reusable, cases[point.index],
+                                     {point_dir, fs::path(command.results) / point.directory});
+            if (!finished && stored != StoredPoint::unstable && same == nullptr) {
                 const double done = std::clamp(reached_strain / params.time.strain, 0.0, 1.0);
                 core_seconds_left += cost * (1.0 - done);
             }
@@ -407,11 +413,6 @@ int command_sweep(const SweepCommand& command, std::ostream& out, std::ostream& 
                     << ": its newest checkpoint at strain " << format_real(reached_strain) << " of "
                     << format_real(params.time.strain) << " (a rerun resumes from it)";
             }
-            const FinishedPoint* same =
-                reusable.empty() || point_finished(point_dir)
-                    ? nullptr
-                    : find_same_case(reusable, cases[point.index],
-                                     {point_dir, fs::path(command.results) / point.directory});
             if (same != nullptr) {
                 out << ", the same case finished as " << same->dir.string()
                     << " (--reuse takes it)";

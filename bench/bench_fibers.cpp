@@ -15,7 +15,8 @@
 // (solve_ns), and their sum (coupling_ns); flow_ns is the flow's predictor and projection,
 // cpu_coupling_ns the coupling's parts as CPU time of the calling thread (less sensitive to
 // the load). BM_ImplicitTransfers times the same case's stencils, spreads and interpolation
-// one by one, in cache.
+// one by one, in cache (cold:0) and with every cache level evicted before each (cold:1), as
+// the flow's passes leave them in the step: a cold transfer costs up to twice a warm one.
 #include "coupling/ImmersedBoundary.hpp"
 #include "coupling/ImmersedFibers.hpp"
 #include "fibers/FiberKernels.hpp"
@@ -33,6 +34,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <vector>
 
 using namespace fibershear;
 
@@ -317,7 +319,19 @@ void BM_ImplicitTransfers(benchmark::State& state) {
     force.fill(1.0);
     const std::vector<double>& weight = c.immersed->point_weights();
     const PredictionTarget target(c.fluid.prediction(), c.fluid.prediction_storage());
+    // cold: a 64 MB buffer written before each repetition (outside the timing) evicts the
+    // grid and the stencils from every cache level, as the flow's passes do in the step.
+    const bool cold = state.range(1) != 0;
+    std::vector<double> evict(cold ? std::size_t{8} << 20 : 0);
     for (auto _ : state) {
+        if (cold) {
+            state.PauseTiming();
+            for (std::size_t i = 0; i < evict.size(); ++i) {
+                evict[i] += 1.0;
+            }
+            benchmark::DoNotOptimize(evict.data());
+            state.ResumeTiming();
+        }
         switch (state.range(0)) {
         case 0:
             spreader.locate(c.fibers.position, true);
@@ -364,7 +378,10 @@ BENCHMARK(BM_Spread)->Apply(fiber_args);
 BENCHMARK(BM_InterpolateRotation)->Apply(fiber_args);
 BENCHMARK(BM_SpreadWithTorques)->Apply(fiber_args);
 BENCHMARK(BM_CouplingStep)->Apply(coupling_args);
-BENCHMARK(BM_ImplicitTransfers)->ArgName("part")->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ImplicitTransfers)
+    ->ArgNames({"part", "cold"})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ImplicitStep)
     ->ArgName("threads")
     ->Arg(1)

@@ -922,7 +922,10 @@ class Report:
                                ("timestep/substeps_gap8", "0.10 in the 8 L gap",
                                 "substeps_gap8"),
                                ("timestep/substeps_gap8_phi015", "0.15 in the 8 L gap",
-                                "substeps_gap8_phi015")):
+                                "substeps_gap8_phi015"),
+                               ("timestep/substeps_gap8_phi015_flowing",
+                                "0.15 in the 8 L gap, flowing (Gamma 1000)",
+                                "substeps_gap8_phi015_flowing")):
             points = sorted(self.study(name), key=lambda p: param(p, "time.dt"))
             counted += len(points)
             hours += sum(p["core_hours"] for p in points)

@@ -299,6 +299,13 @@ TEST_F(SweepCommand, ReuseTakesAPointAnotherStudyFinishedWithTheSameCase) {
               std::string::npos)
         << listed.out;
     EXPECT_EQ(lines[2].find("the same case"), std::string::npos) << listed.out;
+    // Of the two points of one cost, only the one that runs is still to run.
+    const auto hours = [&](const std::string& before) {
+        const std::size_t at = listed.out.rfind(before);
+        const std::size_t first = listed.out.rfind(' ', at - 1) + 1;
+        return std::stod(listed.out.substr(first, at - first));
+    };
+    EXPECT_NEAR(hours(" still to run") / hours(" core-hours in all"), 0.5, 0.01) << listed.out;
     const CommandResult r = run("sweep b.toml --out run_b --results results/b --reuse results");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.err.find("point 1 of 2 (point_000_one: flow.reynolds=1): the same case finished "
