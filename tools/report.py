@@ -1035,9 +1035,10 @@ class Report:
         return out
 
     def seeds(self):
-        """Each point of a second-seed sweep (calibration/seed2, prediction/seeds) beside the
-        committed point of the same case with another seed: eta_r and mu_avg of both, and
-        their difference in combined standard errors."""
+        """Each point of a second-seed sweep (calibration/seed2, prediction/seeds, and in the 8 L
+        gap calibration/gap8_seed2, gap8/seeds) beside the committed point of the same case
+        with another seed: eta_r and mu_avg of both, and their difference in combined standard
+        errors."""
         def case_key(point):
             params = json.loads(json.dumps(point["summary"]["parameters"]))
             params.get("fibers", {}).pop("seed", None)
@@ -1051,7 +1052,8 @@ class Report:
                 for p in read_points(root):
                     others.setdefault(case_key(p), []).append(p)
         rows = []
-        for name in ("calibration/seed2", "prediction/seeds"):
+        for name in ("calibration/seed2", "prediction/seeds", "calibration/gap8_seed2",
+                     "gap8/seeds"):
             for p in self.study(name):
                 for q in others.get(case_key(p), []):
                     if param(q, "fibers.seed") == param(p, "fibers.seed"):

@@ -182,6 +182,47 @@ TEST(StudyFiles, StudiesInThePapersGapShareItsGeometryAndOneLoadScale) {
     EXPECT_GT(*load_scales.begin(), 1.0);
 }
 
+TEST(StudyFiles, SecondSeedsInThePapersGapAreTheirStudiesPointsButForTheSeed) {
+    // gap8/seeds.toml and calibration/gap8_seed2.toml (docs/reproduction.md, "Two seeds"): each
+    // point is a point of another study in that gap, or of its calibration, with seed 2 for
+    // seed 1, so that the report finds its pair; and together they cover each study.
+    std::vector<std::pair<fs::path, Parameters>> firsts;
+    std::vector<fs::path> sources = sweep_files("gap8");
+    sources.push_back(k_studies / "calibration" / "gap8.toml");
+    for (const fs::path& file : sources) {
+        if (file.filename() != "seeds.toml") {
+            for (const Parameters& p : points_of(file)) {
+                firsts.emplace_back(file, p);
+            }
+        }
+    }
+    std::set<std::string> covered;
+    for (const fs::path& file :
+         {k_studies / "gap8" / "seeds.toml", k_studies / "calibration" / "gap8_seed2.toml"}) {
+        const std::vector<Parameters> points = points_of(file);
+        ASSERT_FALSE(points.empty()) << file;
+        for (const Parameters& p : points) {
+            EXPECT_EQ(p.fibers.seed, 2u) << file;
+            // Every study that runs this case (one case may serve two: AR 12, phi 0.10 at
+            // Gamma 10 is both a volume fraction and a roughness point).
+            std::size_t matches = 0;
+            for (const auto& [source, first] : firsts) {
+                Parameters q = first;
+                q.fibers.seed = p.fibers.seed;
+                if (first.fibers.seed == 1u && q == p) {
+                    ++matches;
+                    covered.insert(source.parent_path().filename().string() + "/" +
+                                   source.stem().string());
+                }
+            }
+            EXPECT_GT(matches, 0u) << file << ": a point with no first seed";
+        }
+    }
+    EXPECT_EQ(covered,
+              (std::set<std::string>{"calibration/gap8", "gap8/shear_rate", "gap8/volume_fraction",
+                                     "gap8/roughness", "gap8/friction", "gap8/bending_rigidity"}));
+}
+
 TEST(StudyFiles, EverySweepFileUnderExamplesStudiesIsValid) {
     // The calibration, time-step and sensitivity sweeps too: every point parses and validates.
     std::size_t files = 0;
