@@ -738,60 +738,99 @@ class Report:
     def explicit(self):
         """The seed paper's explicit coupling at the calibrated c, beside the implicit curve
         read at the same Gamma / c and the paper's power law at phi 0.10."""
-        points = sorted(self.study("calibration/explicit"),
-                        key=lambda p: param(p, "contact.shear_rate"))
+        self.explicit_section("calibration/explicit", "explicit",
+                              lambda p: self.curve_at(param(p, "contact.shear_rate") /
+                                                      param(p, "contact.load_scale")))
+
+    def explicit_gap8(self):
+        """The same in the 8 L gap (calibration/gap8_explicit) at phi 0.05 and 0.10: each point
+        beside the implicit coupling's eta_r at the same case, the 8 L calibration curve read
+        at Gamma / c at phi 0.10 and the shear-rate study's point at phi 0.05, and the paper's
+        power law at its phi."""
+        implicit = {}
+        for p in self.study("gap8/shear_rate"):
+            e = average(p, "eta_r")
+            if e:
+                implicit[(round(param(p, "fibers.volume_fraction"), 4),
+                          param(p, "contact.shear_rate"))] = e[0]
+
+        def implicit_of(p):
+            phi = round(param(p, "fibers.volume_fraction"), 4)
+            gamma = param(p, "contact.shear_rate")
+            if phi == 0.1:
+                return self.curve_at(gamma / param(p, "contact.load_scale"), "calibration/gap8")
+            return implicit.get((phi, gamma))
+
+        self.explicit_section("calibration/gap8_explicit", "explicit_gap8", implicit_of)
+
+    def explicit_section(self, name, key, implicit_of):
+        """The explicit coupling's points of study `name` (values and table under `key`): eta_r
+        beside implicit_of(point) (the implicit coupling's at the same case, or None) and the
+        paper's power law at the point's phi, with the fall of each from Gamma 1 to 1000 per
+        volume fraction, and the points stopped on an instability."""
+        points = sorted(self.study(name), key=lambda p: (param(p, "fibers.volume_fraction"),
+                                                         param(p, "contact.shear_rate")))
         v = self.values
-        k, m = self.power_law[0.1]
-        v["explicit.points"] = str(len(points))
-        v["explicit.core_hours"] = g(sum(p["core_hours"] for p in points), 2)
+        v[key + ".points"] = str(len(points))
+        v[key + ".core_hours"] = g(sum(p["core_hours"] for p in points), 2)
         rows = []
-        by_gamma = {}
+        by_phi = {}  # {phi: {Gamma: (eta_r explicit or None, eta_r implicit)}}
         for p in points:
             gamma = param(p, "contact.shear_rate")
-            c = param(p, "contact.load_scale")
+            phi = round(param(p, "fibers.volume_fraction"), 4)
+            k, m = self.power_law.get(phi, (None, None))
             e = average(p, "eta_r")
-            implicit = self.curve_at(gamma / c)
-            by_gamma[gamma] = (e[0] if e else None, implicit)
-            rows.append([g(gamma), g(c), with_error(e), g(implicit), g(k * gamma ** -m),
+            implicit = implicit_of(p)
+            by_phi.setdefault(phi, {})[gamma] = (e[0] if e else None, implicit)
+            rows.append([g(phi), g(gamma), g(param(p, "contact.load_scale")), with_error(e),
+                         g(implicit), g(k * gamma ** -m) if k else "-",
                          g(e[0] / implicit) if e and implicit else "-",
                          with_error(average(p, "mu_avg")), with_error(average(p, "eta_contact")),
                          contact_share(p), wall_check(p), g(p["core_hours"], 2)])
-        stopped = self.stopped_points("calibration/explicit")
+        stopped = self.stopped_points(name)
         for p, strain, diagnosis in stopped:
-            gamma = param(p, "contact.shear_rate")
-            by_gamma[gamma] = (None, self.curve_at(gamma / param(p, "contact.load_scale")))
-            rows.append([g(gamma), g(param(p, "contact.load_scale")),
+            phi = round(param(p, "fibers.volume_fraction"), 4)
+            by_phi.setdefault(phi, {})[param(p, "contact.shear_rate")] = (None, implicit_of(p))
+            rows.append([g(phi), g(param(p, "contact.shear_rate")),
+                         g(param(p, "contact.load_scale")),
                          "stopped at strain %s: %s" % (g(strain), diagnosis)] + [""] * 8)
-        rows.sort(key=lambda r: float(r[0]))
-        self.tables["explicit"] = markdown_table(
-            ["Gamma", "c", "eta_r explicit", "eta_r implicit", "eta_r paper",
+        rows.sort(key=lambda r: (float(r[0]), float(r[1])))
+        self.tables[key] = markdown_table(
+            ["phi", "Gamma", "c", "eta_r explicit", "eta_r implicit", "eta_r paper",
              "explicit / implicit", "mu_avg", "eta_contact", "contact share", "wall check",
              "core-h"], rows) if rows else "(no finished point yet)"
-        lo, hi = by_gamma.get(1.0), by_gamma.get(1000.0)
-        if lo and hi and lo[0] and hi[0]:
-            text = ("Between Gamma 1 and 1000 the explicit coupling's eta_r falls by a factor "
-                    "of %s, against %s with the implicit coupling and %s in the paper."
-                    % (g(lo[0] / hi[0]), g(lo[1] / hi[1]) if lo[1] and hi[1] else "-",
-                       g(1000.0 ** m)))
-            ratios = [e / i for e, i in by_gamma.values() if e and i]
-            if ratios:
-                text += (" Its eta_r is %s-%s times the implicit one's at the same Gamma / c."
-                         % (g(min(ratios)), g(max(ratios))))
-            v["explicit.verdict"] = text
-        elif stopped:
-            v["explicit.verdict"] = ("The explicit coupling's thinning over the window cannot "
-                                     "be measured: it does not reach a steady state at both "
-                                     "ends.")
-        else:
-            v["explicit.verdict"] = ("The comparison needs both ends of the window, Gamma 1 "
-                                     "and 1000 (%d finished points)." % len(points))
+        texts = []
+        for phi, by_gamma in sorted(by_phi.items()):
+            k, m = self.power_law.get(phi, (None, None))
+            lo, hi = by_gamma.get(1.0), by_gamma.get(1000.0)
+            if lo and hi and lo[0] and hi[0]:
+                texts.append("At phi %s, between Gamma 1 and 1000 the explicit coupling's eta_r "
+                             "falls by a factor of %s, against %s with the implicit coupling "
+                             "and %s in the paper." % (
+                                 g(phi), g(lo[0] / hi[0]),
+                                 g(lo[1] / hi[1]) if lo[1] and hi[1] else "-",
+                                 g(1000.0 ** m) if m else "-"))
+            elif any(e is None for e, _ in by_gamma.values()):
+                texts.append("At phi %s the explicit coupling's thinning over the window cannot "
+                             "be measured: it does not reach a steady state at both ends."
+                             % g(phi))
+            else:
+                texts.append("At phi %s the comparison needs both ends of the window, Gamma 1 "
+                             "and 1000." % g(phi))
+        ratios = [e / i for by_gamma in by_phi.values() for e, i in by_gamma.values() if e and i]
+        if ratios:
+            span = (g(min(ratios)) if g(min(ratios)) == g(max(ratios))
+                    else "%s-%s" % (g(min(ratios)), g(max(ratios))))
+            texts.append("Its eta_r is %s times the implicit one's at the same case." % span)
         if stopped:
-            v["explicit.verdict"] += " " + " ".join(
-                "At Gamma %s the explicit coupling stopped on an instability at strain %s." % (
-                    g(param(p, "contact.shear_rate")), g(strain)) for p, strain, _ in stopped)
-            v["explicit.verdict"] += (" The implicit coupling ran every point of the "
-                                      "calibration curve, on both sides of these Gamma / c, to "
-                                      "the end.")
+            texts.append(" ".join(
+                "At phi %s, Gamma %s the explicit coupling stopped on an instability at strain "
+                "%s." % (g(param(p, "fibers.volume_fraction")), g(param(p, "contact.shear_rate")),
+                         g(strain)) for p, strain, _ in stopped))
+            texts.append("The implicit coupling ran every point of the calibration curve, on "
+                         "both sides of these Gamma / c, to the end.")
+        v[key + ".verdict"] = " ".join(texts) if texts else (
+            "No finished point yet (%d)." % len(points))
 
     def time_step(self):
         """The dt study from a steady state (timestep/dt_warm): every quantity at each dt beside
@@ -2337,6 +2376,7 @@ class Report:
         self.calibration()
         self.calibration("calibration/gap8", "calibration_gap8", primary=False)
         self.explicit()
+        self.explicit_gap8()
         self.time_step()
         self.stiffness()
         self.substeps()

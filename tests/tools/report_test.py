@@ -766,6 +766,48 @@ class Studies(unittest.TestCase):
                 report.g(2 * 1000.0 ** M), report.g(1000.0 ** M)), verdict)
             self.assertIn("1-2 times the implicit", verdict)
 
+    def test_explicit_coupling_in_the_8_l_gap_beside_each_implicit_case(self):
+        # phi 0.10 beside the 8 L calibration curve (the paper's law shifted by 1000), phi 0.05
+        # beside the shear-rate study's implicit points; the reduced curve is not read.
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, c0 in (("phi010", 10.0), ("gap8", 1000.0)):
+                for j, x in enumerate(GAMMAS):
+                    write_point(os.path.join(tmp, "results", "calibration", name), j, x,
+                                K * (c0 * x) ** -M)
+            shear = os.path.join(tmp, "results", "gap8", "shear_rate")
+            write_point(shear, 0, 1.0, 1.6, load_scale=1000.0, fibers={"volume_fraction": 0.05},
+                        label="phi005_G1")
+            write_point(shear, 1, 1000.0, 1.2, load_scale=1000.0,
+                        fibers={"volume_fraction": 0.05}, label="phi005_G1000")
+            study = os.path.join(tmp, "results", "calibration", "gap8_explicit")
+            write_point(study, 0, 1000.0, 1.08, load_scale=1000.0,
+                        fibers={"volume_fraction": 0.05}, label="phi005_G1000")
+            write_point(study, 1, 1.0, 1.6, load_scale=1000.0, fibers={"volume_fraction": 0.05},
+                        label="phi005_G1")
+            write_point(study, 2, 1000.0, 0.5 * K * 1000.0 ** -M, load_scale=1000.0,
+                        label="phi010_G1000")
+            r = new_report(tmp)
+            r.build()
+            rows = r.tables["explicit_gap8"].split("\n")[2:]
+            self.assertEqual(len(rows), 3)
+            self.assertTrue(rows[0].startswith("| 0.05 | 1 | 1000 | 1.6 +- 0.01 | 1.6 |"))
+            self.assertTrue(rows[1].startswith("| 0.05 | 1000 | 1000 | 1.08 +- 0.01 | 1.2 | %s | "
+                                               "0.9 |" % report.g(2.86 * 1000.0 ** -0.156)))
+            # At Gamma / c = 1 the 8 L curve gives K 1000^-M, the paper's law at Gamma 1000:
+            # half of it explicit.
+            implicit = K * 1000.0 ** -M
+            self.assertTrue(rows[2].startswith("| 0.1 | 1000 | 1000 | %s +- 0.01 | %s | %s | 0.5 |"
+                                               % (report.g(0.5 * implicit), report.g(implicit),
+                                                  report.g(implicit))))
+            verdict = r.values["explicit_gap8.verdict"]
+            self.assertIn("At phi 0.05, between Gamma 1 and 1000 the explicit coupling's eta_r "
+                          "falls by a factor of %s, against %s with the implicit coupling and %s "
+                          "in the paper." % (report.g(1.6 / 1.08), report.g(1.6 / 1.2),
+                                             report.g(1000.0 ** 0.156)), verdict)
+            self.assertIn("At phi 0.1 the comparison needs both ends", verdict)
+            self.assertIn("0.5-1 times the implicit", verdict)
+            self.assertEqual(r.values["explicit_gap8.points"], "3")
+
     def test_time_step_verdict_and_a_stopped_point(self):
         # dt 5e-5 and 1e-4 agree; 2e-4 moves mu_avg by 5 standard errors; 4e-4 went unstable.
         with tempfile.TemporaryDirectory() as tmp:
@@ -799,6 +841,23 @@ class Studies(unittest.TestCase):
             # Only the case that matches (Gamma 10), 0.06 / (0.02 sqrt 2) = 2.1 errors apart.
             self.assertEqual(table.count("\n"), 2)
             self.assertIn("| 1 | 2 | 1.5 +- 0.02 | 1.56 +- 0.02 | 2.1 |", table)
+
+    def test_a_second_seed_in_the_8_l_gap_is_set_beside_its_study_point(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            first = os.path.join(tmp, "results", "gap8", "shear_rate")
+            write_point(first, 0, 10.0, 1.49, err=0.02, load_scale=4770.0,
+                        fibers={"seed": 1, "volume_fraction": 0.05}, label="phi005_G10")
+            with open(os.path.join(first, "sweep.toml"), "w") as f:
+                f.write("# stored sweep\n")
+            second = os.path.join(tmp, "results", "gap8", "seeds")
+            write_point(second, 0, 10.0, 1.45, err=0.02, load_scale=4770.0,
+                        fibers={"seed": 2, "volume_fraction": 0.05}, label="shear_rate_phi005_G10")
+            r = new_report(tmp)
+            r.build()
+            table = r.tables["seeds"]
+            self.assertEqual(table.count("\n"), 2)
+            self.assertIn("gap8/seeds/point_000_shear_rate_phi005_G10 | 1 | 2 | 1.49 +- 0.02 | "
+                          "1.45 +- 0.02 | 1.4 |", table)
 
     def test_mechanism_places_the_load_dependent_points_on_the_constant_mu_curve(self):
         with tempfile.TemporaryDirectory() as tmp:
