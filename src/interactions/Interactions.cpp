@@ -160,6 +160,17 @@ void Interactions::NeighbourList::append(const NeighbourList& other) {
     shift_z.insert(shift_z.end(), other.shift_z.begin(), other.shift_z.end());
 }
 
+namespace {
+
+/// The relative tolerance of the exact kernel's test of a closest point at a start node
+/// (evaluate_pair), and the absolute margin (L, times the step's length) beyond it from which
+/// drop_start_nodes() decides that test from the block kernel's closest points: far above
+/// the round-off of the two (about 1e-15 L in a box of a few L).
+constexpr double start_node_tolerance = 1e-9;
+constexpr double start_node_margin = 1e-9;
+
+} // namespace
+
 // Out of line on purpose: the one instance of the exact kernel for the steps that rebuild and
 // those that do not, so that both give the same bits whatever the compiler contracts.
 [[gnu::noinline]] bool Interactions::evaluate_pair(const FiberSet& fibers, int point_a, int point_b,
@@ -191,7 +202,7 @@ void Interactions::NeighbourList::append(const NeighbourList& other) {
     // into the previous segment: d|r|^2 = 2 r . dP_a = -2 r . dP_b (KKT of the convex distance
     // on the neighbouring segment pair). The tolerance admits minima rounded onto the node;
     // the duplicate they may create is merged in select_contacts().
-    const double tol = 1e-9;
+    const double tol = start_node_tolerance;
     if (g.s == 0.0 && c.segment_a > 0) {
         const Vec3 step = X.get(ia - 1) - a0;
         if (!(dot(g.separation, step) >= -tol * g.distance * norm(step))) {
@@ -226,11 +237,11 @@ void Interactions::NeighbourList::append(const NeighbourList& other) {
 namespace {
 
 /// The branch-free squared distances of `size` segment pairs (first points pa, pb; shifts sx,
-/// sz added to b in x and z) into distance2, and the far-node flags of block_distances_squared
-/// into far_nodes (pair_block values each).
+/// sz added to b in x and z) into distance2, and the node flags and closest points of
+/// block_distances_squared into node_flags, block_s and block_t (pair_block values each).
 void block_distances(const PointArrays& X, const int* pa, const int* pb, const double* sx,
                      const double* sz, int size, PairBlockEnds& e, double* distance2,
-                     double* far_nodes) {
+                     double* node_flags, double* block_s, double* block_t) {
     const double* xs = X.x.data();
     const double* ys = X.y.data();
     const double* zs = X.z.data();
@@ -251,7 +262,7 @@ void block_distances(const PointArrays& X, const int* pa, const int* pb, const d
         e.b1z[j] = zs[b + 1] + sz[j];
     }
     e.pad(size);
-    block_distances_squared(e, size, distance2, far_nodes);
+    block_distances_squared(e, size, distance2, node_flags, block_s, block_t);
 }
 
 /// The positions j in [0, size) with distance2[j] below `below2` (or NaN), in order, into
@@ -268,18 +279,65 @@ int select_below(const double* distance2, int size, double below2, int* index) {
 
 /// As select_below, without the pairs that the exact kernel would reject because their closest
 /// point is the far node of a segment that is not its fiber's last (that node belongs to the
-/// next segment): far_nodes from block_distances_squared, inner[p] = 1 if point p starts a
+/// next segment): node_flags from block_distances_squared, inner[p] = 1 if point p starts a
 /// segment with a successor on its fiber.
-int select_for_exact(const double* distance2, const double* far_nodes, const int* pa, const int* pb,
-                     const unsigned char* inner, int size, double below2, int* index) {
+int select_for_exact(const double* distance2, const double* node_flags, const int* pa,
+                     const int* pb, const unsigned char* inner, int size, double below2,
+                     int* index) {
     int count = 0;
     for (int j = 0; j < size; ++j) {
-        const int flags = static_cast<int>(far_nodes[j]);
-        const int far_inner = ((flags & 1) & inner[pa[j]]) | ((flags >> 1) & inner[pb[j]]);
+        const int flags = static_cast<int>(node_flags[j]);
+        const int far_inner = (((flags & s_is_one_flag) != 0 ? 1 : 0) & inner[pa[j]]) |
+                              (((flags & t_is_one_flag) != 0 ? 1 : 0) & inner[pb[j]]);
         index[count] = j;
         count += (!(distance2[j] >= below2) ? 1 : 0) & (far_inner ^ 1);
     }
     return count;
+}
+
+/// Of the pairs close[0, count) of a block, drops those whose closest point the block kernel
+/// makes certain to be a segment's start node (node_flags) where the distance falls into the
+/// previous segment of the fiber beyond start_node_margin: the exact kernel rejects them (a
+/// closest point at a start node is a local minimum only if the distance does not fall into
+/// the previous segment, evaluate_pair), and they are most of its calls in a dense
+/// suspension. The test is the exact kernel's, on the block kernel's closest points, which
+/// equal its own up to round-off where the flag is certain. first[p] = 1 if point p is its
+/// fiber's first. Returns the count kept, in order.
+int drop_start_nodes(const PointArrays& X, const PairBlockEnds& e, const double* node_flags,
+                     const double* block_s, const double* block_t, const int* pa, const int* pb,
+                     const double* sx, const double* sz, const unsigned char* first, int* close,
+                     int count) {
+    int kept = 0;
+    for (int k = 0; k < count; ++k) {
+        const int j = close[k];
+        const int flags = static_cast<int>(node_flags[j]);
+        bool drop = false;
+        if ((flags & (s_is_zero_flag | t_is_zero_flag)) != 0) {
+            const Vec3 a0{e.a0x[j], e.a0y[j], e.a0z[j]};
+            const Vec3 a1{e.a1x[j], e.a1y[j], e.a1z[j]};
+            const Vec3 b0{e.b0x[j], e.b0y[j], e.b0z[j]};
+            const Vec3 b1{e.b1x[j], e.b1y[j], e.b1z[j]};
+            const Vec3 separation = (a0 + block_s[j] * (a1 - a0)) - (b0 + block_t[j] * (b1 - b0));
+            const double distance = norm(separation);
+            const auto a = static_cast<std::size_t>(pa[j]);
+            const auto b = static_cast<std::size_t>(pb[j]);
+            if ((flags & s_is_zero_flag) != 0 && first[a] == 0) {
+                const Vec3 step = X.get(a - 1) - a0;
+                const double length = norm(step);
+                drop = dot(separation, step) <
+                       -(start_node_tolerance * distance + start_node_margin) * length;
+            }
+            if (!drop && (flags & t_is_zero_flag) != 0 && first[b] == 0) {
+                const Vec3 step = X.get(b - 1) + Vec3{sx[j], 0.0, sz[j]} - b0;
+                const double length = norm(step);
+                drop = dot(separation, step) >
+                       (start_node_tolerance * distance + start_node_margin) * length;
+            }
+        }
+        close[kept] = j;
+        kept += drop ? 0 : 1;
+    }
+    return kept;
 }
 
 } // namespace
@@ -320,11 +378,14 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     if (m_inner_segment.size() != fibers.total_points() || m_inner_points_per_fiber != np) {
         m_inner_points_per_fiber = np;
         m_inner_segment.assign(fibers.total_points(), 0);
+        m_first_point.assign(fibers.total_points(), 0);
         for (std::size_t p = 0; p < m_inner_segment.size(); ++p) {
             m_inner_segment[p] = static_cast<int>(p % static_cast<std::size_t>(np)) < np - 2;
+            m_first_point[p] = p % static_cast<std::size_t>(np) == 0 ? 1 : 0;
         }
     }
     const unsigned char* inner = m_inner_segment.data();
+    const unsigned char* first = m_first_point.data();
 #pragma omp parallel
     {
         auto& kept = m_thread_candidates[omp_get_thread_num()];
@@ -335,7 +396,9 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
         alignas(64) double block_sx[pair_block];
         alignas(64) double block_sz[pair_block];
         alignas(64) double distance2[pair_block];
-        alignas(64) double far_nodes[pair_block];
+        alignas(64) double node_flags[pair_block];
+        alignas(64) double block_s[pair_block];
+        alignas(64) double block_t[pair_block];
         alignas(64) int listed[pair_block];
         alignas(64) int close[pair_block];
 #pragma omp for schedule(static)
@@ -368,7 +431,7 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                     block_sz[j] = shift.z;
                 }
             }
-            block_distances(X, pa, pb, sx, sz, size, ends, distance2, far_nodes);
+            block_distances(X, pa, pb, sx, sz, size, ends, distance2, node_flags, block_s, block_t);
             if (build_list) {
                 const int n_listed = select_below(distance2, size, list_below2, listed);
                 for (int k = 0; k < n_listed; ++k) {
@@ -376,8 +439,9 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                     near.push(pa[j], pb[j], sx[j], sz[j]);
                 }
             }
-            const int n_close =
-                select_for_exact(distance2, far_nodes, pa, pb, inner, size, exact_below2, close);
+            const int n_close = drop_start_nodes(
+                X, ends, node_flags, block_s, block_t, pa, pb, sx, sz, first, close,
+                select_for_exact(distance2, node_flags, pa, pb, inner, size, exact_below2, close));
             for (int k = 0; k < n_close; ++k) {
                 const int j = close[k];
                 Candidate c;

@@ -218,6 +218,7 @@ class Interactions {
     /// Per point: 1 if it starts a segment that is not its fiber's last (whose far node is
     /// the next segment's start).
     std::vector<unsigned char> m_inner_segment;
+    std::vector<unsigned char> m_first_point; ///< per point: 1 if it is its fiber's first
     int m_inner_points_per_fiber = 0;
     std::vector<std::vector<Candidate>> m_thread_candidates;
 

@@ -46,9 +46,9 @@ struct PairBlockEnds {
 };
 
 /// Below |sin alpha|^2 = far_node_min_sin2 and within far_node_margin of a branch or a clamp
-/// of closest_points(), far_node_flags() leaves the pair to the exact kernel: far above the
-/// round-off of either kernel (about 1e-16 / sin^2 alpha), so that its answer is the exact
-/// kernel's in any build (also where the compiler contracts the two differently into FMAs).
+/// of closest_points(), block_distances_squared() sets no node flag: far above the round-off
+/// of either kernel (about 1e-16 / sin^2 alpha), so that its answer is the exact kernel's in
+/// any build (also where the compiler contracts the two differently into FMAs).
 inline constexpr double far_node_min_sin2 = 1e-6;
 inline constexpr double far_node_margin = 1e-6;
 
@@ -57,16 +57,26 @@ inline constexpr double far_node_margin = 1e-6;
 /// order, lane by lane, so the same values up to the compiler's contraction into FMAs.
 /// Squared distance in L^2; negative if a segment has (nearly) zero length.
 ///
-/// far_nodes[j]: 1 if closest_points() of pair j certainly returns s = 1 (P_a at a's far
-/// node), plus 2 if it certainly returns t = 1; 0 when not certain. With t0 the projection of
-/// P_a(clamp(s_u)) on b (s_u the unconstrained minimum) and s1 that of P_b(clamp(t0)) on a,
-/// both unclamped, closest_points() (Ericson 5.1.9) for skew segments returns
+/// Bits of node_flags: closest_points() certainly returns s = 1 (P_a at a's far node), t = 1,
+/// s = 0 (P_a at a's start node), t = 0.
+inline constexpr int s_is_one_flag = 1;
+inline constexpr int t_is_one_flag = 2;
+inline constexpr int s_is_zero_flag = 4;
+inline constexpr int t_is_zero_flag = 8;
+
+/// node_flags[j]: the sum of the flags above that closest_points() of pair j certainly
+/// satisfies; 0 when none is certain. With t0 the projection of P_a(clamp(s_u)) on b (s_u the
+/// unconstrained minimum) and s1 that of P_b(clamp(t0)) on a, both unclamped,
+/// closest_points() (Ericson 5.1.9) for skew segments returns
 ///   t = 1 exactly when t0 > 1 (its branch tnom > e), and then s = clamp(s1);
 ///   t = 0 when t0 < 0, s = clamp(s1); and otherwise s = clamp(s_u), where
-///   s1 = cos^2 alpha clamp(s_u) + sin^2 alpha s_u, so s1 > 1 + m implies s_u > 1 + m / sin^2.
-/// The flags are set only when t0 and s1 are beyond the margin of those decisions.
+///   s1 = cos^2 alpha clamp(s_u) + sin^2 alpha s_u, so s1 > 1 + m implies s_u > 1 + m / sin^2
+///   and s1 < -m implies s_u < -m / sin^2.
+/// The flags are set only when t0 and s1 are beyond the margin of those decisions. block_s and
+/// block_t: the pair's s and t here (equal to closest_points()'s up to round-off where a flag
+/// is certain).
 inline void block_distances_squared(const PairBlockEnds& ends, int size, double* distance2,
-                                    double* far_nodes) {
+                                    double* node_flags, double* block_s, double* block_t) {
     using Lanes = double __attribute__((vector_size(distance_lanes * sizeof(double))));
     const Lanes zero{};
     const Lanes one = zero + 1.0;
@@ -114,6 +124,8 @@ inline void block_distances_squared(const PairBlockEnds& ends, int size, double*
         const Lanes squared = px * px + py * py + pz * pz;
         const Lanes result = proper ? squared : zero - 1.0;
         std::memcpy(distance2 + j, &result, sizeof(Lanes));
+        std::memcpy(block_s + j, &s, sizeof(Lanes));
+        std::memcpy(block_t + j, &t, sizeof(Lanes));
 
         const auto certain =
             proper & (a > 1e-30) & (e > 1e-30) & (denom > far_node_min_sin2 * a * e);
@@ -121,8 +133,12 @@ inline void block_distances_squared(const PairBlockEnds& ends, int size, double*
         const auto t_branch_clear = (t0 < -far_node_margin) | (t0 > 1.0 + far_node_margin) |
                                     ((t0 > far_node_margin) & (t0 < 1.0 - far_node_margin));
         const auto s_is_one = certain & t_branch_clear & (s1 > 1.0 + far_node_margin);
-        const Lanes flags = (s_is_one ? one : zero) + (t_is_one ? one + one : zero);
-        std::memcpy(far_nodes + j, &flags, sizeof(Lanes));
+        const auto t_is_zero = certain & (t0 < -far_node_margin);
+        const auto s_is_zero = certain & t_branch_clear & (s1 < -far_node_margin);
+        const Lanes flags =
+            (s_is_one ? one * s_is_one_flag : zero) + (t_is_one ? one * t_is_one_flag : zero) +
+            (s_is_zero ? one * s_is_zero_flag : zero) + (t_is_zero ? one * t_is_zero_flag : zero);
+        std::memcpy(node_flags + j, &flags, sizeof(Lanes));
     }
 }
 

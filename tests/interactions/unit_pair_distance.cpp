@@ -68,8 +68,10 @@ TEST(PairDistance, BlockKernelIsTheScalarKernelPairByPair) {
             ends.b1z[j] = p.b1.z;
         }
         ends.pad(size);
-        alignas(64) double far_nodes[pair_block];
-        block_distances_squared(ends, size, distance2, far_nodes);
+        alignas(64) double node_flags[pair_block];
+        alignas(64) double block_s[pair_block];
+        alignas(64) double block_t[pair_block];
+        block_distances_squared(ends, size, distance2, node_flags, block_s, block_t);
         for (int j = 0; j < size; ++j) {
             const Pair& p = pairs[j];
             const double scalar =
@@ -89,5 +91,67 @@ TEST(PairDistance, BlockKernelIsTheScalarKernelPairByPair) {
             EXPECT_NEAR(std::sqrt(distance2[j]), std::sqrt(scalar), tolerance)
                 << "pair " << j << " of a block of " << size;
         }
+    }
+}
+
+TEST(PairDistance, NodeFlagsAreCertainAndTheClosestPointsTheExactOnes) {
+    // Segments of fiber length 1/16 within a cube of side 0.2 (a dense suspension's pairs):
+    // wherever a flag says that closest_points() puts P_a or P_b on a node, it does so exactly,
+    // and the block's s and t are closest_points()'s to round-off there. Each flag is set for
+    // a good share of the pairs, so that the check is not empty.
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double ds = 1.0 / 16.0;
+    PairBlockEnds ends;
+    alignas(64) double distance2[pair_block];
+    alignas(64) double node_flags[pair_block];
+    alignas(64) double block_s[pair_block];
+    alignas(64) double block_t[pair_block];
+    int counts[4] = {0, 0, 0, 0};
+    int pairs = 0;
+    for (int block = 0; block < 200; ++block) {
+        Pair p[pair_block];
+        for (int j = 0; j < pair_block; ++j) {
+            const auto direction = [&] {
+                const Vec3 d{u(rng), u(rng), u(rng)};
+                return (ds / norm(d)) * d;
+            };
+            p[j].a0 = 0.1 * Vec3{u(rng), u(rng), u(rng)};
+            p[j].a1 = p[j].a0 + direction();
+            p[j].b0 = 0.1 * Vec3{u(rng), u(rng), u(rng)};
+            p[j].b1 = p[j].b0 + direction();
+            ends.a0x[j] = p[j].a0.x;
+            ends.a0y[j] = p[j].a0.y;
+            ends.a0z[j] = p[j].a0.z;
+            ends.a1x[j] = p[j].a1.x;
+            ends.a1y[j] = p[j].a1.y;
+            ends.a1z[j] = p[j].a1.z;
+            ends.b0x[j] = p[j].b0.x;
+            ends.b0y[j] = p[j].b0.y;
+            ends.b0z[j] = p[j].b0.z;
+            ends.b1x[j] = p[j].b1.x;
+            ends.b1y[j] = p[j].b1.y;
+            ends.b1z[j] = p[j].b1.z;
+        }
+        block_distances_squared(ends, pair_block, distance2, node_flags, block_s, block_t);
+        for (int j = 0; j < pair_block; ++j, ++pairs) {
+            const int flags = static_cast<int>(node_flags[j]);
+            const SegmentClosestPoints g = closest_points(p[j].a0, p[j].a1, p[j].b0, p[j].b1);
+            const int bits[4] = {s_is_one_flag, t_is_one_flag, s_is_zero_flag, t_is_zero_flag};
+            const bool exact[4] = {g.s == 1.0, g.t == 1.0, g.s == 0.0, g.t == 0.0};
+            for (int q = 0; q < 4; ++q) {
+                if ((flags & bits[q]) != 0) {
+                    ++counts[q];
+                    EXPECT_TRUE(exact[q]) << "pair " << pairs << ", flag " << bits[q];
+                }
+            }
+            if (flags != 0) {
+                EXPECT_NEAR(block_s[j], g.s, 1e-12) << "pair " << pairs;
+                EXPECT_NEAR(block_t[j], g.t, 1e-12) << "pair " << pairs;
+            }
+        }
+    }
+    for (const int count : counts) {
+        EXPECT_GT(count, pairs / 20);
     }
 }
