@@ -300,13 +300,16 @@ int select_for_exact(const double* distance2, const double* node_flags, const in
 /// previous segment of the fiber beyond start_node_margin: the exact kernel rejects them (a
 /// closest point at a start node is a local minimum only if the distance does not fall into
 /// the previous segment, evaluate_pair), and they are most of its calls in a dense
-/// suspension. The test is the exact kernel's, on the block kernel's closest points, which
-/// equal its own up to round-off where the flag is certain. first[p] = 1 if point p is its
-/// fiber's first. Returns the count kept, in order.
+/// suspension. The test is the exact kernel's on the block kernel's closest points, which
+/// equal its own up to round-off where the flag is certain, with the distance replaced by
+/// `reach` (at least every close pair's distance: a stricter test) and squared, without a
+/// root. first[p] = 1 if point p is its fiber's first. Returns the count kept, in order.
 int drop_start_nodes(const PointArrays& X, const PairBlockEnds& e, const double* node_flags,
                      const double* block_s, const double* block_t, const int* pa, const int* pb,
-                     const double* sx, const double* sz, const unsigned char* first, int* close,
-                     int count) {
+                     const double* sx, const double* sz, const unsigned char* first, double reach,
+                     int* close, int count) {
+    const double bound = start_node_tolerance * reach + start_node_margin;
+    const double bound2 = bound * bound;
     int kept = 0;
     for (int k = 0; k < count; ++k) {
         const int j = close[k];
@@ -318,20 +321,19 @@ int drop_start_nodes(const PointArrays& X, const PairBlockEnds& e, const double*
             const Vec3 b0{e.b0x[j], e.b0y[j], e.b0z[j]};
             const Vec3 b1{e.b1x[j], e.b1y[j], e.b1z[j]};
             const Vec3 separation = (a0 + block_s[j] * (a1 - a0)) - (b0 + block_t[j] * (b1 - b0));
-            const double distance = norm(separation);
             const auto a = static_cast<std::size_t>(pa[j]);
             const auto b = static_cast<std::size_t>(pb[j]);
             if ((flags & s_is_zero_flag) != 0 && first[a] == 0) {
+                // The exact kernel keeps the pair only if dot >= -tol |P_a - P_b| |step|.
                 const Vec3 step = X.get(a - 1) - a0;
-                const double length = norm(step);
-                drop = dot(separation, step) <
-                       -(start_node_tolerance * distance + start_node_margin) * length;
+                const double along = dot(separation, step);
+                drop = along < 0.0 && along * along > bound2 * dot(step, step);
             }
             if (!drop && (flags & t_is_zero_flag) != 0 && first[b] == 0) {
+                // ... and, at b's start node, only if dot <= tol |P_a - P_b| |step|.
                 const Vec3 step = X.get(b - 1) + Vec3{sx[j], 0.0, sz[j]} - b0;
-                const double length = norm(step);
-                drop = dot(separation, step) >
-                       (start_node_tolerance * distance + start_node_margin) * length;
+                const double along = dot(separation, step);
+                drop = along > 0.0 && along * along > bound2 * dot(step, step);
             }
         }
         close[kept] = j;
@@ -351,7 +353,8 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
     // the next segment. Its margin (far above the round-off of the two kernels) keeps the
     // exact result unchanged.
     const double margin = pair_margin();
-    const double exact_below2 = (m_range + margin) * (m_range + margin);
+    const double exact_reach = m_range + margin;
+    const double exact_below2 = exact_reach * exact_reach;
     const double list_range = m_range + m_skin + margin;
     const double list_below2 = list_range * list_range;
     const int np = fibers.points_per_fiber();
@@ -440,7 +443,7 @@ void Interactions::evaluate_candidates(const FiberSet& fibers, bool rebuilt) {
                 }
             }
             const int n_close = drop_start_nodes(
-                X, ends, node_flags, block_s, block_t, pa, pb, sx, sz, first, close,
+                X, ends, node_flags, block_s, block_t, pa, pb, sx, sz, first, exact_reach, close,
                 select_for_exact(distance2, node_flags, pa, pb, inner, size, exact_below2, close));
             for (int k = 0; k < n_close; ++k) {
                 const int j = close[k];
