@@ -239,9 +239,12 @@ namespace {
 /// The branch-free squared distances of `size` segment pairs (first points pa, pb; shifts sx,
 /// sz added to b in x and z) into distance2, and the node flags and closest points of
 /// block_distances_squared into node_flags, block_s and block_t (pair_block values each).
-void block_distances(const PointArrays& X, const int* pa, const int* pb, const double* sx,
-                     const double* sz, int size, PairBlockEnds& e, double* distance2,
-                     double* node_flags, double* block_s, double* block_t) {
+/// The end points are gathered by scalar loads: the vectoriser's gather instructions made the
+/// interactions about 3 % slower on the development machine's AVX-512 (bench_interactions).
+[[gnu::optimize("no-tree-vectorize")]] void
+block_distances(const PointArrays& X, const int* pa, const int* pb, const double* sx,
+                const double* sz, int size, PairBlockEnds& e, double* distance2, double* node_flags,
+                double* block_s, double* block_t) {
     const double* xs = X.x.data();
     const double* ys = X.y.data();
     const double* zs = X.z.data();
