@@ -41,6 +41,20 @@ Pair random_pair(std::mt19937_64& rng, int trial) {
     return p;
 }
 
+/// Pair j of a block: its end points into the block's columns.
+void set_pair(PairBlockEnds& ends, int j, const Pair& p) {
+    const Vec3 points[4] = {p.a0, p.a1, p.b0, p.b1};
+    double* columns[4][3] = {{ends.a0x, ends.a0y, ends.a0z},
+                             {ends.a1x, ends.a1y, ends.a1z},
+                             {ends.b0x, ends.b0y, ends.b0z},
+                             {ends.b1x, ends.b1y, ends.b1z}};
+    for (int q = 0; q < 4; ++q) {
+        columns[q][0][j] = points[q].x;
+        columns[q][1][j] = points[q].y;
+        columns[q][2][j] = points[q].z;
+    }
+}
+
 } // namespace
 
 TEST(PairDistance, BlockKernelIsTheScalarKernelPairByPair) {
@@ -54,18 +68,7 @@ TEST(PairDistance, BlockKernelIsTheScalarKernelPairByPair) {
         for (int j = 0; j < size; ++j, ++trial) {
             const Pair p = random_pair(rng, trial);
             pairs[j] = p;
-            ends.a0x[j] = p.a0.x;
-            ends.a0y[j] = p.a0.y;
-            ends.a0z[j] = p.a0.z;
-            ends.a1x[j] = p.a1.x;
-            ends.a1y[j] = p.a1.y;
-            ends.a1z[j] = p.a1.z;
-            ends.b0x[j] = p.b0.x;
-            ends.b0y[j] = p.b0.y;
-            ends.b0z[j] = p.b0.z;
-            ends.b1x[j] = p.b1.x;
-            ends.b1y[j] = p.b1.y;
-            ends.b1z[j] = p.b1.z;
+            set_pair(ends, j, p);
         }
         ends.pad(size);
         alignas(64) double node_flags[pair_block];
@@ -120,18 +123,7 @@ TEST(PairDistance, NodeFlagsAreCertainAndTheClosestPointsTheExactOnes) {
             p[j].a1 = p[j].a0 + direction();
             p[j].b0 = 0.1 * Vec3{u(rng), u(rng), u(rng)};
             p[j].b1 = p[j].b0 + direction();
-            ends.a0x[j] = p[j].a0.x;
-            ends.a0y[j] = p[j].a0.y;
-            ends.a0z[j] = p[j].a0.z;
-            ends.a1x[j] = p[j].a1.x;
-            ends.a1y[j] = p[j].a1.y;
-            ends.a1z[j] = p[j].a1.z;
-            ends.b0x[j] = p[j].b0.x;
-            ends.b0y[j] = p[j].b0.y;
-            ends.b0z[j] = p[j].b0.z;
-            ends.b1x[j] = p[j].b1.x;
-            ends.b1y[j] = p[j].b1.y;
-            ends.b1z[j] = p[j].b1.z;
+            set_pair(ends, j, p[j]);
         }
         block_distances_squared(ends, pair_block, distance2, node_flags, block_s, block_t);
         for (int j = 0; j < pair_block; ++j, ++pairs) {
