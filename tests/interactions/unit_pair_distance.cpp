@@ -98,10 +98,11 @@ TEST(PairDistance, BlockKernelIsTheScalarKernelPairByPair) {
 }
 
 TEST(PairDistance, NodeFlagsAreCertainAndTheClosestPointsTheExactOnes) {
-    // Segments of fiber length 1/16 within a cube of side 0.2 (a dense suspension's pairs):
-    // wherever a flag says that closest_points() puts P_a or P_b on a node, it does so exactly,
-    // and the block's s and t are closest_points()'s to round-off there. Each flag is set for
-    // a good share of the pairs, so that the check is not empty.
+    // Segments of fiber length 1/16 within a cube of side 0.2 (a dense suspension's pairs),
+    // and every fourth block random_pair()'s kinds (nearly and exactly parallel, touching at
+    // an end, of zero length): wherever a flag says that closest_points() puts P_a or P_b on a
+    // node, it does so exactly, and the block's s and t are closest_points()'s to round-off
+    // there. Each flag is set for a good share of the pairs, so that the check is not empty.
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const double ds = 1.0 / 16.0;
@@ -112,9 +113,15 @@ TEST(PairDistance, NodeFlagsAreCertainAndTheClosestPointsTheExactOnes) {
     alignas(64) double block_t[pair_block];
     int counts[4] = {0, 0, 0, 0};
     int pairs = 0;
+    int trial = 0;
     for (int block = 0; block < 200; ++block) {
         Pair p[pair_block];
         for (int j = 0; j < pair_block; ++j) {
+            if (block % 4 == 3) {
+                p[j] = random_pair(rng, trial++);
+                set_pair(ends, j, p[j]);
+                continue;
+            }
             const auto direction = [&] {
                 const Vec3 d{u(rng), u(rng), u(rng)};
                 return (ds / norm(d)) * d;
