@@ -1427,11 +1427,11 @@ class Report:
         return points
 
     def mechanism(self):
-        """Why phi 0.15 does not thin: how much of the friction the contacts carry at every
-        finished calibration and shear-rate point (mechanism/sliding: each point continued one
-        strain unit for the columns mu_load and sliding_fraction), and the contact part of
-        eta_r against a constant mu at phi 0.15 (mechanism/friction_level), with the
-        load-dependent points placed on that curve at their own mu_load."""
+        """Why phi 0.15 does not thin in the reduced gap: how much of the friction the contacts
+        carry at every finished calibration and shear-rate point (mechanism/sliding: each
+        point continued one strain unit for the columns mu_load and sliding_fraction), and the
+        contact part of eta_r against a constant mu at phi 0.15 (mechanism/friction_level),
+        with the load-dependent points placed on that curve at their own mu_load."""
         v = self.values
         sliding = self.study("mechanism/sliding")
         level = sorted(self.study("mechanism/friction_level"),
