@@ -64,6 +64,16 @@ def read_points(study_dir, status="done"):
     return points
 
 
+def is_reused(point_dir):
+    """Whether a sweep took this point from another study (`--reuse`: its log's 'reused:'
+    line), where the same point is stored as well."""
+    log = os.path.join(point_dir, "log.txt")
+    if os.path.isfile(log):
+        with open(log) as f:
+            return any(" reused: finished as " in line for line in f)
+    return False
+
+
 def core_hours(point_dir, summary):
     """Hours of one core over every attempt of a point: log.txt has one 'S s in all' line per
     attempt (a sweep point runs on one thread); else summary.json's wall_seconds. A point that
@@ -1089,7 +1099,8 @@ class Report:
         for root, _, files in sorted(os.walk(self.results)):
             if "sweep.toml" in files and not root.endswith(("seed2", "seeds")):
                 for p in read_points(root):
-                    others.setdefault(case_key(p), []).append(p)
+                    if not is_reused(p["path"]):  # its original is stored too
+                        others.setdefault(case_key(p), []).append(p)
         rows = []
         for name in ("calibration/seed2", "prediction/seeds", "calibration/gap8_seed2",
                      "gap8/seeds"):

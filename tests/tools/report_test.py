@@ -849,6 +849,14 @@ class Studies(unittest.TestCase):
                         fibers={"seed": 1, "volume_fraction": 0.05}, label="phi005_G10")
             with open(os.path.join(first, "sweep.toml"), "w") as f:
                 f.write("# stored sweep\n")
+            # The same point taken by another study (--reuse): its copy is not a second pair.
+            copy = os.path.join(tmp, "results", "gap8", "volume_fraction")
+            write_point(copy, 0, 10.0, 1.49, err=0.02, load_scale=4770.0,
+                        fibers={"seed": 1, "volume_fraction": 0.05}, label="AR16_phi005")
+            with open(os.path.join(copy, "sweep.toml"), "w") as f:
+                f.write("# stored sweep\n")
+            with open(os.path.join(copy, "point_000_AR16_phi005", "log.txt"), "a") as f:
+                f.write("... reused: finished as results/gap8/shear_rate/point_000_phi005_G10\n")
             second = os.path.join(tmp, "results", "gap8", "seeds")
             write_point(second, 0, 10.0, 1.45, err=0.02, load_scale=4770.0,
                         fibers={"seed": 2, "volume_fraction": 0.05}, label="shear_rate_phi005_G10")
