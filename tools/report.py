@@ -78,13 +78,13 @@ def core_hours(point_dir, summary):
     """Hours of one core over every attempt of a point: log.txt has one 'S s in all' line per
     attempt (a sweep point runs on one thread); else summary.json's wall_seconds. A point that
     a sweep took from another study (`--reuse`, its log's 'reused:' line) cost nothing here."""
+    if is_reused(point_dir):
+        return 0.0  # copied from another study (sweep --reuse): counted there
     total = 0.0
     log = os.path.join(point_dir, "log.txt")
     if os.path.isfile(log):
         with open(log) as f:
             for line in f:
-                if " reused: finished as " in line:
-                    return 0.0  # copied from another study (sweep --reuse): counted there
                 m = re.search(r"done: .* ([0-9.eE+-]+) s in all", line)
                 if m:
                     total += float(m.group(1))
